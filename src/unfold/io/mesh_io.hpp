@@ -1,0 +1,50 @@
+#pragma once
+// Reading and writing surface and volume meshes. Vertex order and count of a surface are
+// preserved exactly (ground-truth correspondences are vertex indices).
+#include <Eigen/Core>
+#include <filesystem>
+#include <string>
+#include <string_view>
+
+namespace unfold::io {
+
+/// A triangle surface: V is n x 3 (coordinates, file units), F is m x 3 (0-based vertex indices).
+struct SurfaceMesh {
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi F;
+};
+
+/// A tetrahedral mesh: V is n x 3, T is k x 4 (0-based, positively oriented), F is the optional
+/// boundary triangle list b x 3 (may be empty).
+struct TetMesh {
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi T;
+  Eigen::MatrixXi F;
+};
+
+/// Reads a surface mesh: OFF (COFF/NOFF, comments, polygons), OBJ (v/vt/vn, negative indices,
+/// polygons), PLY (ASCII, binary little/big endian), STL (ASCII, binary; duplicate vertices merged).
+/// Polygons are fan-triangulated. A trailing .gz or .xz is decompressed transparently.
+/// Throws unfold::Error("PATH: what is wrong") on any malformed input.
+SurfaceMesh read_surface(const std::filesystem::path& path);
+
+/// Writes a surface mesh; format from the extension (.off, .obj, .ply, .stl; optional .gz/.xz).
+/// Atomic: written to a temp file in the same folder and renamed.
+void write_surface(const std::filesystem::path& path, const Eigen::MatrixXd& V, const Eigen::MatrixXi& F);
+
+/// Reads a volume mesh: TetGen .node/.ele (pass either file or the base name) or Medit .mesh.
+TetMesh read_tet_mesh(const std::filesystem::path& path);
+
+/// Writes a volume mesh: .mesh (Medit) or .node/.ele (TetGen, both files written). Atomic.
+void write_tet_mesh(const std::filesystem::path& path, const TetMesh& mesh);
+
+/// The whole file as bytes, decompressed when the name ends in .gz or .xz.
+std::string read_file_bytes(const std::filesystem::path& path);
+
+/// Writes bytes atomically (temp file in the same folder, then rename); compresses on .gz/.xz.
+void write_file_atomic(const std::filesystem::path& path, std::string_view bytes);
+
+/// File extension without compression suffix, lower case: "a/b.OFF.xz" -> ".off".
+std::string mesh_extension(const std::filesystem::path& path);
+
+}  // namespace unfold::io
