@@ -1,0 +1,86 @@
+#pragma once
+// The unfolding problem of Sec. 3: minimize Eq. 4 subject to Eqs. 5 and 6 with the centroid fixed.
+//
+// Normalization (so that alpha means the same at any scale and resolution):
+//   coordinates are x_i = (v_i - c0) / L with c0 the rest centroid and L^3 the total rest volume;
+//   charge term   E_c = -(1 / (2 n^2)) sum_{i<j} ||x_i - x_j||^2 = -(1 / (2 n)) sum_i ||x_i||^2
+//                 (exact while the centroid stays at 0, which the 3 linear equalities enforce);
+//   edge springs  E_s = (kappa alpha / 2) sum_e (V_e / V) ((l_e - r_e) / r_e)^2,
+//                 V_e a sixth of the rest volume of the tets around edge e, so sum_e V_e = V and
+//                 E_s is a volume-weighted mean squared strain;
+//   constraints   ring_i(x) / l_i = 1 (Eq. 5) and vol_t(x) / vol0_t >= eps / vol0_t (Eq. 6), with
+//                 eps = min_t vol0_t / 100: every constraint is relative to its rest value.
+// Scaling the input by s therefore scales the solution by exactly s, and refining the tet mesh
+// leaves both terms' magnitudes unchanged. kappa (kAlphaCalibration) is fixed once so that the
+// paper's default alpha = 5000 stretches SCAPE mesh000 by about Table I's 14 %.
+#include <Eigen/Core>
+#include <vector>
+
+namespace unfold::energy {
+
+/// Multiplies alpha; see the header comment and README ("Calibration of alpha").
+inline constexpr double kAlphaCalibration = 1.0;
+
+/// The paper's default edge-spring weight (Sec. 4.2.2).
+inline constexpr double kDefaultAlpha = 5000.0;
+
+class UnfoldingProblem {
+ public:
+  /// V_rest: n x 3 rest positions (file units), T: k x 4 positively oriented tets using every
+  /// vertex. Throws unfold::Error for inverted/degenerate tets or vertices in no tet.
+  UnfoldingProblem(const Eigen::MatrixXd& V_rest, const Eigen::MatrixXi& T, double alpha = kDefaultAlpha);
+
+  int num_vertices() const { return n_; }
+  int num_tets() const { return static_cast<int>(T_.rows()); }
+  int num_edges() const { return static_cast<int>(edges_.rows()); }
+  int num_dofs() const { return 3 * n_; }
+  double alpha() const { return alpha_; }
+  const Eigen::MatrixXi& tets() const { return T_; }
+  /// e x 2 unique tet-mesh edges (i < j).
+  const Eigen::MatrixXi& edges() const { return edges_; }
+  /// k x 6 edge index of each tet's edges, in the order (01, 02, 03, 12, 13, 23).
+  const Eigen::MatrixXi& tet_edges() const { return tet_edges_; }
+
+  /// Normalized rest state x0 (3n, vertex-major: x[3i + c]).
+  const Eigen::VectorXd& rest_dofs() const { return x_rest_; }
+  /// File-unit positions (n x 3) of normalized dofs x, and back.
+  Eigen::MatrixXd positions(const Eigen::VectorXd& x) const;
+  Eigen::VectorXd dofs(const Eigen::MatrixXd& V) const;
+
+  /// Eq. 4 in normalized form (dimensionless).
+  double energy(const Eigen::VectorXd& x) const;
+  /// Adds the gradient of energy() times `scale` into g (size 3n).
+  void add_energy_gradient(const Eigen::VectorXd& x, double scale, Eigen::VectorXd& g) const;
+  double charge_energy(const Eigen::VectorXd& x) const;
+  double spring_energy(const Eigen::VectorXd& x) const;
+
+  /// Normalized rest volumes vol0_t (k), rest one-ring volumes l_i (n) and eps.
+  const Eigen::VectorXd& rest_tet_volumes() const { return tet_rest_; }
+  const Eigen::VectorXd& rest_one_ring_volumes() const { return ring_rest_; }
+  double epsilon() const { return eps_; }
+  /// Weight w_e of edge e's spring (0.5 w_e (l - r)^2) and rest length r_e (normalized).
+  const Eigen::VectorXd& edge_weights() const { return edge_weight_; }
+  const Eigen::VectorXd& edge_rest_lengths() const { return edge_rest_; }
+
+  /// Current tet volumes (normalized units) and one-ring volumes.
+  Eigen::VectorXd tet_volumes_of(const Eigen::VectorXd& x) const;
+  Eigen::VectorXd one_ring_volumes_of(const Eigen::VectorXd& x) const;
+
+  /// Constraint diagnostics for a state x.
+  struct ConstraintReport {
+    double max_relative_volume_error = 0;  ///< max_i |ring_i / l_i - 1|
+    double min_tet_volume_over_eps = 0;    ///< min_t vol_t / eps
+    int inverted_tets = 0;                 ///< tets with vol_t <= 0
+    double centroid_offset = 0;            ///< ||mean x_i|| (normalized units)
+  };
+  ConstraintReport check_constraints(const Eigen::VectorXd& x) const;
+
+ private:
+  int n_ = 0;
+  double alpha_ = 0, L_ = 1, eps_ = 0;
+  Eigen::RowVector3d c0_;
+  Eigen::MatrixXi T_, edges_, tet_edges_;
+  Eigen::VectorXd x_rest_, tet_rest_, ring_rest_, edge_rest_, edge_weight_;
+};
+
+}  // namespace unfold::energy

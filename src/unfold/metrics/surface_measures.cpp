@@ -1,0 +1,31 @@
+#include "unfold/metrics/surface_measures.hpp"
+
+#include <cmath>
+#include <Eigen/Geometry>
+
+#include "unfold/align/rigid_alignment.hpp"
+#include "unfold/geodesic/edge_graph_distance.hpp"
+
+namespace unfold::metrics {
+
+double surface_area(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
+  double area = 0.0;
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const Eigen::Vector3d a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
+    area += 0.5 * (b - a).cross(c - a).norm();
+  }
+  return area;
+}
+
+double stretch_percent(const Eigen::MatrixXd& V_original, const Eigen::MatrixXd& V_canonical,
+                       const Eigen::MatrixXi& F) {
+  const double g0 = geodesic::edge_graph_diameter(V_original, F);
+  const double g1 = geodesic::edge_graph_diameter(V_canonical, F);
+  return g0 > 0 ? 100.0 * (g1 - g0) / g0 : 0.0;
+}
+
+double pose_distance(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXi& F) {
+  return align::aligned_rms_distance(A, B) / std::sqrt(surface_area(A, F));
+}
+
+}  // namespace unfold::metrics

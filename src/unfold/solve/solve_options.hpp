@@ -1,0 +1,38 @@
+#pragma once
+// Options and result shared by every solver of the unfolding problem, so results compare.
+#include <Eigen/Core>
+#include <functional>
+#include <string>
+
+namespace unfold::solve {
+
+struct IterationInfo {
+  int iteration = 0;
+  double energy = 0;               ///< normalized Eq. 4
+  double constraint_violation = 0; ///< max relative constraint violation
+  double optimality = 0;           ///< dual infeasibility (solver's measure)
+  double seconds = 0;              ///< since the solve started
+};
+
+struct SolveOptions {
+  int max_iterations = 1000;
+  /// First-order optimality tolerance (the interior-point method's scaled NLP error).
+  double optimality_tolerance = 1e-6;
+  /// Largest allowed relative constraint violation (|ring_i / l_i - 1|, tets below eps).
+  double constraint_tolerance = 1e-6;
+  /// 0 = silent, 1 = one line per iteration on stderr, 2 = the solver's own log.
+  int verbosity = 0;
+  /// Called after every iteration; return false to stop.
+  std::function<bool(const IterationInfo&)> on_iteration;
+};
+
+struct SolveResult {
+  Eigen::VectorXd x;  ///< normalized dofs of the final state
+  bool converged = false;
+  std::string status;  ///< solver's termination message
+  int iterations = 0;
+  double energy_initial = 0, energy_final = 0;
+  double seconds = 0;
+};
+
+}  // namespace unfold::solve

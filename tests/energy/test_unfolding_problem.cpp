@@ -1,0 +1,60 @@
+#include <gtest/gtest.h>
+
+#include "test_helpers.hpp"
+#include "unfold/common/error.hpp"
+#include "unfold/energy/tet_volume.hpp"
+#include "unfold/energy/unfolding_problem.hpp"
+
+using unfold::energy::UnfoldingProblem;
+
+TEST(UnfoldingProblem, RestStateSatisfiesConstraintsAndHasZeroSpringEnergy) {
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi T;
+  unfold::testing::cube_tet_mesh(3, 0.3, V, T);
+  UnfoldingProblem p(V, T, 5000);
+  const auto r = p.check_constraints(p.rest_dofs());
+  EXPECT_LT(r.max_relative_volume_error, 1e-12);
+  EXPECT_EQ(r.inverted_tets, 0);
+  EXPECT_NEAR(r.min_tet_volume_over_eps, 100.0, 1e-9);
+  EXPECT_LT(r.centroid_offset, 1e-12);
+  EXPECT_NEAR(p.spring_energy(p.rest_dofs()), 0.0, 1e-20);
+  EXPECT_NEAR(p.rest_tet_volumes().sum(), 1.0, 1e-12);  // normalized by total volume
+}
+
+TEST(UnfoldingProblem, GradientMatchesFiniteDifferences) {
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi T;
+  unfold::testing::cube_tet_mesh(2, 0.3, V, T);
+  UnfoldingProblem p(V, T, 50);
+  Eigen::VectorXd x = p.rest_dofs();
+  for (Eigen::Index i = 0; i < x.size(); ++i) x[i] += 0.03 * std::sin(1.7 * i);  // off the rest state
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(x.size());
+  p.add_energy_gradient(x, 1.0, g);
+  const double h = 1e-6;
+  for (Eigen::Index i = 0; i < x.size(); ++i) {
+    Eigen::VectorXd xp = x, xm = x;
+    xp[i] += h;
+    xm[i] -= h;
+    EXPECT_NEAR(g[i], (p.energy(xp) - p.energy(xm)) / (2 * h), 1e-6 * (1 + std::abs(g[i]))) << "dof " << i;
+  }
+}
+
+TEST(UnfoldingProblem, NormalizationIsScaleInvariant) {
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi T;
+  unfold::testing::cube_tet_mesh(2, 0.3, V, T);
+  UnfoldingProblem a(V, T, 5000), b(V * 37.5, T, 5000);
+  EXPECT_LT((a.rest_dofs() - b.rest_dofs()).norm(), 1e-12);
+  EXPECT_LT((a.edge_weights() - b.edge_weights()).norm(), 1e-9 * a.edge_weights().norm());
+  Eigen::VectorXd x = a.rest_dofs() * 1.1;
+  EXPECT_NEAR(a.energy(x), b.energy(x), 1e-9);
+  EXPECT_LT((b.positions(x) - 37.5 * a.positions(x)).norm(), 1e-9 * b.positions(x).norm());
+}
+
+TEST(UnfoldingProblem, RejectsInvertedTets) {
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi T;
+  unfold::testing::cube_tet_mesh(1, 0.0, V, T);
+  std::swap(T(0, 2), T(0, 3));
+  EXPECT_THROW(UnfoldingProblem(V, T, 5000), unfold::Error);
+}

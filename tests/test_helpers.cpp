@@ -1,0 +1,49 @@
+#include "test_helpers.hpp"
+
+#include <random>
+
+#include "unfold/energy/tet_volume.hpp"
+
+namespace unfold::testing {
+
+void cube_tet_mesh(int k, double jitter, Eigen::MatrixXd& V, Eigen::MatrixXi& T) {
+  const int m = k + 1;
+  auto id = [m](int x, int y, int z) { return x + m * (y + m * z); };
+  V.resize(m * m * m, 3);
+  std::mt19937 rng(7);
+  for (int z = 0; z < m; ++z)
+    for (int y = 0; y < m; ++y)
+      for (int x = 0; x < m; ++x) {
+        Eigen::RowVector3d p(x, y, z);
+        for (int c = 0; c < 3; ++c) p[c] += jitter * (static_cast<double>(rng()) / rng.max() - 0.5);
+        V.row(id(x, y, z)) = p / k;
+      }
+  // Kuhn subdivision: 6 tets around the cell diagonal 0 -> 7.
+  const int perms[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+  T.resize(6 * k * k * k, 4);
+  int t = 0;
+  for (int z = 0; z < k; ++z)
+    for (int y = 0; y < k; ++y)
+      for (int x = 0; x < k; ++x)
+        for (const auto& p : perms) {
+          int c[3] = {x, y, z};
+          int tet[4];
+          tet[0] = id(c[0], c[1], c[2]);
+          for (int s = 0; s < 3; ++s) {
+            ++c[p[s]];
+            tet[s + 1] = id(c[0], c[1], c[2]);
+          }
+          const double vol = energy::tet_volume(V.row(tet[0]), V.row(tet[1]), V.row(tet[2]), V.row(tet[3]));
+          if (vol < 0) std::swap(tet[2], tet[3]);
+          T.row(t++) << tet[0], tet[1], tet[2], tet[3];
+        }
+}
+
+std::string shared_data_dir() {
+#ifdef UNFOLD_DATA_DIR
+  if (std::filesystem::is_directory(UNFOLD_DATA_DIR)) return UNFOLD_DATA_DIR;
+#endif
+  return {};
+}
+
+}  // namespace unfold::testing
