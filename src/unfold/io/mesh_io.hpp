@@ -26,13 +26,20 @@ struct TetMesh {
 /// polygons), PLY (ASCII, binary little/big endian), STL (ASCII, binary; duplicate vertices merged).
 /// Polygons are fan-triangulated. A trailing .gz or .xz is decompressed transparently.
 /// Throws unfold::Error("PATH: what is wrong") on any malformed input.
+/// (STL: exactly equal coordinates become one vertex, numbered in first-seen order; every other
+/// format keeps the file's vertices, unreferenced ones included, in file order.)
 SurfaceMesh read_surface(const std::filesystem::path& path);
 
 /// Writes a surface mesh; format from the extension (.off, .obj, .ply, .stl; optional .gz/.xz).
 /// Atomic: written to a temp file in the same folder and renamed.
+/// Text formats (.off, .obj) write the shortest decimal that reads back as the same double; .ply is
+/// binary little endian with double coordinates (exact); .stl is binary, hence float coordinates,
+/// and loses unreferenced vertices. Throws on out-of-range indices or non-finite coordinates.
 void write_surface(const std::filesystem::path& path, const Eigen::MatrixXd& V, const Eigen::MatrixXi& F);
 
 /// Reads a volume mesh: TetGen .node/.ele (pass either file or the base name) or Medit .mesh.
+/// Tetrahedra with negative signed volume get two corners swapped, so T is positively oriented.
+/// F holds Medit's Triangles section; it is empty for TetGen input.
 TetMesh read_tet_mesh(const std::filesystem::path& path);
 
 /// Writes a volume mesh: .mesh (Medit) or .node/.ele (TetGen, both files written). Atomic.

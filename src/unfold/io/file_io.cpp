@@ -1,0 +1,265 @@
+// Whole-file reading with transparent .gz (zlib) / .xz (liblzma) decompression, and atomic
+// writing (temp file in the same folder + rename) with compression on .gz/.xz.
+#include <fcntl.h>
+#include <lzma.h>
+#include <unistd.h>
+#include <zlib.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cctype>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <string>
+
+#include "unfold/common/error.hpp"
+#include "unfold/io/io_detail.hpp"
+#include "unfold/io/mesh_io.hpp"
+
+namespace unfold::io {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string errno_text(int e) { return std::strerror(e); }
+
+std::string lower_first(std::string s) {
+  if (!s.empty()) s[0] = static_cast<char>(std::tolower(static_cast<unsigned char>(s[0])));
+  return s;
+}
+
+std::string read_raw(const fs::path& path) {
+  const std::string name = path.string();
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw Error(name, "cannot open file (it is a directory)");
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw Error(name, "cannot open file (" + lower_first(errno_text(errno)) + ")");
+  std::string data;
+  const auto size = fs::file_size(path, ec);
+  if (!ec) data.reserve(static_cast<std::size_t>(size));
+  char buf[1 << 16];
+  for (;;) {
+    const ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n == 0) break;
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      const int e = errno;
+      ::close(fd);
+      throw Error(name, "cannot read file (" + lower_first(errno_text(e)) + ")");
+    }
+    data.append(buf, static_cast<std::size_t>(n));
+  }
+  ::close(fd);
+  return data;
+}
+
+std::string gunzip(const std::string& in, const std::string& name) {
+  std::string out;
+  out.resize(std::max<std::size_t>(in.size() * 4, 1 << 16));
+  z_stream zs{};
+  // 15 + 32: zlib or gzip header, detected automatically.
+  if (inflateInit2(&zs, 15 + 32) != Z_OK) throw Error(name, "cannot initialise zlib");
+  zs.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(in.data()));
+  zs.avail_in = static_cast<uInt>(in.size());
+  std::size_t produced = 0;
+  for (;;) {
+    if (produced == out.size()) out.resize(out.size() * 2);
+    zs.next_out = reinterpret_cast<Bytef*>(out.data() + produced);
+    zs.avail_out = static_cast<uInt>(std::min<std::size_t>(out.size() - produced, 1u << 30));
+    const uInt before = zs.avail_out;
+    const int rc = inflate(&zs, Z_NO_FLUSH);
+    produced += before - zs.avail_out;
+    if (rc == Z_STREAM_END) {
+      if (zs.avail_in == 0) break;
+      // Another gzip member follows (concatenated .gz files), unless it is only zero padding.
+      const char* rest = reinterpret_cast<const char*>(zs.next_in);
+      if (std::all_of(rest, rest + zs.avail_in, [](char c) { return c == 0; })) break;
+      inflateReset(&zs);
+      continue;
+    }
+    if (rc == Z_OK) continue;
+    if (rc == Z_BUF_ERROR && zs.avail_in == 0) {
+      inflateEnd(&zs);
+      throw Error(name, "corrupt gzip data (truncated file)");
+    }
+    if (rc == Z_BUF_ERROR && zs.avail_out == 0) continue;  // needs more output space
+    const std::string msg = zs.msg ? zs.msg : "error " + std::to_string(rc);
+    inflateEnd(&zs);
+    throw Error(name, "corrupt gzip data (" + msg + ")");
+  }
+  inflateEnd(&zs);
+  out.resize(produced);
+  return out;
+}
+
+std::string lzma_error_text(lzma_ret rc) {
+  switch (rc) {
+    case LZMA_FORMAT_ERROR: return "not in xz format";
+    case LZMA_DATA_ERROR: return "compressed data is corrupt";
+    case LZMA_BUF_ERROR: return "truncated file";
+    case LZMA_MEM_ERROR: return "out of memory";
+    case LZMA_MEMLIMIT_ERROR: return "memory limit reached";
+    case LZMA_OPTIONS_ERROR: return "unsupported options";
+    case LZMA_UNSUPPORTED_CHECK: return "unsupported integrity check";
+    default: return "liblzma error " + std::to_string(static_cast<int>(rc));
+  }
+}
+
+std::string unxz(const std::string& in, const std::string& name) {
+  lzma_stream zs = LZMA_STREAM_INIT;
+  lzma_ret rc = lzma_stream_decoder(&zs, UINT64_MAX, LZMA_CONCATENATED);
+  if (rc != LZMA_OK) throw Error(name, "cannot initialise liblzma (" + lzma_error_text(rc) + ")");
+  std::string out;
+  out.resize(std::max<std::size_t>(in.size() * 6, 1 << 16));
+  zs.next_in = reinterpret_cast<const uint8_t*>(in.data());
+  zs.avail_in = in.size();
+  std::size_t produced = 0;
+  for (;;) {
+    if (produced == out.size()) out.resize(out.size() * 2);
+    zs.next_out = reinterpret_cast<uint8_t*>(out.data() + produced);
+    zs.avail_out = out.size() - produced;
+    const std::size_t before = zs.avail_out;
+    rc = lzma_code(&zs, LZMA_FINISH);
+    produced += before - zs.avail_out;
+    if (rc == LZMA_STREAM_END) break;
+    if (rc == LZMA_OK) continue;
+    if (rc == LZMA_BUF_ERROR && zs.avail_out == 0) continue;
+    lzma_end(&zs);
+    throw Error(name, "corrupt xz data (" + lzma_error_text(rc) + ")");
+  }
+  lzma_end(&zs);
+  out.resize(produced);
+  return out;
+}
+
+std::string gzip(std::string_view in, const std::string& name) {
+  z_stream zs{};
+  // 15 + 16: gzip wrapper.
+  if (deflateInit2(&zs, 6, Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY) != Z_OK)
+    throw Error(name, "cannot initialise zlib");
+  std::string out;
+  out.resize(deflateBound(&zs, static_cast<uLong>(in.size())) + 64);
+  zs.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(in.data()));
+  zs.avail_in = static_cast<uInt>(in.size());
+  zs.next_out = reinterpret_cast<Bytef*>(out.data());
+  zs.avail_out = static_cast<uInt>(out.size());
+  const int rc = deflate(&zs, Z_FINISH);
+  const std::size_t produced = zs.total_out;
+  deflateEnd(&zs);
+  if (rc != Z_STREAM_END) throw Error(name, "gzip compression failed (error " + std::to_string(rc) + ")");
+  out.resize(produced);
+  return out;
+}
+
+std::string xz(std::string_view in, const std::string& name) {
+  std::string out;
+  out.resize(lzma_stream_buffer_bound(in.size()));
+  std::size_t pos = 0;
+  const lzma_ret rc = lzma_easy_buffer_encode(6, LZMA_CHECK_CRC64, nullptr, reinterpret_cast<const uint8_t*>(in.data()),
+                                              in.size(), reinterpret_cast<uint8_t*>(out.data()), &pos, out.size());
+  if (rc != LZMA_OK) throw Error(name, "xz compression failed (" + lzma_error_text(rc) + ")");
+  out.resize(pos);
+  return out;
+}
+
+/// Writes bytes to a fresh temp file next to target; returns its path. Throws (leaving nothing
+/// behind) on failure.
+fs::path write_temp(const fs::path& target, std::string_view bytes) {
+  static std::atomic<unsigned> counter{0};
+  const std::string name = target.string();
+  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  fs::path tmp;
+  int fd = -1;
+  for (int attempt = 0; attempt < 100 && fd < 0; ++attempt) {
+    std::string tmp_name(".");  // hidden: ".NAME.tmp.PID.N"
+    tmp_name += target.filename().string();
+    tmp_name += ".tmp.";
+    tmp_name += std::to_string(::getpid());
+    tmp_name += '.';
+    tmp_name += std::to_string(counter.fetch_add(1));
+    tmp = dir / tmp_name;
+    fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    if (fd < 0 && errno != EEXIST) break;
+  }
+  if (fd < 0) throw Error(name, "cannot create file (" + lower_first(errno_text(errno)) + ")");
+  const char* p = bytes.data();
+  std::size_t left = bytes.size();
+  int err = 0;
+  while (left > 0) {
+    const ssize_t n = ::write(fd, p, std::min<std::size_t>(left, 1 << 30));
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      err = errno;
+      break;
+    }
+    p += n;
+    left -= static_cast<std::size_t>(n);
+  }
+  if (err == 0 && ::fsync(fd) != 0) err = errno;
+  if (::close(fd) != 0 && err == 0) err = errno;
+  if (err != 0) {
+    ::unlink(tmp.c_str());
+    throw Error(name, "cannot write file (" + lower_first(errno_text(err)) + ")");
+  }
+  return tmp;
+}
+
+std::string maybe_compress(const fs::path& path, std::string_view bytes) {
+  const std::string comp = detail::compression_suffix(path);
+  if (comp == ".gz") return gzip(bytes, path.string());
+  if (comp == ".xz") return xz(bytes, path.string());
+  return std::string(bytes);
+}
+
+}  // namespace
+
+std::string detail::compression_suffix(const fs::path& path) {
+  std::string ext = path.extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return (ext == ".gz" || ext == ".xz") ? ext : std::string();
+}
+
+std::string read_file_bytes(const fs::path& path) {
+  std::string raw = read_raw(path);
+  const std::string comp = detail::compression_suffix(path);
+  if (comp == ".gz") return gunzip(raw, path.string());
+  if (comp == ".xz") return unxz(raw, path.string());
+  return raw;
+}
+
+void detail::write_files_atomic(const std::vector<std::pair<fs::path, std::string>>& files) {
+  std::vector<fs::path> temps;
+  std::vector<fs::path> created;  // renamed into place where no file was before
+  try {
+    for (const auto& [path, bytes] : files) {
+      if (path.filename().empty()) throw Error(path.string(), "cannot create file (no file name)");
+      std::error_code ec;
+      if (fs::is_directory(path, ec)) throw Error(path.string(), "cannot create file (it is a directory)");
+      temps.push_back(write_temp(path, maybe_compress(path, bytes)));
+    }
+    // Each rename is atomic; with several files a failing later rename undoes the earlier ones
+    // as far as possible (files that did not exist before are removed again).
+    for (std::size_t i = 0; i < files.size(); ++i) {
+      std::error_code ec;
+      const bool existed = fs::exists(files[i].first, ec);
+      if (::rename(temps[i].c_str(), files[i].first.c_str()) != 0)
+        throw Error(files[i].first.string(), "cannot create file (" + lower_first(errno_text(errno)) + ")");
+      temps[i].clear();
+      if (!existed) created.push_back(files[i].first);
+    }
+  } catch (...) {
+    for (const fs::path& t : temps)
+      if (!t.empty()) ::unlink(t.c_str());
+    if (created.size() < files.size())
+      for (const fs::path& c : created) ::unlink(c.c_str());
+    throw;
+  }
+}
+
+void write_file_atomic(const fs::path& path, std::string_view bytes) {
+  detail::write_files_atomic({{path, std::string(bytes)}});
+}
+
+}  // namespace unfold::io

@@ -1,0 +1,81 @@
+#pragma once
+// Internals of the mesh I/O stage shared by the format .cpp files (not part of the public API).
+// Every parser works on the whole (decompressed) file held in memory and reports errors as
+// unfold::Error(name, "line N: what is wrong").
+#include "unfold/io/mesh_io.hpp"
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+namespace unfold::io::detail {
+
+// ---- surface formats: parse bytes -> mesh, format mesh -> bytes ----------------------------------
+SurfaceMesh parse_off(std::string_view data, const std::string& name);
+SurfaceMesh parse_obj(std::string_view data, const std::string& name);
+SurfaceMesh parse_ply(std::string_view data, const std::string& name);
+SurfaceMesh parse_stl(std::string_view data, const std::string& name);
+
+std::string format_off(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F);
+std::string format_obj(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F);
+std::string format_ply(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F);
+std::string format_stl(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F);
+
+// ---- volume formats ------------------------------------------------------------------------------
+TetMesh parse_medit(std::string_view data, const std::string& name);
+TetMesh parse_tetgen(std::string_view node_data, const std::string& node_name,
+                     std::string_view ele_data, const std::string& ele_name);
+std::string format_medit(const TetMesh& mesh);
+std::string format_tetgen_node(const Eigen::MatrixXd& V);
+std::string format_tetgen_ele(const Eigen::MatrixXi& T);
+
+// ---- files ---------------------------------------------------------------------------------------
+/// Writes several files so that either all of them get their new content or (on error) none is
+/// touched: every content goes to a temp file in the target's folder first, then all are renamed.
+void write_files_atomic(const std::vector<std::pair<std::filesystem::path, std::string>>& files);
+
+/// ".gz", ".xz" (lower case) when the file name ends in one of them, else "".
+std::string compression_suffix(const std::filesystem::path& path);
+
+// ---- helpers -------------------------------------------------------------------------------------
+/// Appends the shortest decimal text that reads back as exactly x (round-trip precision, like
+/// %.17g but without the noise digits).
+void append_double(std::string& out, double x);
+void append_int(std::string& out, long long x);
+
+/// Collects vertices and triangles while parsing; turns into a SurfaceMesh at the end.
+struct Soup {
+  std::vector<double> xyz;  // 3 per vertex
+  std::vector<int> tri;     // 3 per triangle
+  int num_vertices() const { return static_cast<int>(xyz.size() / 3); }
+  void add_vertex(double x, double y, double z) {
+    xyz.push_back(x);
+    xyz.push_back(y);
+    xyz.push_back(z);
+  }
+  /// Fan-triangulates polygon idx[0..n) (n >= 3): (0,1,2), (0,2,3), ...
+  void add_polygon(const int* idx, std::size_t n) {
+    for (std::size_t i = 1; i + 1 < n; ++i) {
+      tri.push_back(idx[0]);
+      tri.push_back(idx[i]);
+      tri.push_back(idx[i + 1]);
+    }
+  }
+};
+
+/// Copies the soup into Eigen matrices; throws if it has no vertices or no faces.
+SurfaceMesh soup_to_mesh(const Soup& soup, const std::string& name);
+
+/// Swaps two corners of every tetrahedron with negative signed volume so that T is positively
+/// oriented (det[b-a, c-a, d-a] > 0) as TetMesh promises; degenerate ones are left as they are.
+void orient_tets_positively(const Eigen::MatrixXd& V, Eigen::MatrixXi& T);
+
+/// Throws unless V is n x 3 with finite entries and F is m x cols with indices in [0, n).
+void check_mesh_for_writing(const std::string& name, const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
+                            int cols, const char* what);
+
+}  // namespace unfold::io::detail
