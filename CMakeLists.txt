@@ -41,7 +41,7 @@ target_link_libraries(unfold_lib PUBLIC
 target_compile_options(unfold_lib PRIVATE -Wall -Wextra -Wno-unused-parameter)
 
 add_executable(unfold ${CMAKE_SOURCE_DIR}/apps/unfold_main.cpp)
-file(GLOB UNFOLD_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/apps/commands/*.cpp)
+file(GLOB UNFOLD_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/apps/commands/*.cpp ${CMAKE_SOURCE_DIR}/apps/cli_common.cpp)
 target_sources(unfold PRIVATE ${UNFOLD_APP_SOURCES})
 target_include_directories(unfold PRIVATE ${CMAKE_SOURCE_DIR}/apps)
 target_link_libraries(unfold PRIVATE unfold_lib CLI11::CLI11)

@@ -1,6 +1,40 @@
-// unfold: command-line front end. Each command lives in apps/commands/.
+// unfold: detail-preserving canonical poses of articulated shapes. Thin front end over the
+// library: each command is in apps/commands/, shared conventions in cli_common.
 #include <cstdio>
+#include <exception>
+
+#include "cli_common.hpp"
+#include "unfold/common/error.hpp"
+
 int main(int argc, char** argv) {
-  std::fprintf(stderr, "unfold: error: no command yet\n");
-  return 1;
+  using namespace unfold::cli;
+  CLI::App app{"unfold: detail-preserving mesh unfolding for non-rigid shape retrieval", "unfold"};
+  app.require_subcommand(1);
+  app.fallthrough();
+  auto& g = global_options();
+  app.add_flag("-q,--quiet", g.quiet, "no progress or warnings on stderr");
+  app.add_flag("-v,--verbose", g.verbose, "more detail on stderr (solver iterations)");
+  app.add_option("--threads", g.threads, "worker threads (0 = all cores)")->check(CLI::NonNegativeNumber);
+  add_pose_command(app);
+  add_tetrahedralize_command(app);
+  add_example_command(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "unfold: error: %s\n", e.what());
+    return 2;
+  } catch (const unfold::Error& e) {
+    unfold::cli::end_progress();
+    std::fprintf(stderr, "unfold: error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    unfold::cli::end_progress();
+    std::fprintf(stderr, "unfold: error: internal: %s\n", e.what());
+    return 1;
+  }
+  return 0;
 }

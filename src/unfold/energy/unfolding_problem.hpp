@@ -19,7 +19,7 @@
 namespace unfold::energy {
 
 /// Multiplies alpha; see the header comment and README ("Calibration of alpha").
-inline constexpr double kAlphaCalibration = 1.0;
+inline constexpr double kAlphaCalibration = 0.08;
 
 /// The paper's default edge-spring weight (Sec. 4.2.2).
 inline constexpr double kDefaultAlpha = 5000.0;

@@ -268,6 +268,9 @@ SolveResult solve_with_ipopt(const energy::UnfoldingProblem& problem, const Solv
   app->Options()->SetNumericValue("acceptable_constr_viol_tol", options.constraint_tolerance);
   // Per-dof energy gradients are O(1/n): scale the objective so tolerances mean the same at any n.
   app->Options()->SetNumericValue("obj_scaling_factor", problem.num_vertices());
+  // Eq. 6 is vol > eps: do not let Ipopt relax the bound (its default relaxes by 1e-8 absolute,
+  // which for large tets is a sizeable fraction of eps / vol0).
+  app->Options()->SetNumericValue("bound_relax_factor", 0.0);
   app->Options()->SetStringValue("linear_solver", "mumps");
   app->Options()->SetIntegerValue("mumps_pivot_order", 5);  // METIS: 3x faster here (FACTS.md)
   app->Options()->SetStringValue("mu_strategy", "adaptive");

@@ -1,0 +1,82 @@
+#include "cli_common.hpp"
+
+#include <fmt/format.h>
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <cstdio>
+
+#include "unfold/common/error.hpp"
+#include "unfold/io/mesh_io.hpp"
+
+namespace unfold::cli {
+
+GlobalOptions& global_options() {
+  static GlobalOptions options;
+  return options;
+}
+
+bool show_progress() { return !global_options().quiet && isatty(STDERR_FILENO); }
+
+void warn(const std::string& message) {
+  if (!global_options().quiet) std::fprintf(stderr, "unfold: warning: %s\n", message.c_str());
+}
+
+void info(const std::string& message) {
+  if (global_options().verbose > 0 && !global_options().quiet) std::fprintf(stderr, "%s\n", message.c_str());
+}
+
+double peak_rss_mb() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_maxrss / 1024.0;  // Linux reports KiB
+}
+
+void write_json(const std::string& path, const nlohmann::json& doc) {
+  io::write_file_atomic(path, doc.dump(2) + "\n");
+}
+
+std::unique_ptr<tbb::global_control> apply_thread_limit() {
+  if (global_options().threads <= 0) return nullptr;
+  return std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                               global_options().threads);
+}
+
+void check_surface_output(const std::string& path) {
+  const std::string ext = io::mesh_extension(path);
+  if (ext != ".off" && ext != ".obj" && ext != ".ply" && ext != ".stl")
+    throw Error(path, fmt::format("unsupported output format '{}' (expected .off, .obj, .ply, .stl)", ext));
+}
+
+void check_volume_output(const std::string& path) {
+  const std::string ext = io::mesh_extension(path);
+  if (ext != ".mesh" && ext != ".node")
+    throw Error(path, fmt::format("unsupported volume mesh format '{}' (expected .mesh or .node)", ext));
+}
+
+namespace {
+bool progress_line_open = false;
+}
+
+std::function<bool(const solve::IterationInfo&)> solver_progress(int max_iterations) {
+  return [max_iterations](const solve::IterationInfo& it) {
+    if (global_options().quiet) return true;
+    if (global_options().verbose > 0) {
+      std::fprintf(stderr, "iter %4d  energy %.10g  violation %.2e  optimality %.2e  %.1f s\n", it.iteration,
+                   it.energy, it.constraint_violation, it.optimality, it.seconds);
+    } else if (show_progress()) {
+      std::fprintf(stderr, "\rsolving: iteration %d/%d  energy %.8g  violation %.1e  %.1f s   ", it.iteration,
+                   max_iterations, it.energy, it.constraint_violation, it.seconds);
+      std::fflush(stderr);
+      progress_line_open = true;
+    }
+    return true;
+  };
+}
+
+void end_progress() {
+  if (progress_line_open) std::fprintf(stderr, "\n");
+  progress_line_open = false;
+}
+
+}  // namespace unfold::cli

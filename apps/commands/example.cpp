@@ -1,0 +1,54 @@
+// unfold example: generate the built-in articulated shape and unfold it (the README's first command).
+#include <fmt/format.h>
+
+#include <chrono>
+#include <filesystem>
+
+#include "cli_common.hpp"
+#include "pose_settings.hpp"
+#include "unfold/example/articulated_shape.hpp"
+#include "unfold/io/mesh_io.hpp"
+
+namespace unfold::cli {
+
+void add_example_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("example", "unfold the built-in articulated example shape");
+  struct Args {
+    std::string out_dir = "example-out";
+    example::ArticulatedShapeOptions shape;
+    PoseSettings settings;
+    bool generate_only = false;
+  };
+  auto args = std::make_shared<Args>();
+  cmd->add_option("-o,--out-dir", args->out_dir, "folder for input.off, canonical.off, report.json")
+      ->capture_default_str();
+  cmd->add_option("--vertices", args->shape.target_vertices, "approximate surface vertex count")
+      ->capture_default_str()
+      ->check(CLI::Range(200, 200000));
+  cmd->add_option("--pose", args->shape.pose_seed, "pose seed (0 = straight limbs)")->capture_default_str();
+  cmd->add_option("--bend", args->shape.bend, "joint bending 0..1")->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  cmd->add_flag("--generate-only", args->generate_only, "write input.off and stop");
+  add_pose_options(*cmd, args->settings);
+  cmd->callback([args] {
+    const auto start = std::chrono::steady_clock::now();
+    const auto limit = apply_thread_limit();
+    Eigen::MatrixXd V;
+    Eigen::MatrixXi F;
+    example::articulated_shape(args->shape, V, F);
+    const std::filesystem::path dir(args->out_dir);
+    std::filesystem::create_directories(dir);
+    io::write_surface(dir / "input.off", V, F);
+    if (args->generate_only) return;
+    const solve::CanonicalPoseResult r = run_canonical_pose(V, F, args->settings);
+    io::write_surface(dir / "canonical.off", r.V, F);
+    const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    write_json((dir / "report.json").string(), pose_report((dir / "input.off").string(), args->settings, F, r, total));
+    if (!global_options().quiet)
+      std::printf("%s: %lld vertices, %lld tets, %s in %d iterations, stretch %.1f %%, max volume error %.1e, %.1f s\n",
+                  (dir / "canonical.off").c_str(), static_cast<long long>(V.rows()),
+                  static_cast<long long>(r.T.rows()), r.solve.converged ? "converged" : "NOT converged",
+                  r.solve.iterations, r.stretch_percent, r.max_relative_volume_error, total);
+  });
+}
+
+}  // namespace unfold::cli

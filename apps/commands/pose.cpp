@@ -1,0 +1,120 @@
+// unfold pose IN -o OUT: the detail-preserving canonical pose of a surface mesh.
+#include <fmt/format.h>
+
+#include <chrono>
+
+#include "cli_common.hpp"
+#include "pose_settings.hpp"
+#include "unfold/common/error.hpp"
+#include "unfold/energy/unfolding_problem.hpp"
+#include "unfold/io/mesh_io.hpp"
+
+namespace unfold::cli {
+
+void add_pose_options(CLI::App& cmd, PoseSettings& s) {
+  auto& o = s.options;
+  cmd.add_option("--alpha", o.alpha, "edge-spring weight of Eq. 4 (larger keeps details stiffer, stretches less)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd.add_option("--solver", o.solver, "solver: ipopt (interior point, the reference)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"ipopt"}));
+  cmd.add_option("--max-iterations", o.solve.max_iterations, "solver iteration limit")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd.add_option("--tolerance", o.solve.optimality_tolerance, "first-order optimality tolerance")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd.add_option("--quality", o.tet.quality, "TetGen radius-edge bound for the tet mesh (0 = none, like the paper)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cmd.add_option("--max-tet-volume", o.tet.max_volume_fraction,
+                 "largest tet volume as a fraction of the enclosed volume (0 = no limit)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cmd.add_flag("--no-repair", [&o](std::int64_t) { o.tet.repair = false; },
+               "fail on self-intersecting, open or non-manifold input instead of repairing it");
+}
+
+solve::CanonicalPoseResult run_canonical_pose(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, PoseSettings& s) {
+  s.options.solve.verbosity = global_options().verbose > 1 ? 2 : 0;
+  s.options.solve.on_iteration = solver_progress(s.options.solve.max_iterations);
+  s.options.tet.verbose = global_options().verbose > 1;
+  solve::CanonicalPoseResult r = solve::canonical_pose(V, F, s.options);
+  end_progress();
+  info(fmt::format("tetrahedralized ({}): {} vertices, {} tets in {:.2f} s", r.tet_path, r.V_tets.rows(), r.T.rows(),
+                   r.seconds_tetrahedralize));
+  info(fmt::format("solved: {} after {} iterations in {:.2f} s", r.solve.status, r.solve.iterations, r.seconds_solve));
+  if (!r.solve.converged)
+    warn(fmt::format("the solver did not converge ({}) after {} iterations; the output is its last iterate",
+                     r.solve.status, r.solve.iterations));
+  if (r.inverted_tets > 0) warn(fmt::format("{} tets are inverted in the result", r.inverted_tets));
+  if (r.vertices_outside_tets > 0)
+    warn(fmt::format("{} surface vertices belong to no tet and were left in place", r.vertices_outside_tets));
+  return r;
+}
+
+nlohmann::json pose_report(const std::string& input, const PoseSettings& s, const Eigen::MatrixXi& F,
+                           const solve::CanonicalPoseResult& r, double seconds_total) {
+  nlohmann::json j;
+  j["input"] = input;
+  j["method"] = s.method;
+  j["solver"] = s.options.solver;
+  j["alpha"] = s.options.alpha;
+  j["alpha_calibration"] = energy::kAlphaCalibration;
+  j["surface"] = {{"vertices", r.V.rows()}, {"faces", F.rows()}};
+  j["volume"] = {{"vertices", r.V_tets.rows()},
+                 {"tets", r.T.rows()},
+                 {"path", r.tet_path},
+                 {"quality", s.options.tet.quality},
+                 {"repaired_vertices", r.repaired_vertices},
+                 {"max_repair_displacement", r.max_repair_displacement},
+                 {"surface_vertices_outside_tets", r.vertices_outside_tets}};
+  j["energy"] = {{"initial", r.solve.energy_initial}, {"final", r.solve.energy_final}};
+  j["iterations"] = r.solve.iterations;
+  j["converged"] = r.solve.converged;
+  j["status"] = r.solve.status;
+  j["tolerances"] = {{"optimality", s.options.solve.optimality_tolerance},
+                     {"constraint", s.options.solve.constraint_tolerance}};
+  j["constraints"] = {{"max_relative_volume_error", r.max_relative_volume_error},
+                      {"min_tet_volume_over_eps", r.min_tet_volume_over_eps},
+                      {"inverted_tets", r.inverted_tets}};
+  j["stretch_percent"] = r.stretch_percent;
+  j["seconds"] = {{"tetrahedralize", r.seconds_tetrahedralize}, {"solve", r.seconds_solve}, {"total", seconds_total}};
+  j["peak_rss_mb"] = peak_rss_mb();
+  return j;
+}
+
+void add_pose_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("pose", "compute the detail-preserving canonical pose of a surface mesh");
+  struct Args {
+    std::string input, output, report, tets_out;
+    PoseSettings settings;
+  };
+  auto args = std::make_shared<Args>();
+  cmd->add_option("input", args->input, "surface mesh (.off .obj .ply .stl, optionally .gz/.xz)")->required();
+  cmd->add_option("-o,--output", args->output, "canonical pose, same vertices in the same order")->required();
+  cmd->add_option("--report", args->report, "write a JSON report");
+  cmd->add_option("--tets-out", args->tets_out, "write the unfolded tet mesh (.mesh or .node)");
+  cmd->add_option("--method", args->settings.method, "canonical form: unfold (this paper)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"unfold"}));
+  add_pose_options(*cmd, args->settings);
+  cmd->callback([args] {
+    const auto start = std::chrono::steady_clock::now();
+    const auto limit = apply_thread_limit();
+    // Fail on a bad output name before spending minutes on the solve.
+    check_surface_output(args->output);
+    if (!args->tets_out.empty()) check_volume_output(args->tets_out);
+    const io::SurfaceMesh mesh = io::read_surface(args->input);
+    const solve::CanonicalPoseResult r = run_canonical_pose(mesh.V, mesh.F, args->settings);
+    io::write_surface(args->output, r.V, mesh.F);
+    if (!args->tets_out.empty()) io::write_tet_mesh(args->tets_out, {r.V_tets, r.T, {}});
+    const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (!args->report.empty()) write_json(args->report, pose_report(args->input, args->settings, mesh.F, r, total));
+    info(fmt::format("stretch {:.1f} %, max relative volume error {:.2e}, total {:.1f} s", r.stretch_percent,
+                     r.max_relative_volume_error, total));
+  });
+}
+
+}  // namespace unfold::cli

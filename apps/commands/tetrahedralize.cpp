@@ -1,0 +1,60 @@
+// unfold tetrahedralize IN -o OUT.mesh: the volume mesh the unfolding works on.
+#include <fmt/format.h>
+
+#include <chrono>
+
+#include "cli_common.hpp"
+#include "unfold/io/mesh_io.hpp"
+#include "unfold/tet/tetrahedralize.hpp"
+
+namespace unfold::cli {
+
+void add_tetrahedralize_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("tetrahedralize", "tetrahedralize the volume of a closed surface, keeping its vertices");
+  struct Args {
+    std::string input, output, report;
+    tet::TetrahedralizeOptions options;
+  };
+  auto args = std::make_shared<Args>();
+  cmd->add_option("input", args->input, "surface mesh (.off .obj .ply .stl, optionally .gz/.xz)")->required();
+  cmd->add_option("-o,--output", args->output, "tet mesh (.mesh or .node/.ele)")->required();
+  cmd->add_option("--report", args->report, "write a JSON report");
+  cmd->add_option("--quality", args->options.quality, "radius-edge quality bound (0 = none)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--max-tet-volume", args->options.max_volume_fraction,
+                  "largest tet volume as a fraction of the enclosed volume (0 = no limit)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--no-repair", [args](std::int64_t) { args->options.repair = false; },
+                "fail on self-intersecting, open or non-manifold input instead of repairing it");
+  cmd->callback([args] {
+    const auto start = std::chrono::steady_clock::now();
+    check_volume_output(args->output);
+    const io::SurfaceMesh mesh = io::read_surface(args->input);
+    args->options.verbose = global_options().verbose > 1;
+    const auto t0 = std::chrono::steady_clock::now();
+    const tet::TetrahedralizeResult r = tet::tetrahedralize(mesh.V, mesh.F, args->options);
+    const double seconds_tet = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    io::write_tet_mesh(args->output, {r.V, r.T, mesh.F});
+    const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    info(fmt::format("{}: {} vertices, {} tets via {} in {:.2f} s", args->input, r.V.rows(), r.T.rows(), r.path,
+                     seconds_tet));
+    if (!args->report.empty()) {
+      nlohmann::json j;
+      j["input"] = args->input;
+      j["surface"] = {{"vertices", mesh.V.rows()}, {"faces", mesh.F.rows()}};
+      j["volume"] = {{"vertices", r.V.rows()},
+                     {"tets", r.T.rows()},
+                     {"path", r.path},
+                     {"quality", args->options.quality},
+                     {"repaired_vertices", r.repaired_vertices},
+                     {"max_repair_displacement", r.max_repair_displacement}};
+      j["seconds"] = {{"tetrahedralize", seconds_tet}, {"total", total}};
+      j["peak_rss_mb"] = peak_rss_mb();
+      write_json(args->report, j);
+    }
+  });
+}
+
+}  // namespace unfold::cli

@@ -1,0 +1,7 @@
+#!/usr/bin/env bash
+# Set-up, build, then unfold the built-in articulated example into example-out/:
+# input.off, canonical.off and report.json.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/build.sh
+./build/unfold example -o example-out "$@"

@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Unfolds the reference meshes with the default settings (`unfold pose`, Ipopt) and prints the
+# README's reference table. Reports and outputs go to build/reference/.
+# Usage: scripts/reference_table.sh [--jobs J] [-- extra unfold pose options]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+jobs=1
+extra=()
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --jobs) jobs=$2; shift 2 ;;
+    --) shift; extra=("$@"); break ;;
+    *) echo "unknown argument $1" >&2; exit 2 ;;
+  esac
+done
+data=../shared/data
+out=build/reference
+mkdir -p "$out"
+inputs=()
+build/unfold example --generate-only -o "$out/example3k" --vertices 3000 -q && inputs+=("$out/example3k/input.off")
+for f in scape/mesh000.off.xz mcgill_articulated/b177.obj.xz mcgill_articulated/b60.obj.xz mcgill_articulated/b95.obj.xz; do
+  if [ -f "$data/$f" ]; then inputs+=("$data/$f"); else echo "skip: $data/$f not found" >&2; fi
+done
+export out
+printf '%s\n' "${inputs[@]}" | xargs -P "$jobs" -I{} sh -c \
+  'n=$(basename "$(dirname {})")_$(basename {} | cut -d. -f1); build/unfold pose -q {} -o "$out/$n.off" --report "$out/$n.json" '"${extra[*]:-}"' || echo "{} failed" >&2'
+reports=()
+for f in "${inputs[@]}"; do
+  n=$(basename "$(dirname "$f")")_$(basename "$f" | cut -d. -f1)
+  [ -f "$out/$n.json" ] && reports+=("$out/$n.json")
+done
+build/report_table "${reports[@]}"

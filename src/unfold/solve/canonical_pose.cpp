@@ -1,0 +1,68 @@
+#include "unfold/solve/canonical_pose.hpp"
+
+#include <fmt/format.h>
+
+#include <chrono>
+
+#include "unfold/common/error.hpp"
+#include "unfold/energy/unfolding_problem.hpp"
+#include "unfold/metrics/surface_measures.hpp"
+#include "unfold/solve/ipopt_solver.hpp"
+
+namespace unfold::solve {
+namespace {
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+}  // namespace
+
+CanonicalPoseResult canonical_pose(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
+                                   const CanonicalPoseOptions& options) {
+  if (options.solver != "ipopt") throw Error(fmt::format("unknown solver '{}' (expected ipopt)", options.solver));
+  CanonicalPoseResult out;
+  auto t0 = std::chrono::steady_clock::now();
+  tet::TetrahedralizeResult tets = tet::tetrahedralize(V, F, options.tet);
+  out.seconds_tetrahedralize = seconds_since(t0);
+  out.tet_path = tets.path;
+  out.max_repair_displacement = tets.max_repair_displacement;
+  out.repaired_vertices = tets.repaired_vertices;
+  out.T = tets.T;
+
+  // Vertices of the tet mesh that no tet uses (unreferenced input vertices) are not part of the
+  // elastic body: solve on the used ones and leave the others in place.
+  const Eigen::Index n_all = tets.V.rows();
+  std::vector<int> compact(n_all, -1);
+  int used = 0;
+  for (Eigen::Index t = 0; t < tets.T.rows(); ++t)
+    for (int k = 0; k < 4; ++k) compact[tets.T(t, k)] = 0;
+  std::vector<int> original;
+  for (Eigen::Index i = 0; i < n_all; ++i)
+    if (compact[i] == 0) {
+      compact[i] = used++;
+      original.push_back(static_cast<int>(i));
+    }
+  for (Eigen::Index i = 0; i < V.rows(); ++i) out.vertices_outside_tets += compact[i] < 0;
+  Eigen::MatrixXd V_used(used, 3);
+  for (int i = 0; i < used; ++i) V_used.row(i) = tets.V.row(original[i]);
+  Eigen::MatrixXi T_used(tets.T.rows(), 4);
+  for (Eigen::Index t = 0; t < tets.T.rows(); ++t)
+    for (int k = 0; k < 4; ++k) T_used(t, k) = compact[tets.T(t, k)];
+
+  const energy::UnfoldingProblem problem(V_used, T_used, options.alpha);
+  t0 = std::chrono::steady_clock::now();
+  out.solve = solve_with_ipopt(problem, options.solve);
+  out.seconds_solve = seconds_since(t0);
+  const auto report = problem.check_constraints(out.solve.x);
+  out.max_relative_volume_error = report.max_relative_volume_error;
+  out.min_tet_volume_over_eps = report.min_tet_volume_over_eps;
+  out.inverted_tets = report.inverted_tets;
+
+  const Eigen::MatrixXd X = problem.positions(out.solve.x);
+  out.V_tets = tets.V;
+  for (int i = 0; i < used; ++i) out.V_tets.row(original[i]) = X.row(i);
+  out.V = out.V_tets.topRows(V.rows());
+  out.stretch_percent = metrics::stretch_percent(V, out.V, F);
+  return out;
+}
+
+}  // namespace unfold::solve

@@ -1,0 +1,39 @@
+#pragma once
+// The whole canonical-pose pipeline of Sec. 3 on a triangle surface: tetrahedralize, build the
+// unfolding problem, solve, and return the unfolded surface with its diagnostics.
+#include <Eigen/Core>
+#include <string>
+
+#include "unfold/solve/solve_options.hpp"
+#include "unfold/tet/tetrahedralize.hpp"
+
+namespace unfold::solve {
+
+struct CanonicalPoseOptions {
+  double alpha = 5000.0;  ///< edge-spring weight of Eq. 4 (the paper's default)
+  std::string solver = "ipopt";
+  tet::TetrahedralizeOptions tet;
+  SolveOptions solve;
+};
+
+struct CanonicalPoseResult {
+  Eigen::MatrixXd V;       ///< n x 3 canonical pose of the input surface vertices, same order
+  Eigen::MatrixXd V_tets;  ///< canonical pose of the whole tet mesh (surface vertices first)
+  Eigen::MatrixXi T;       ///< the tet mesh used
+  std::string tet_path;    ///< which tetrahedralization path was taken
+  double max_repair_displacement = 0;
+  int repaired_vertices = 0;
+  int vertices_outside_tets = 0;  ///< surface vertices in no tet: left where they were
+  SolveResult solve;
+  double max_relative_volume_error = 0, min_tet_volume_over_eps = 0;
+  int inverted_tets = 0;
+  double stretch_percent = 0;  ///< Eq. 7 with edge-graph geodesics
+  double seconds_tetrahedralize = 0, seconds_solve = 0;
+};
+
+/// Canonical pose of the surface (V: n x 3, F: m x 3). Throws unfold::Error on bad input or a
+/// failed stage; a solver that does not converge returns with solve.converged = false.
+CanonicalPoseResult canonical_pose(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
+                                   const CanonicalPoseOptions& options = {});
+
+}  // namespace unfold::solve
