@@ -49,5 +49,8 @@ void check_volume_output(const std::string& path);
 void add_pose_command(CLI::App& app);
 void add_tetrahedralize_command(CLI::App& app);
 void add_example_command(CLI::App& app);
+void add_evaluate_command(CLI::App& app);
+void add_render_command(CLI::App& app);
+void add_correspond_command(CLI::App& app);
 
 }  // namespace unfold::cli

@@ -18,6 +18,9 @@ int main(int argc, char** argv) {
   add_pose_command(app);
   add_tetrahedralize_command(app);
   add_example_command(app);
+  add_evaluate_command(app);
+  add_render_command(app);
+  add_correspond_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -8,6 +8,7 @@
 #include "pose_settings.hpp"
 #include "unfold/example/articulated_shape.hpp"
 #include "unfold/io/mesh_io.hpp"
+#include "unfold/render/render.hpp"
 
 namespace unfold::cli {
 
@@ -20,7 +21,7 @@ void add_example_command(CLI::App& app) {
     bool generate_only = false;
   };
   auto args = std::make_shared<Args>();
-  cmd->add_option("-o,--out-dir", args->out_dir, "folder for input.off, canonical.off, report.json")
+  cmd->add_option("-o,--out-dir", args->out_dir, "folder for input.off, canonical.off, report.json, before_after.png")
       ->capture_default_str();
   cmd->add_option("--vertices", args->shape.target_vertices, "approximate surface vertex count")
       ->capture_default_str()
@@ -41,6 +42,7 @@ void add_example_command(CLI::App& app) {
     if (args->generate_only) return;
     const solve::CanonicalPoseResult r = run_canonical_pose(V, F, args->settings);
     io::write_surface(dir / "canonical.off", r.V, F);
+    render::write_before_after_png((dir / "before_after.png").string(), V, r.V, F);
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     write_json((dir / "report.json").string(), pose_report((dir / "input.off").string(), args->settings, F, r, total));
     if (!global_options().quiet)

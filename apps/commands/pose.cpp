@@ -16,9 +16,10 @@ void add_pose_options(CLI::App& cmd, PoseSettings& s) {
   cmd.add_option("--alpha", o.alpha, "edge-spring weight of Eq. 4 (larger keeps details stiffer, stretches less)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  cmd.add_option("--solver", o.solver, "solver: ipopt (interior point, the reference)")
+  cmd.add_option("--solver", o.solver,
+                 "solver: ipopt (interior point, the reference) or alm (augmented Lagrangian + preconditioned L-BFGS, experimental)")
       ->capture_default_str()
-      ->check(CLI::IsMember({"ipopt"}));
+      ->check(CLI::IsMember({"ipopt", "alm"}));
   cmd.add_option("--max-iterations", o.solve.max_iterations, "solver iteration limit")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
@@ -37,7 +38,7 @@ void add_pose_options(CLI::App& cmd, PoseSettings& s) {
 }
 
 solve::CanonicalPoseResult run_canonical_pose(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, PoseSettings& s) {
-  s.options.solve.verbosity = global_options().verbose > 1 ? 2 : 0;
+  s.options.solve.verbosity = global_options().verbose;
   s.options.solve.on_iteration = solver_progress(s.options.solve.max_iterations);
   s.options.tet.verbose = global_options().verbose > 1;
   solve::CanonicalPoseResult r = solve::canonical_pose(V, F, s.options);

@@ -303,7 +303,7 @@ TEST(Tetrahedralize, OpenSurfaceErrorsWithoutRepairAndIsClosedWithRepair) {
     ADD_FAILURE() << "expected an error";
   } catch (const unfold::Error& e) {
     EXPECT_NE(std::string(e.what()).find("open surface: 3 boundary edges"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("--repair"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("--no-repair"), std::string::npos) << e.what();
   }
   const auto r = unfold::tet::tetrahedralize(V, F);
   expect_valid(V, r);

@@ -207,8 +207,6 @@ class UnfoldingTnlp final : public Ipopt::TNLP {
     info.constraint_violation = inf_pr;
     info.optimality = inf_du;
     info.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-    if (o_.verbosity == 1)
-      std::fprintf(stderr, "ipopt %4d  E %.9g  viol %.2e  opt %.2e  %.1fs\n", iter, obj, inf_pr, inf_du, info.seconds);
     return o_.on_iteration ? o_.on_iteration(info) : true;
   }
 

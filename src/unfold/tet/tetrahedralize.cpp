@@ -715,7 +715,7 @@ TetrahedralizeResult tetrahedralize(const Eigen::MatrixXd& V, const Eigen::Matri
     if (es.nonmanifold > 0)
       what << (es.boundary > 0 ? ", " : "") << "non-manifold surface: " << es.nonmanifold
            << " edges shared by more than two faces";
-    if (!options.repair) throw Error(what.str() + "; use --repair to close or fill");
+    if (!options.repair) throw Error(what.str() + "; rerun without --no-repair to close or fill it");
     pb.log(what.str());
   }
   const double vol = divergence_volume(W, G);
@@ -757,12 +757,12 @@ TetrahedralizeResult tetrahedralize(const Eigen::MatrixXd& V, const Eigen::Matri
   } else if (!options.repair) {
     std::ostringstream what;
     what << "self-intersecting surface: " << res.intersecting_pairs << " intersecting face pairs, "
-         << res.degenerate_faces << " degenerate faces; use --repair to fix";
+         << res.degenerate_faces << " degenerate faces; rerun without --no-repair to repair it";
     throw Error(what.str());
   } else {
     failed("tetgen", closed ? "surface self-intersects" : "surface is open");
   }
-  if (!options.repair) throw Error("tetrahedralize failed: " + res.attempts.back() + "; use --repair to fix");
+  if (!options.repair) throw Error("tetrahedralize failed: " + res.attempts.back() + "; rerun without --no-repair to repair it");
 
   // (2) close holes, remove intersections by local smoothing, then TetGen.
   {

@@ -23,7 +23,7 @@ struct TetrahedralizeResult {
   Eigen::MatrixXd V;
   /// k x 4, positively oriented tets.
   Eigen::MatrixXi T;
-  /// Which path produced the mesh: "tetgen", "tetgen-after-repair", ... (see the .cpp).
+  /// Which path produced the mesh: "tetgen", "tetgen-after-repair" or "delaunay-winding".
   std::string path;
   /// Largest distance a surface vertex was moved by a repair (file units), 0 when none.
   double max_repair_displacement = 0.0;
@@ -50,20 +50,23 @@ struct TetrahedralizeResult {
 
 /// Tetrahedralizes the volume enclosed by the surface (V: n x 3, F: m x 3).
 ///
-/// Path chain (result.path names the one that produced the mesh):
-///  1. "tetgen": TetGen -pYJ on the input as given (faces that repeat a vertex index dropped),
-///     when the surface has no intersecting or degenerate faces.
-///  2. "tetgen-after-repair" (options.repair only): holes closed with faces on existing
-///     vertices, then intersecting/degenerate faces removed by local Laplacian smoothing of
-///     their vertices (growing k-ring), then TetGen. Moves few vertices by a small amount.
-///  3. "delaunay-winding" (options.repair only, last resort): Delaunay tetrahedralization of
-///     the vertices, tets kept whose centroid generalized winding number is > 0.5, plus for
-///     every vertex left out the incident tet of largest winding number. Boundary may differ
-///     from the input surface but uses only input vertices.
+/// Path chain (result.path names the one that produced the mesh; result.attempts logs each):
+///  1. "tetgen": TetGen -pYJ (plus -q/-a when asked) on the input as given (faces repeating a
+///     vertex index dropped), when an exact test (CGAL) finds no intersecting or degenerate
+///     faces and the surface is closed. On the 506 benchmark meshes this is the case for exactly
+///     the 389 on which plain TetGen -pY succeeds.
+///  2. "tetgen-after-repair" (options.repair only): duplicated faces dropped, boundary seams of
+///     coincident vertices welded and holes closed with faces on existing vertices (no new
+///     vertices); then intersecting/degenerate faces removed by moving the vertices near them:
+///     rounds of umbrella (uniform Laplacian) smoothing of the k-ring of the defect vertices,
+///     trying steps of 1/16 .. 1/2 and stopping at the first that leaves no defect; tangential
+///     smoothing first (untangles fold-overs without shrinking), then from the original positions
+///     full smoothing with growing k (separates touching parts). Then TetGen as in 1.
+///  3. "delaunay-winding" (options.repair only, last resort): see tetrahedralize_by_winding_number.
 /// Every result has positively oriented tets (det[b-a, c-a, d-a] > 0) and no Steiner point on
-/// the boundary. Without options.repair an open or non-manifold surface, or one TetGen rejects,
-/// is an error. TetGen runs in a forked child process (TetGen 1.5 can crash after an error);
-/// a crash or a run longer than 30 minutes counts as a failed path.
+/// the boundary (checked). Without options.repair an open, non-manifold or self-intersecting
+/// surface is an error. TetGen runs in a forked child process (TetGen 1.5 crashes with SIGSEGV
+/// after reporting intersecting facets); a crash or a run longer than 30 minutes is a failed path.
 /// Throws unfold::Error when no path succeeds.
 TetrahedralizeResult tetrahedralize(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
                                     const TetrahedralizeOptions& options = {});

@@ -1,0 +1,132 @@
+// unfold evaluate ORIGINAL CANONICAL: the measures of Sec. 4.2.2 for a canonical pose: stretch S
+// (Eq. 7, along edges and with heat-method geodesics), geodesic error A (Eq. 8) and extents.
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cstdio>
+
+#include "cli_common.hpp"
+#include "unfold/common/error.hpp"
+#include "unfold/geodesic/edge_graph_distance.hpp"
+#include "unfold/geodesic/farthest_point_sampling.hpp"
+#include "unfold/geodesic/heat_geodesics.hpp"
+#include "unfold/io/mesh_io.hpp"
+#include "unfold/metrics/geodesic_metrics.hpp"
+
+namespace unfold::cli {
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+nlohmann::json extent_json(const metrics::Extent& e) {
+  return {{"min", {e.min[0], e.min[1], e.min[2]}},
+          {"max", {e.max[0], e.max[1], e.max[2]}},
+          {"size", {e.size()[0], e.size()[1], e.size()[2]}},
+          {"diagonal", e.diagonal()}};
+}
+
+}  // namespace
+
+void add_evaluate_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "evaluate", "stretch S (Eq. 7) and geodesic error A (Eq. 8) of a canonical pose against its original");
+  struct Args {
+    std::string original, canonical, report;
+    int samples = 1000;
+    bool json = false;
+  };
+  auto args = std::make_shared<Args>();
+  cmd->add_option("original", args->original, "original surface (.off .obj .ply .stl, optionally .gz/.xz)")
+      ->required();
+  cmd->add_option("canonical", args->canonical, "its canonical pose: same vertices in the same order")->required();
+  cmd->add_option("--samples", args->samples,
+                  "farthest-point samples of the original for Eq. 8 (all vertices if the surface has fewer)")
+      ->capture_default_str()
+      ->check(CLI::Range(2, 1000000));
+  cmd->add_option("--report", args->report, "write the results as a JSON report");
+  cmd->add_flag("--json", args->json, "print the JSON report on stdout instead of the table");
+  cmd->callback([args] {
+    const auto start = std::chrono::steady_clock::now();
+    const auto limit = apply_thread_limit();
+    const io::SurfaceMesh original = io::read_surface(args->original);
+    const io::SurfaceMesh canonical = io::read_surface(args->canonical);
+    if (original.V.rows() != canonical.V.rows())
+      throw Error(args->canonical, fmt::format("has {} vertices but the original {} has {}: a canonical pose keeps "
+                                               "the original's vertices in the original's order",
+                                               canonical.V.rows(), args->original, original.V.rows()));
+    if (original.F.rows() == 0) throw Error(args->original, "has no triangles");
+    if (canonical.F != original.F)
+      warn(fmt::format("{}: its faces differ from the original's; evaluating with the original's faces",
+                       args->canonical));
+    const Eigen::MatrixXi& F = original.F;
+
+    // Eq. 7 along edges.
+    auto t0 = std::chrono::steady_clock::now();
+    const double g0_edge = geodesic::edge_graph_diameter(original.V, F);
+    const double g1_edge = geodesic::edge_graph_diameter(canonical.V, F);
+    const double seconds_edge = seconds_since(t0);
+    // Eq. 7 with heat geodesics; the original's solver is reused for Eq. 8.
+    t0 = std::chrono::steady_clock::now();
+    const geodesic::HeatGeodesics heat_original(original.V, F);
+    const geodesic::DiameterEstimate g0 = geodesic::heat_geodesic_diameter(heat_original);
+    const geodesic::DiameterEstimate g1 = geodesic::heat_geodesic_diameter(geodesic::HeatGeodesics(canonical.V, F));
+    const double seconds_heat = seconds_since(t0);
+    const auto& comps = heat_original.components();
+    if (comps.count > 1 || comps.largest < 0 || comps.vertex_count[comps.largest] < original.V.rows())
+      info(fmt::format("{}: {} components; measuring the largest ({} of {} vertices)", args->original, comps.count,
+                       comps.largest < 0 ? 0 : comps.vertex_count[comps.largest], original.V.rows()));
+    // Eq. 8.
+    t0 = std::chrono::steady_clock::now();
+    const metrics::GeodesicErrorResult A = metrics::geodesic_error(heat_original, canonical.V, args->samples);
+    const double seconds_A = seconds_since(t0);
+
+    const metrics::Extent x0 = metrics::extent(original.V, F), x1 = metrics::extent(canonical.V, F);
+    auto stretch = [](double a, double b) { return a > 0 ? 100.0 * (b - a) / a : 0.0; };
+    const double s_edge = stretch(g0_edge, g1_edge), s_heat = stretch(g0.length, g1.length);
+
+    nlohmann::json j;
+    j["original"] = args->original;
+    j["canonical"] = args->canonical;
+    j["surface"] = {{"vertices", original.V.rows()},
+                    {"faces", F.rows()},
+                    {"components", comps.count},
+                    {"largest_component_vertices", comps.largest < 0 ? 0 : comps.vertex_count[comps.largest]}};
+    j["stretch_percent"] = {{"edge_graph", s_edge}, {"heat", s_heat}};
+    j["geodesic_diameter"] = {{"edge_graph", {{"original", g0_edge}, {"canonical", g1_edge}}},
+                              {"heat", {{"original", g0.length}, {"canonical", g1.length}}}};
+    j["geodesic_error"] = {{"A", A.value},
+                           {"samples", A.samples.size()},
+                           {"samples_requested", args->samples},
+                           {"sample_radius", A.sample_radius},
+                           {"geodesics", "heat"}};
+    j["extent"] = {{"original", extent_json(x0)}, {"canonical", extent_json(x1)}};
+    j["seconds"] = {{"stretch_edge_graph", seconds_edge},
+                    {"stretch_heat", seconds_heat},
+                    {"geodesic_error", seconds_A},
+                    {"total", seconds_since(start)}};
+    if (!args->report.empty()) write_json(args->report, j);
+    if (args->json) {
+      std::fputs((j.dump(2) + "\n").c_str(), stdout);
+      return;
+    }
+    auto size = [](const metrics::Extent& e) {
+      return fmt::format("{:.6g} x {:.6g} x {:.6g}  (diagonal {:.6g})", e.size()[0], e.size()[1], e.size()[2],
+                         e.diagonal());
+    };
+    std::string out;
+    out += fmt::format("{:<26}{}\n", "vertices", original.V.rows());
+    out += fmt::format("{:<26}{}\n", "faces", F.rows());
+    out += fmt::format("{:<26}{:.2f} %   (g0 {:.6g}, g1 {:.6g})\n", "stretch S (edge graph)", s_edge, g0_edge, g1_edge);
+    out += fmt::format("{:<26}{:.2f} %   (g0 {:.6g}, g1 {:.6g})\n", "stretch S (heat)", s_heat, g0.length, g1.length);
+    out += fmt::format("{:<26}{:.4f}   ({} samples)\n", "geodesic error A", A.value, A.samples.size());
+    out += fmt::format("{:<26}{}\n", "extent original", size(x0));
+    out += fmt::format("{:<26}{}\n", "extent canonical", size(x1));
+    std::fputs(out.c_str(), stdout);
+    info(fmt::format("edge graph {:.2f} s, heat diameters {:.2f} s, Eq. 8 {:.2f} s, total {:.2f} s", seconds_edge,
+                     seconds_heat, seconds_A, seconds_since(start)));
+  });
+}
+
+}  // namespace unfold::cli

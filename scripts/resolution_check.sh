@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Resolution independence of alpha: unfolds the built-in example shape (same pose) at a coarse
+# and a fine resolution and prints tets and stretch for each. Outputs in build/resolution/.
+# Usage: scripts/resolution_check.sh [COARSE_VERTICES FINE_VERTICES [POSE]]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+coarse=${1:-800}
+fine=${2:-7000}
+pose=${3:-3}
+out=build/resolution
+mkdir -p "$out"
+for n in "$coarse" "$fine"; do
+  build/unfold example -q -o "$out/v$n" --vertices "$n" --pose "$pose"
+done
+printf '%-10s %10s %8s %12s %10s\n' vertices tets converged stretch_% solve_s
+for n in "$coarse" "$fine"; do
+  build/report_table "$out/v$n/report.json" | tail -1 |
+    awk -F'|' -v n="$n" '{gsub(/ /,"",$3); gsub(/ /,"",$8); gsub(/ /,"",$13); gsub(/ /,"",$6); printf "%-10s %10s %8s %12s %10s\n", n, $3, $8, $13, $6}'
+done

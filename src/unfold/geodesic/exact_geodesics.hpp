@@ -1,0 +1,18 @@
+#pragma once
+// Exact polyhedral geodesic distances (CGAL::Surface_mesh_shortest_path, the Xin-Wang / MMP
+// family of window propagation on the piecewise-flat surface). Seconds per source at 10K
+// vertices: for checking the heat method, not for bulk use.
+#include <Eigen/Core>
+
+namespace unfold::geodesic {
+
+/// Distances from `source` to every vertex along the surface (not only along edges). Same
+/// conventions as the heat method (surface_components.hpp): +inf outside the source's component
+/// and for unreferenced vertices. Only the source's component is handed to CGAL; inconsistent
+/// orientations are fixed and non-manifold vertices split first (CGAL orient_polygon_soup). A split
+/// vertex stays one point of the surface: paths through it are found by one extra exact solve per
+/// split vertex and a Dijkstra over them (cost grows with their number). Triangles CGAL still
+/// rejects are left out. Throws unfold::Error on malformed input.
+Eigen::VectorXd exact_geodesic_distances(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, int source);
+
+}  // namespace unfold::geodesic

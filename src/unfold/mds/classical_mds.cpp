@@ -1,0 +1,65 @@
+#include "unfold/mds/classical_mds.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+
+#include "unfold/common/error.hpp"
+#include "unfold/mds/mds_detail.hpp"
+
+namespace unfold::mds {
+namespace detail {
+
+void normalize_column_signs(Eigen::MatrixXd& M) {
+  for (Eigen::Index c = 0; c < M.cols(); ++c) {
+    Eigen::Index best = 0;
+    for (Eigen::Index r = 1; r < M.rows(); ++r)
+      if (std::abs(M(r, c)) > std::abs(M(best, c))) best = r;
+    if (M.rows() > 0 && M(best, c) < 0) M.col(c) = -M.col(c);
+  }
+}
+
+CenteredEigen centered_top_eigenpairs(const Eigen::MatrixXd& D, int dims, const std::string& who) {
+  if (dims < 1) throw Error(who + ": dims must be at least 1");
+  if (D.rows() != D.cols()) throw Error(who + ": distance matrix must be square");
+  if (!D.allFinite()) throw Error(who + ": distance matrix has non-finite entries");
+  const Eigen::Index k = D.rows();
+  // Squared, symmetrized distances with a zero diagonal.
+  Eigen::MatrixXd B = 0.5 * (D + D.transpose());
+  B.diagonal().setZero();
+  B = B.array().square().matrix();
+  CenteredEigen out;
+  out.mean_squared = k > 0 ? Eigen::VectorXd(B.rowwise().mean()) : Eigen::VectorXd();
+  // Double centering: B = -1/2 J Delta J.
+  const double total_mean = k > 0 ? out.mean_squared.mean() : 0.0;
+  for (Eigen::Index j = 0; j < k; ++j)
+    for (Eigen::Index i = 0; i < k; ++i)
+      B(i, j) = -0.5 * (B(i, j) - out.mean_squared[i] - out.mean_squared[j] + total_mean);
+  out.values = Eigen::VectorXd::Zero(dims);
+  out.vectors = Eigen::MatrixXd::Zero(k, dims);
+  if (k == 0) return out;
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(B);
+  if (eig.info() != Eigen::Success) throw Error(who + ": eigensolver failed");
+  // Eigen sorts ascending; take the largest ones.
+  const int take = static_cast<int>(std::min<Eigen::Index>(dims, k));
+  for (int c = 0; c < take; ++c) {
+    out.values[c] = eig.eigenvalues()[k - 1 - c];
+    out.vectors.col(c) = eig.eigenvectors().col(k - 1 - c);
+  }
+  normalize_column_signs(out.vectors);
+  return out;
+}
+
+}  // namespace detail
+
+Eigen::MatrixXd classical_mds(const Eigen::MatrixXd& D, int dims) {
+  const detail::CenteredEigen e = detail::centered_top_eigenpairs(D, dims, "classical MDS");
+  // Eigenvalues below this are rounding noise of a zero (or negative) eigenvalue.
+  const double floor = 1e-12 * std::max(0.0, e.values.size() > 0 ? e.values[0] : 0.0);
+  Eigen::MatrixXd X = Eigen::MatrixXd::Zero(D.rows(), dims);
+  for (int c = 0; c < dims; ++c)
+    if (e.values[c] > floor && e.values[c] > 0) X.col(c) = std::sqrt(e.values[c]) * e.vectors.col(c);
+  return X;
+}
+
+}  // namespace unfold::mds

@@ -1,0 +1,70 @@
+#pragma once
+// MDS canonical forms of a mesh (the baselines of Sec. 2 and 4 of the paper): classical MDS and
+// least-squares MDS [Elad and Kimmel 2003], landmark MDS [de Silva and Tenenbaum 2002], of the
+// geodesic distances given by a callback. Keeps every input vertex, in order.
+#include <Eigen/Core>
+#include <string_view>
+
+#include "unfold/mds/source_distances.hpp"
+
+namespace unfold::mds {
+
+enum class MdsMethod { Classical, LeastSquares, Landmark };
+
+struct MdsOptions {
+  /// Size of the MDS point set. A component with at most this many vertices uses all of them
+  /// (dense distances); a larger one uses this many farthest-point samples. At least 4.
+  int samples = 1000;
+  /// LeastSquares: Guttman transforms at most (on the samples, and per vertex when placing the others)
+  int smacof_iterations = 300;
+  double smacof_tolerance = 1e-5;  ///< LeastSquares: relative stress change to stop at (both stages)
+  unsigned seed = 0;               ///< start of the farthest-point sampling
+};
+
+/// The MDS canonical form of the surface V (n x 3), F (m x 3): an n x 3 matrix whose row i is input
+/// vertex i, in the input's units (MDS preserves distances), centred at the origin.
+///
+/// The main component is embedded: the largest connected component of F (ties: the one holding
+/// the lowest vertex id), narrowed to the vertices at finite callback distance from a start vertex
+/// drawn with std::mt19937(seed) (so a solver that ignores degenerate faces and splits the
+/// component further is handled too; should the start reach at most half of it, up to 4 other
+/// starts are tried and the largest part kept).
+/// - MDS point set: all its vertices when it has <= samples of them, else `samples`
+///   farthest-point samples (farthest_point_samples, with the callback's distances).
+/// - Classical: classical_mds of the point set's distance matrix (symmetrized).
+///   Landmark: landmark MDS with the point set as landmarks. With the same point set the two
+///   coincide (classical MDS on landmarks + de Silva-Tenenbaum triangulation); pass a smaller
+///   `samples` for the few-landmark variant.
+///   LeastSquares: SMACOF on the point set's distance matrix, started from its classical MDS.
+/// - Every other vertex of the component is placed from its distances to the point set (an
+///   interpolation; the point set itself keeps its embedding): Classical and Landmark by the
+///   de Silva-Tenenbaum triangulation formula (landmark_mds); LeastSquares by
+///   triangulate_from_landmarks on the SMACOF embedding, then refined by smacof_out_of_sample (each
+///   vertex minimizes its own stress against the fixed samples, same iteration cap and tolerance as
+///   SMACOF): triangulation alone is not a least-squares fit, and places the other vertices worse
+///   than classical MDS does.
+/// - Frame: principal axes of the component's embedding (x = largest variance), the x and y signs
+///   making each axis' largest-magnitude coordinate positive, the z sign picked so that the form's
+///   handedness matches the input's (the mirror image that fits V better by a proper rigid motion).
+/// Other components (and vertices in no triangle) are not embedded: they are carried along rigidly
+/// by the best rigid motion taking the main component's input vertices onto its canonical form,
+/// so they keep their input shape and relative placement. Finally everything is translated so the
+/// mean of all n rows is 0. Deterministic for a given seed; no NaN.
+///
+/// The callback is called from largest-component vertices only: once per MDS point, plus once for
+/// the start (twice with sampling: farthest_point_samples draws the same start again).
+/// Time O(samples * (callback + n)) plus O(samples^3) for the eigensolver, plus for LeastSquares
+/// O(samples^2 + n * samples) per iteration; memory O(n * samples): no n x n matrix.
+/// Negative distances (numerical noise) count as 0.
+/// Throws unfold::Error on an empty mesh, out-of-range face indices, samples < 4, a callback
+/// result that is not an n-vector, or a non-finite distance inside the main component.
+Eigen::MatrixXd mds_canonical_form(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, MdsMethod method,
+                                   const SourceDistances& geodesics, const MdsOptions& options = {});
+
+/// "classical", "least-squares", "landmark".
+const char* to_string(MdsMethod method);
+
+/// Inverse of to_string; throws unfold::Error("unknown MDS method 'NAME'") otherwise.
+MdsMethod mds_method_from_string(std::string_view name);
+
+}  // namespace unfold::mds

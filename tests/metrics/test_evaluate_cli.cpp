@@ -1,0 +1,93 @@
+// `unfold evaluate`: JSON output, report file, and the vertex-count error.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "unfold/io/mesh_io.hpp"
+
+namespace {
+
+// Runs a shell command, returns stdout + stderr and sets the exit status.
+std::string run_command(const std::string& command, int& status) {
+  std::string out;
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  if (!pipe) {
+    status = -1;
+    return out;
+  }
+  std::array<char, 4096> buffer{};
+  size_t got;
+  while ((got = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) out.append(buffer.data(), got);
+  const int raw = pclose(pipe);
+  status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  return out;
+}
+
+void grid(int k, Eigen::MatrixXd& V, Eigen::MatrixXi& F) {
+  V.resize((k + 1) * (k + 1), 3);
+  F.resize(2 * k * k, 3);
+  for (int y = 0; y <= k; ++y)
+    for (int x = 0; x <= k; ++x) V.row(y * (k + 1) + x) << double(x) / k, double(y) / k, 0;
+  int f = 0;
+  for (int y = 0; y < k; ++y)
+    for (int x = 0; x < k; ++x) {
+      const int a = y * (k + 1) + x, b = a + 1, c = a + k + 1, d = c + 1;
+      F.row(f++) << a, b, d;
+      F.row(f++) << a, d, c;
+    }
+}
+
+}  // namespace
+
+TEST(GeodesicMetricsCli, EvaluatePrintsJsonWritesReportAndChecksVertexCounts) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("unfold_evaluate_test_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  Eigen::MatrixXd V, W;
+  Eigen::MatrixXi F, G;
+  grid(12, V, F);
+  grid(3, W, G);
+  const std::string original = (dir / "plane.off").string(), canonical = (dir / "plane_big.ply").string(),
+                    small = (dir / "small.obj").string(), report = (dir / "r.json").string();
+  unfold::io::write_surface(original, V, F);
+  unfold::io::write_surface(canonical, 1.1 * V, F);  // a uniformly stretched "canonical pose"
+  unfold::io::write_surface(small, W, G);
+  const std::string cli = UNFOLD_CLI_PATH;
+
+  int status = 0;
+  const std::string out =
+      run_command(cli + " evaluate " + original + " " + canonical + " --samples 40 --json --report " + report, status);
+  ASSERT_EQ(status, 0) << out;
+  const nlohmann::json j = nlohmann::json::parse(out);
+  EXPECT_NEAR(j["stretch_percent"]["heat"].get<double>(), 10.0, 1e-6);
+  EXPECT_NEAR(j["stretch_percent"]["edge_graph"].get<double>(), 10.0, 1e-6);
+  EXPECT_EQ(j["geodesic_error"]["samples"].get<int>(), 40);
+  // Same shape: only the heat error remains (0.045 on this coarse 13 x 13 grid).
+  EXPECT_LT(j["geodesic_error"]["A"].get<double>(), 0.08);
+  EXPECT_NEAR(j["extent"]["canonical"]["diagonal"].get<double>(), 1.1 * std::sqrt(2.0), 1e-9);
+  EXPECT_EQ(j["surface"]["vertices"].get<int>(), 169);
+  std::ifstream in(report);
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_EQ(nlohmann::json::parse(text.str()), j);
+
+  // The table on stdout.
+  const std::string table = run_command(cli + " evaluate " + original + " " + canonical + " --samples 40", status);
+  ASSERT_EQ(status, 0) << table;
+  EXPECT_NE(table.find("stretch S (heat)"), std::string::npos) << table;
+  EXPECT_NE(table.find("geodesic error A"), std::string::npos) << table;
+  EXPECT_NE(table.find("extent canonical"), std::string::npos) << table;
+
+  const std::string bad = run_command(cli + " evaluate " + original + " " + small, status);
+  EXPECT_NE(status, 0);
+  EXPECT_EQ(bad.rfind("unfold: error: " + small + ": has 16 vertices but the original " + original + " has 169", 0), 0u)
+      << bad;
+  EXPECT_EQ(std::count(bad.begin(), bad.end(), '\n'), 1) << bad;
+  fs::remove_all(dir);
+}
