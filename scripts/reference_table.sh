@@ -18,7 +18,7 @@ out=build/reference
 mkdir -p "$out"
 inputs=()
 build/unfold example --generate-only -o "$out/example3k" --vertices 3000 -q && inputs+=("$out/example3k/input.off")
-for f in scape/mesh000.off.xz mcgill_articulated/b177.obj.xz mcgill_articulated/b60.obj.xz mcgill_articulated/b95.obj.xz; do
+for f in mcgill_articulated/b177.obj.xz mcgill_articulated/b60.obj.xz scape/mesh000.off.xz; do
   if [ -f "$data/$f" ]; then inputs+=("$data/$f"); else echo "skip: $data/$f not found" >&2; fi
 done
 export out
