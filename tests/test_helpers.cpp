@@ -39,6 +39,25 @@ void cube_tet_mesh(int k, double jitter, Eigen::MatrixXd& V, Eigen::MatrixXi& T)
         }
 }
 
+void unit_square_grid(int k, Eigen::MatrixXd& V, Eigen::MatrixXi& F, bool alternate_diagonals) {
+  V.resize((k + 1) * (k + 1), 3);
+  F.resize(2 * k * k, 3);
+  for (int y = 0; y <= k; ++y)
+    for (int x = 0; x <= k; ++x) V.row(y * (k + 1) + x) << double(x) / k, double(y) / k, 0;
+  int f = 0;
+  for (int y = 0; y < k; ++y)
+    for (int x = 0; x < k; ++x) {
+      const int a = y * (k + 1) + x, b = a + 1, c = a + k + 1, d = c + 1;
+      if (!alternate_diagonals || (x + y) % 2 == 0) {
+        F.row(f++) << a, b, d;
+        F.row(f++) << a, d, c;
+      } else {
+        F.row(f++) << a, b, c;
+        F.row(f++) << b, d, c;
+      }
+    }
+}
+
 std::string shared_data_dir() {
 #ifdef UNFOLD_DATA_DIR
   if (std::filesystem::is_directory(UNFOLD_DATA_DIR)) return UNFOLD_DATA_DIR;

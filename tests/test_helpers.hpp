@@ -10,6 +10,11 @@ namespace unfold::testing {
 /// positively oriented; vertices jittered by `jitter` (fraction of a cell) with a fixed seed.
 void cube_tet_mesh(int k, double jitter, Eigen::MatrixXd& V, Eigen::MatrixXi& T);
 
+/// A flat triangulated unit square: (k+1)^2 vertices, vertex y*(k+1)+x at (x/k, y/k, 0), 2 k^2
+/// faces. Every cell is split along (x,y)-(x+1,y+1), or, with alternate_diagonals, the split
+/// direction alternates so the triangulation has no preferred direction.
+void unit_square_grid(int k, Eigen::MatrixXd& V, Eigen::MatrixXi& F, bool alternate_diagonals = false);
+
 /// Path of the shared benchmark data (../shared/data next to the repo), empty if absent.
 std::string shared_data_dir();
 

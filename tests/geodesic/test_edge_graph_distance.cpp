@@ -1,23 +1,11 @@
 #include <gtest/gtest.h>
 
+#include "test_helpers.hpp"
 #include "unfold/geodesic/edge_graph_distance.hpp"
 #include "unfold/metrics/surface_measures.hpp"
 
 namespace {
-// A flat grid of (k+1)^2 vertices on the unit square.
-void grid(int k, Eigen::MatrixXd& V, Eigen::MatrixXi& F) {
-  V.resize((k + 1) * (k + 1), 3);
-  F.resize(2 * k * k, 3);
-  for (int y = 0; y <= k; ++y)
-    for (int x = 0; x <= k; ++x) V.row(y * (k + 1) + x) << double(x) / k, double(y) / k, 0;
-  int f = 0;
-  for (int y = 0; y < k; ++y)
-    for (int x = 0; x < k; ++x) {
-      const int a = y * (k + 1) + x, b = a + 1, c = a + k + 1, d = c + 1;
-      F.row(f++) << a, b, d;
-      F.row(f++) << a, d, c;
-    }
-}
+void grid(int k, Eigen::MatrixXd& V, Eigen::MatrixXi& F) { unfold::testing::unit_square_grid(k, V, F); }
 }  // namespace
 
 TEST(EdgeGraphDistance, GridDistancesAreExactAlongAxes) {

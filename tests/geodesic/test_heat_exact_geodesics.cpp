@@ -2,6 +2,8 @@
 // and the behaviour on several components / unreferenced vertices / degenerate faces.
 #include <gtest/gtest.h>
 
+#include "test_helpers.hpp"
+
 #include <Eigen/Geometry>
 #include <cmath>
 #include <map>
@@ -17,26 +19,8 @@ namespace {
 using unfold::geodesic::exact_geodesic_distances;
 using unfold::geodesic::HeatGeodesics;
 
-// (k+1)^2 vertices on the unit square [0,1]^2, vertex y*(k+1)+x; diagonals alternate so the
-// triangulation has no preferred direction.
-void plane(int k, Eigen::MatrixXd& V, Eigen::MatrixXi& F) {
-  V.resize((k + 1) * (k + 1), 3);
-  F.resize(2 * k * k, 3);
-  for (int y = 0; y <= k; ++y)
-    for (int x = 0; x <= k; ++x) V.row(y * (k + 1) + x) << double(x) / k, double(y) / k, 0;
-  int f = 0;
-  for (int y = 0; y < k; ++y)
-    for (int x = 0; x < k; ++x) {
-      const int a = y * (k + 1) + x, b = a + 1, c = a + k + 1, d = c + 1;
-      if ((x + y) % 2 == 0) {
-        F.row(f++) << a, b, d;
-        F.row(f++) << a, d, c;
-      } else {
-        F.row(f++) << a, b, c;
-        F.row(f++) << b, d, c;
-      }
-    }
-}
+// Unit square grid whose split direction alternates, so no direction is preferred.
+void plane(int k, Eigen::MatrixXd& V, Eigen::MatrixXi& F) { unfold::testing::unit_square_grid(k, V, F, true); }
 
 // Unit icosphere: icosahedron subdivided `levels` times, vertices projected to the sphere.
 void icosphere(int levels, Eigen::MatrixXd& V, Eigen::MatrixXi& F) {
