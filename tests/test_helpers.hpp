@@ -15,6 +15,10 @@ void cube_tet_mesh(int k, double jitter, Eigen::MatrixXd& V, Eigen::MatrixXi& T)
 /// direction alternates so the triangulation has no preferred direction.
 void unit_square_grid(int k, Eigen::MatrixXd& V, Eigen::MatrixXi& F, bool alternate_diagonals = false);
 
+/// Unit icosphere: an icosahedron subdivided `levels` times (10 * 4^levels + 2 vertices), vertices
+/// projected to the unit sphere, faces outward.
+void unit_icosphere(int levels, Eigen::MatrixXd& V, Eigen::MatrixXi& F);
+
 /// Path of the shared benchmark data (../shared/data next to the repo), empty if absent.
 std::string shared_data_dir();
 

@@ -1,6 +1,8 @@
 // Tests of the offscreen renderer (src/unfold/render): coverage, background, panels, scale,
 // shading sanity, PNG round trip through libpng, determinism, errors, and the CLI command.
 #include <gtest/gtest.h>
+
+#include "test_helpers.hpp"
 #include <png.h>
 #include <tbb/global_control.h>
 #include <unistd.h>
@@ -29,37 +31,8 @@ namespace {
 
 /// Icosphere of radius r centred at c: 10 * 4^level + 2 vertices, outward oriented.
 void icosphere(int level, double r, const Eigen::Vector3d& c, Eigen::MatrixXd& V, Eigen::MatrixXi& F) {
-  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
-  std::vector<Eigen::Vector3d> P = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                                    {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
-  std::vector<Eigen::Vector3i> T = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
-                                    {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
-                                    {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
-                                    {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
-  for (auto& p : P) p.normalize();
-  for (int l = 0; l < level; ++l) {
-    std::map<std::pair<int, int>, int> mid;
-    auto midpoint = [&](int a, int b) {
-      const auto key = std::minmax(a, b);
-      auto it = mid.find(key);
-      if (it != mid.end()) return it->second;
-      P.push_back((P[a] + P[b]).normalized());
-      return mid[key] = static_cast<int>(P.size()) - 1;
-    };
-    std::vector<Eigen::Vector3i> T2;
-    for (const auto& f : T) {
-      const int a = midpoint(f[0], f[1]), b = midpoint(f[1], f[2]), d = midpoint(f[2], f[0]);
-      T2.push_back({f[0], a, d});
-      T2.push_back({f[1], b, a});
-      T2.push_back({f[2], d, b});
-      T2.push_back({a, b, d});
-    }
-    T = std::move(T2);
-  }
-  V.resize(static_cast<Eigen::Index>(P.size()), 3);
-  F.resize(static_cast<Eigen::Index>(T.size()), 3);
-  for (std::size_t i = 0; i < P.size(); ++i) V.row(static_cast<Eigen::Index>(i)) = (c + r * P[i]).transpose();
-  for (std::size_t i = 0; i < T.size(); ++i) F.row(static_cast<Eigen::Index>(i)) = T[i].transpose();
+  unfold::testing::unit_icosphere(level, V, F);
+  V = ((r * V).rowwise() + c.transpose()).eval();
 }
 
 /// An axis-aligned box [0,a] x [0,b] x [0,c] as 12 outward triangles.

@@ -2,6 +2,8 @@
 // of the input surface reproduced, repair paths on defective input and on real data.
 #include <gtest/gtest.h>
 
+#include "test_helpers.hpp"
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
@@ -26,35 +28,7 @@ using unfold::tet::TetrahedralizeResult;
 using Face = std::array<int, 3>;
 
 // Subdivided icosahedron projected on the unit sphere, outward faces.
-void icosphere(int levels, Eigen::MatrixXd& V, Eigen::MatrixXi& F) {
-  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
-  std::vector<Eigen::Vector3d> v = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                                    {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
-  std::vector<Face> f = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
-                         {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
-                         {3, 8, 9},  {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
-  for (auto& p : v) p.normalize();
-  for (int l = 0; l < levels; ++l) {
-    std::map<std::pair<int, int>, int> mid;
-    auto midpoint = [&](int a, int b) {
-      const auto key = std::minmax(a, b);
-      auto it = mid.find(key);
-      if (it != mid.end()) return it->second;
-      v.push_back((v[a] + v[b]).normalized());
-      return mid[key] = static_cast<int>(v.size()) - 1;
-    };
-    std::vector<Face> g;
-    for (const auto& [a, b, c] : f) {
-      const int ab = midpoint(a, b), bc = midpoint(b, c), ca = midpoint(c, a);
-      g.insert(g.end(), {{a, ab, ca}, {b, bc, ab}, {c, ca, bc}, {ab, bc, ca}});
-    }
-    f.swap(g);
-  }
-  V.resize(v.size(), 3);
-  for (size_t i = 0; i < v.size(); ++i) V.row(i) = v[i].transpose();
-  F.resize(f.size(), 3);
-  for (size_t i = 0; i < f.size(); ++i) F.row(i) << f[i][0], f[i][1], f[i][2];
-}
+void icosphere(int levels, Eigen::MatrixXd& V, Eigen::MatrixXi& F) { unfold::testing::unit_icosphere(levels, V, F); }
 
 // Surface of the box [0,2]x[0,1]x[0,1] with a k x k grid of quads on every side, outward.
 void box_surface(int k, Eigen::MatrixXd& V, Eigen::MatrixXi& F) {
