@@ -14,20 +14,10 @@ namespace ua = unfold::align;
 using unfold::testing::align::bumpy_ellipsoid;
 using unfold::testing::align::moved;
 using unfold::testing::align::random_rotation;
+using unfold::testing::align::Shape;
+using unfold::testing::align::test_shape;
 
 namespace {
-struct Shape {
-  Eigen::MatrixXd V;
-  Eigen::MatrixXi F;
-};
-const Shape& test_shape() {
-  static const Shape s = [] {
-    Shape r;
-    bumpy_ellipsoid(3, r.V, r.F);  // 642 vertices
-    return r;
-  }();
-  return s;
-}
 double max_error(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
   return (A - B).rowwise().norm().maxCoeff();
 }

@@ -18,20 +18,10 @@ namespace um = unfold::metrics;
 using unfold::testing::align::bumpy_ellipsoid;
 using unfold::testing::align::moved;
 using unfold::testing::align::random_rotation;
+using unfold::testing::align::Shape;
+using unfold::testing::align::test_shape;
 
 namespace {
-struct Shape {
-  Eigen::MatrixXd V;
-  Eigen::MatrixXi F;
-};
-const Shape& test_shape() {
-  static const Shape s = [] {
-    Shape r;
-    bumpy_ellipsoid(3, r.V, r.F);  // 642 vertices
-    return r;
-  }();
-  return s;
-}
 um::SourceDistances geodesics(const Shape& s) {
   return [&s](int v) { return unfold::geodesic::edge_graph_distances(s.V, s.F, v); };
 }
