@@ -58,12 +58,15 @@ Eigen::VectorXd tet_volumes(const Eigen::MatrixXd& V, const Eigen::MatrixXi& T) 
   return vol;
 }
 
-Eigen::VectorXd one_ring_volumes(const Eigen::MatrixXd& V, const Eigen::MatrixXi& T) {
-  const Eigen::VectorXd vol = tet_volumes(V, T);
-  Eigen::VectorXd ring = Eigen::VectorXd::Zero(V.rows());
+Eigen::VectorXd sum_over_one_rings(const Eigen::MatrixXi& T, const Eigen::VectorXd& tet_values, Eigen::Index n) {
+  Eigen::VectorXd ring = Eigen::VectorXd::Zero(n);
   for (Eigen::Index t = 0; t < T.rows(); ++t)
-    for (int k = 0; k < 4; ++k) ring[T(t, k)] += vol[t];
+    for (int k = 0; k < 4; ++k) ring[T(t, k)] += tet_values[t];
   return ring;
+}
+
+Eigen::VectorXd one_ring_volumes(const Eigen::MatrixXd& V, const Eigen::MatrixXi& T) {
+  return sum_over_one_rings(T, tet_volumes(V, T), V.rows());
 }
 
 }  // namespace unfold::energy

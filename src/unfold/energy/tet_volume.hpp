@@ -22,6 +22,9 @@ Eigen::Matrix<double, 12, 12> tet_volume_hessian(const Eigen::Vector3d& a, const
 /// Signed volumes of all tets: V n x 3, T k x 4 -> k values (units of V cubed).
 Eigen::VectorXd tet_volumes(const Eigen::MatrixXd& V, const Eigen::MatrixXi& T);
 
+/// For every one of n vertices, the sum of `tet_values` (k) over the tets of T (k x 4) that contain it.
+Eigen::VectorXd sum_over_one_rings(const Eigen::MatrixXi& T, const Eigen::VectorXd& tet_values, Eigen::Index n);
+
 /// Eq. 5's left side: for every vertex, the summed volume of the tets that contain it (n values).
 Eigen::VectorXd one_ring_volumes(const Eigen::MatrixXd& V, const Eigen::MatrixXi& T);
 

@@ -39,9 +39,7 @@ UnfoldingProblem::UnfoldingProblem(const Eigen::MatrixXd& V_rest, const Eigen::M
   const double L3 = L_ * L_ * L_;
   tet_rest_ = vol / L3;
   eps_ = tet_rest_.minCoeff() / 100.0;
-  ring_rest_ = Eigen::VectorXd::Zero(n_);
-  for (Eigen::Index t = 0; t < T.rows(); ++t)
-    for (int k = 0; k < 4; ++k) ring_rest_[T(t, k)] += tet_rest_[t];
+  ring_rest_ = sum_over_one_rings(T, tet_rest_, n_);
 
   // Unique edges: sort the 6 k candidate pairs once, then give every tet its 6 edge ids.
   const Eigen::Index k = T.rows();
@@ -122,19 +120,13 @@ Eigen::VectorXd UnfoldingProblem::tet_volumes_of(const Eigen::VectorXd& x) const
 }
 
 Eigen::VectorXd UnfoldingProblem::one_ring_volumes_of(const Eigen::VectorXd& x) const {
-  const Eigen::VectorXd vol = tet_volumes_of(x);
-  Eigen::VectorXd ring = Eigen::VectorXd::Zero(n_);
-  for (Eigen::Index t = 0; t < T_.rows(); ++t)
-    for (int k = 0; k < 4; ++k) ring[T_(t, k)] += vol[t];
-  return ring;
+  return sum_over_one_rings(T_, tet_volumes_of(x), n_);
 }
 
 UnfoldingProblem::ConstraintReport UnfoldingProblem::check_constraints(const Eigen::VectorXd& x) const {
   ConstraintReport r;
   const Eigen::VectorXd vol = tet_volumes_of(x);
-  Eigen::VectorXd ring = Eigen::VectorXd::Zero(n_);
-  for (Eigen::Index t = 0; t < T_.rows(); ++t)
-    for (int k = 0; k < 4; ++k) ring[T_(t, k)] += vol[t];
+  const Eigen::VectorXd ring = sum_over_one_rings(T_, vol, n_);
   r.max_relative_volume_error = (ring.array() / ring_rest_.array() - 1.0).abs().maxCoeff();
   r.min_tet_volume_over_eps = vol.minCoeff() / eps_;
   r.inverted_tets = static_cast<int>((vol.array() <= 0).count());

@@ -122,9 +122,7 @@ class AlmSolver {
     ev.feasible = true;
     const Eigen::VectorXd& l = p_.rest_one_ring_volumes();
     const Eigen::VectorXd& vol0 = p_.rest_tet_volumes();
-    Eigen::VectorXd ring = Eigen::VectorXd::Zero(n_);
-    for (int t = 0; t < k_; ++t)
-      for (int q = 0; q < 4; ++q) ring[T_(t, q)] += ev.vol[t];
+    const Eigen::VectorXd ring = energy::sum_over_one_rings(T_, ev.vol, n_);
     ev.c = ring.array() / l.array() - 1.0;
     ev.energy = p_.energy(x);
     double barrier = 0;

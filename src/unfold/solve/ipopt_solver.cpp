@@ -82,10 +82,7 @@ class UnfoldingTnlp final : public Ipopt::TNLP {
     for (int i = 0; i < n_; ++i) mean += X.segment<3>(3 * i);
     for (int c = 0; c < 3; ++c) g[c] = mean[c] / n_;
     const Eigen::VectorXd vol = p_.tet_volumes_of(X);
-    Eigen::VectorXd ring = Eigen::VectorXd::Zero(n_);
-    const Eigen::MatrixXi& T = p_.tets();
-    for (int t = 0; t < k_; ++t)
-      for (int q = 0; q < 4; ++q) ring[T(t, q)] += vol[t];
+    const Eigen::VectorXd ring = energy::sum_over_one_rings(p_.tets(), vol, n_);
     const Eigen::VectorXd& l = p_.rest_one_ring_volumes();
     const Eigen::VectorXd& vol0 = p_.rest_tet_volumes();
     for (int i = 0; i < n_; ++i) g[3 + i] = ring[i] / l[i] - 1.0;
