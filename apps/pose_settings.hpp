@@ -11,6 +11,8 @@ namespace unfold::cli {
 struct PoseSettings {
   solve::CanonicalPoseOptions options;
   std::string method = "unfold";
+  /// MDS methods only: MDS points (0 = the method's default: 1000, landmark MDS 100).
+  int mds_samples = 0;
 };
 
 /// --alpha, --solver, --max-iterations, --tolerance, --quality, --max-tet-volume, --no-repair.

@@ -16,6 +16,9 @@ int main(int argc, char** argv) {
   std::vector<std::string> originals, canonicals;
   app.add_option("--original", originals, "original poses, same vertex order")->required();
   app.add_option("--canonical", canonicals, "canonical poses, in the same order")->required();
+  bool allow_reflections = false;
+  app.add_flag("--allow-reflections", allow_reflections,
+               "align canonical poses by proper or improper orthogonal maps (MDS forms are defined up to a reflection)");
   CLI11_PARSE(app, argc, argv);
   try {
     if (originals.size() != canonicals.size() || originals.size() < 2)
@@ -27,13 +30,14 @@ int main(int argc, char** argv) {
       if (orig[i].V.rows() != orig[0].V.rows() || canon[i].V.rows() != orig[i].V.rows())
         throw unfold::Error(canonicals[i], "vertex count differs from the first pose");
     }
+    if (allow_reflections) std::printf("canonical poses aligned with reflections allowed\n");
     std::printf("%-14s %-14s %10s %10s %7s\n", "pose A", "pose B", "original", "canonical", "ratio");
     double sum_o = 0, sum_c = 0;
     int pairs = 0;
     for (size_t a = 0; a < orig.size(); ++a)
       for (size_t b = a + 1; b < orig.size(); ++b) {
         const double d_o = unfold::metrics::pose_distance(orig[a].V, orig[b].V, orig[a].F);
-        const double d_c = unfold::metrics::pose_distance(canon[a].V, canon[b].V, canon[a].F);
+        const double d_c = unfold::metrics::pose_distance(canon[a].V, canon[b].V, canon[a].F, allow_reflections);
         auto stem = [](const std::string& p) {
           std::string s = std::filesystem::path(p).filename().string();
           return s.substr(0, s.find('.'));

@@ -8,6 +8,8 @@
 #include "unfold/common/error.hpp"
 #include "unfold/energy/unfolding_problem.hpp"
 #include "unfold/io/mesh_io.hpp"
+#include "unfold/mds/mds_canonical_form.hpp"
+#include "unfold/metrics/surface_measures.hpp"
 
 namespace unfold::cli {
 
@@ -86,6 +88,43 @@ nlohmann::json pose_report(const std::string& input, const PoseSettings& s, cons
   return j;
 }
 
+namespace {
+
+mds::MdsMethod mds_method_of(const std::string& method) {
+  if (method == "cmds") return mds::MdsMethod::Classical;
+  if (method == "lsmds") return mds::MdsMethod::LeastSquares;
+  return mds::MdsMethod::Landmark;
+}
+
+/// The baselines of Sec. 4: MDS canonical forms of the heat-method geodesics, with a report of
+/// the same shape as unfold's where the numbers exist.
+void run_mds_pose(const std::string& input, const std::string& output, const std::string& report,
+                  const PoseSettings& s, std::chrono::steady_clock::time_point start) {
+  const io::SurfaceMesh mesh = io::read_surface(input);
+  mds::MdsOptions options;
+  const mds::MdsMethod method = mds_method_of(s.method);
+  options.samples = s.mds_samples > 0 ? s.mds_samples : (method == mds::MdsMethod::Landmark ? 100 : 1000);
+  const Eigen::MatrixXd X = mds::mds_canonical_form(mesh.V, mesh.F, method, options);
+  io::write_surface(output, X, mesh.F);
+  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double stretch = metrics::stretch_percent(mesh.V, X, mesh.F);
+  if (!report.empty()) {
+    nlohmann::json j;
+    j["input"] = input;
+    j["method"] = s.method;
+    j["mds"] = {{"algorithm", mds::to_string(method)}, {"samples", options.samples}, {"geodesics", "heat"}};
+    j["surface"] = {{"vertices", mesh.V.rows()}, {"faces", mesh.F.rows()}};
+    j["stretch_percent"] = stretch;
+    j["seconds"] = {{"total", total}};
+    j["peak_rss_mb"] = peak_rss_mb();
+    write_json(report, j);
+  }
+  info(fmt::format("{} MDS with {} points: stretch {:.1f} %, total {:.1f} s", mds::to_string(method), options.samples,
+                   stretch, total));
+}
+
+}  // namespace
+
 void add_pose_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("pose", "compute the detail-preserving canonical pose of a surface mesh");
   struct Args {
@@ -97,9 +136,15 @@ void add_pose_command(CLI::App& app) {
   cmd->add_option("-o,--output", args->output, "canonical pose, same vertices in the same order")->required();
   cmd->add_option("--report", args->report, "write a JSON report");
   cmd->add_option("--tets-out", args->tets_out, "write the unfolded tet mesh (.mesh or .node)");
-  cmd->add_option("--method", args->settings.method, "canonical form: unfold (this paper)")
+  cmd->add_option("--method", args->settings.method,
+                  "canonical form: unfold (this paper), or the baselines on heat-method geodesics: cmds (classical "
+                  "MDS), lsmds (least-squares MDS, SMACOF), lmds (landmark MDS)")
       ->capture_default_str()
-      ->check(CLI::IsMember({"unfold"}));
+      ->check(CLI::IsMember({"unfold", "cmds", "lsmds", "lmds"}));
+  cmd->add_option("--samples", args->settings.mds_samples,
+                  "MDS methods: farthest-point samples embedded by MDS, the other vertices interpolated "
+                  "(default 1000; lmds: 100 landmarks)")
+      ->check(CLI::Range(4, 100000));
   add_pose_options(*cmd, args->settings);
   cmd->callback([args] {
     const auto start = std::chrono::steady_clock::now();
@@ -107,6 +152,11 @@ void add_pose_command(CLI::App& app) {
     // Fail on a bad output name before spending minutes on the solve.
     check_surface_output(args->output);
     if (!args->tets_out.empty()) check_volume_output(args->tets_out);
+    if (args->settings.method != "unfold") {
+      if (!args->tets_out.empty()) throw Error(args->tets_out, "--tets-out needs --method unfold (MDS uses no tets)");
+      run_mds_pose(args->input, args->output, args->report, args->settings, start);
+      return;
+    }
     const io::SurfaceMesh mesh = io::read_surface(args->input);
     const solve::CanonicalPoseResult r = run_canonical_pose(mesh.V, mesh.F, args->settings);
     io::write_surface(args->output, r.V, mesh.F);

@@ -10,6 +10,7 @@
 
 #include "unfold/align/rigid_alignment.hpp"
 #include "unfold/common/error.hpp"
+#include "unfold/geodesic/heat_geodesics.hpp"
 #include "unfold/mds/classical_mds.hpp"
 #include "unfold/mds/farthest_point_samples.hpp"
 #include "unfold/mds/landmark_mds.hpp"
@@ -210,6 +211,12 @@ Eigen::MatrixXd mds_canonical_form(const Eigen::MatrixXd& V, const Eigen::Matrix
   for (Eigen::Index j = 0; j < nm; ++j) X.row(main[j]) = Xmain.row(j);
   X.rowwise() -= X.colwise().mean();
   return X;
+}
+
+Eigen::MatrixXd mds_canonical_form(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, MdsMethod method,
+                                   const MdsOptions& options) {
+  const geodesic::HeatGeodesics heat(V, F);
+  return mds_canonical_form(V, F, method, [&heat](int source) { return heat.distances(source); }, options);
 }
 
 }  // namespace unfold::mds

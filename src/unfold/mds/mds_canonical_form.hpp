@@ -46,6 +46,9 @@ struct MdsOptions {
 /// - Frame: principal axes of the component's embedding (x = largest variance), the x and y signs
 ///   making each axis' largest-magnitude coordinate positive, the z sign picked so that the form's
 ///   handedness matches the input's (the mirror image that fits V better by a proper rigid motion).
+///   MDS defines a form only up to a reflection, and this choice is not reliable for nearly
+///   symmetric bodies: on SCAPE mesh000..009 it splits the 10 forms 2 : 8. Compare MDS forms up to
+///   reflections (pose_distance's allow_reflections, PcaOptions::allow_reflections).
 /// Other components (and vertices in no triangle) are not embedded: they are carried along rigidly
 /// by the best rigid motion taking the main component's input vertices onto its canonical form,
 /// so they keep their input shape and relative placement. Finally everything is translated so the
@@ -60,6 +63,11 @@ struct MdsOptions {
 /// result that is not an n-vector, or a non-finite distance inside the main component.
 Eigen::MatrixXd mds_canonical_form(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, MdsMethod method,
                                    const SourceDistances& geodesics, const MdsOptions& options = {});
+
+/// The same with heat-method geodesics on (V, F) (geodesic::HeatGeodesics, factorized once):
+/// the canonical forms `unfold pose --method cmds|lsmds|lmds` computes.
+Eigen::MatrixXd mds_canonical_form(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, MdsMethod method,
+                                   const MdsOptions& options = {});
 
 /// "classical", "least-squares", "landmark".
 const char* to_string(MdsMethod method);

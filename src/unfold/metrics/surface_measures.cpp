@@ -1,5 +1,6 @@
 #include "unfold/metrics/surface_measures.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <Eigen/Geometry>
 
@@ -24,8 +25,15 @@ double stretch_percent(const Eigen::MatrixXd& V_original, const Eigen::MatrixXd&
   return g0 > 0 ? 100.0 * (g1 - g0) / g0 : 0.0;
 }
 
-double pose_distance(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXi& F) {
-  return align::aligned_rms_distance(A, B) / std::sqrt(surface_area(A, F));
+double pose_distance(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXi& F,
+                     bool allow_reflections) {
+  double rms = align::aligned_rms_distance(A, B);
+  if (allow_reflections) {
+    Eigen::MatrixXd mirrored = B;  // any improper alignment is this mirror plus a proper one
+    mirrored.col(2) = -mirrored.col(2);
+    rms = std::min(rms, align::aligned_rms_distance(A, mirrored));
+  }
+  return rms / std::sqrt(surface_area(A, F));
 }
 
 }  // namespace unfold::metrics

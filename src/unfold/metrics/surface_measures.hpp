@@ -12,7 +12,10 @@ double stretch_percent(const Eigen::MatrixXd& V_original, const Eigen::MatrixXd&
                        const Eigen::MatrixXi& F);
 
 /// Pose consistency: aligned RMS vertex distance between two poses with identity correspondence,
-/// divided by sqrt(surface area of `A`). Dimensionless.
-double pose_distance(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXi& F);
+/// divided by sqrt(surface area of `A`). Dimensionless. allow_reflections: the smaller of the
+/// distances after the best proper and the best improper orthogonal alignment (for forms defined
+/// only up to a reflection, as MDS forms are).
+double pose_distance(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXi& F,
+                     bool allow_reflections = false);
 
 }  // namespace unfold::metrics

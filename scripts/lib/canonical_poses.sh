@@ -1,0 +1,31 @@
+# Sourced by the measurement scripts: canonical poses cached under build/, computed once.
+#
+# canonical_poses_dir METHOD -> prints the cache directory of METHOD's canonical poses
+# make_canonical_poses METHOD JOBS OUTDIR INPUT... : writes OUTDIR/STEM.off and OUTDIR/STEM.json
+#   for every INPUT (STEM = file name without .off/.obj and .xz/.gz) that has no OUTDIR/STEM.off
+#   yet, JOBS at a time; a failure is reported on stderr and the others go on. Extra options
+#   for `unfold pose` come from the array POSE_OPTIONS if set.
+
+canonical_poses_dir() {
+  if [ "$1" = unfold ]; then echo build/scape-poses; else echo "build/scape-poses-$1"; fi
+}
+
+make_canonical_poses() {
+  local method=$1 jobs=$2 outdir=$3
+  shift 3
+  mkdir -p "$outdir"
+  local todo=()
+  for f in "$@"; do
+    local stem
+    stem=$(basename "$f"); stem=${stem%.xz}; stem=${stem%.gz}; stem=${stem%.*}
+    [ -f "$outdir/$stem.off" ] || todo+=("$f")
+  done
+  [ ${#todo[@]} -eq 0 ] && return 0
+  echo "computing ${#todo[@]} canonical poses ($method) into $outdir" >&2
+  export UNFOLD_POSE_METHOD=$method UNFOLD_POSE_OUT=$outdir UNFOLD_POSE_EXTRA="${POSE_OPTIONS[*]:-}"
+  # One BLAS thread per job: the jobs themselves fill the cores.
+  printf '%s\n' "${todo[@]}" | OPENBLAS_NUM_THREADS=1 xargs -P "$jobs" -I{} sh -c '
+    f={}; s=$(basename "$f"); s=${s%.xz}; s=${s%.gz}; s=${s%.*}
+    build/unfold pose -q --method "$UNFOLD_POSE_METHOD" "$f" -o "$UNFOLD_POSE_OUT/$s.off" \
+      --report "$UNFOLD_POSE_OUT/$s.json" $UNFOLD_POSE_EXTRA || echo "$s failed" >&2'
+}
