@@ -1,5 +1,8 @@
 #include "test_helpers.hpp"
 
+#include <sys/wait.h>
+
+#include <cstdio>
 #include <map>
 #include <random>
 #include <vector>
@@ -92,6 +95,21 @@ void unit_icosphere(int levels, Eigen::MatrixXd& V, Eigen::MatrixXi& F) {
   for (size_t i = 0; i < P.size(); ++i) V.row(static_cast<Eigen::Index>(i)) = P[i].transpose();
   F.resize(static_cast<Eigen::Index>(T.size()), 3);
   for (size_t i = 0; i < T.size(); ++i) F.row(static_cast<Eigen::Index>(i)) = T[i].transpose();
+}
+
+std::string run_command(const std::string& command, int& status, bool merge_stderr) {
+  std::string out;
+  FILE* pipe = ::popen((merge_stderr ? command + " 2>&1" : command).c_str(), "r");
+  if (!pipe) {
+    status = -1;
+    return out;
+  }
+  char buffer[4096];
+  size_t got;
+  while ((got = std::fread(buffer, 1, sizeof buffer, pipe)) > 0) out.append(buffer, got);
+  const int raw = ::pclose(pipe);
+  status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  return out;
 }
 
 std::string shared_data_dir() {

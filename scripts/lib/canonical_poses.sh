@@ -4,7 +4,8 @@
 # make_canonical_poses METHOD JOBS OUTDIR INPUT... : writes OUTDIR/STEM.off and OUTDIR/STEM.json
 #   for every INPUT (STEM = file name without .off/.obj and .xz/.gz) that has no OUTDIR/STEM.off
 #   yet, JOBS at a time; a failure is reported on stderr and the others go on. Extra options
-#   for `unfold pose` come from the array POSE_OPTIONS if set.
+#   for `unfold pose` come from the array POSE_OPTIONS if set; the executable from UNFOLD_BIN
+#   (default build/unfold; point it at a copy to keep long runs apart from rebuilds).
 
 canonical_poses_dir() {
   if [ "$1" = unfold ]; then echo build/scape-poses; else echo "build/scape-poses-$1"; fi
@@ -22,10 +23,10 @@ make_canonical_poses() {
   done
   [ ${#todo[@]} -eq 0 ] && return 0
   echo "computing ${#todo[@]} canonical poses ($method) into $outdir" >&2
-  export UNFOLD_POSE_METHOD=$method UNFOLD_POSE_OUT=$outdir UNFOLD_POSE_EXTRA="${POSE_OPTIONS[*]:-}"
+  export UNFOLD_BIN=${UNFOLD_BIN:-build/unfold} UNFOLD_POSE_METHOD=$method UNFOLD_POSE_OUT=$outdir UNFOLD_POSE_EXTRA="${POSE_OPTIONS[*]:-}"
   # One BLAS thread per job: the jobs themselves fill the cores.
   printf '%s\n' "${todo[@]}" | OPENBLAS_NUM_THREADS=1 xargs -P "$jobs" -I{} sh -c '
     f={}; s=$(basename "$f"); s=${s%.xz}; s=${s%.gz}; s=${s%.*}
-    build/unfold pose -q --method "$UNFOLD_POSE_METHOD" "$f" -o "$UNFOLD_POSE_OUT/$s.off" \
+    "$UNFOLD_BIN" pose -q --method "$UNFOLD_POSE_METHOD" "$f" -o "$UNFOLD_POSE_OUT/$s.off" \
       --report "$UNFOLD_POSE_OUT/$s.json" $UNFOLD_POSE_EXTRA || echo "$s failed" >&2'
 }

@@ -28,13 +28,7 @@ struct CliRun {
 CliRun run_cli(const std::string& arguments, bool merge_stderr = false) {
   const std::string command = std::string("\"") + UNFOLD_CLI_PATH + "\" " + arguments + (merge_stderr ? " 2>&1" : "");
   CliRun r;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return r;
-  char buffer[4096];
-  size_t got;
-  while ((got = fread(buffer, 1, sizeof buffer, pipe)) > 0) r.out.append(buffer, got);
-  const int status = pclose(pipe);
-  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = unfold::testing::run_command(command, r.status, false);
   return r;
 }
 std::string read_text(const fs::path& p) {

@@ -28,3 +28,21 @@ TEST(RigidAlignment, NeverReflects) {
   EXPECT_NEAR(R.determinant(), 1.0, 1e-12);
   EXPECT_GT(unfold::align::aligned_rms_distance(A, B), 1e-3);
 }
+
+// A mirror image is far from the shape under proper motions but at distance 0 when reflections
+// are allowed; a proper motion is at distance 0 either way.
+TEST(SurfaceMeasures, PoseDistanceWithAndWithoutReflections) {
+  Eigen::MatrixXd V(5, 3);
+  V << 0, 0, 0, 1, 0, 0, 0, 2, 0, 0, 0, 3, 1, 1, 1;  // chiral: no mirror symmetry
+  Eigen::MatrixXi F(4, 3);
+  F << 0, 1, 2, 0, 1, 3, 0, 2, 3, 1, 2, 4;
+  Eigen::MatrixXd mirror = V;
+  mirror.col(0) = -mirror.col(0);
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  const Eigen::MatrixXd moved = (mirror * R.transpose()).rowwise() + Eigen::RowVector3d(3, -1, 2);
+  EXPECT_GT(unfold::metrics::pose_distance(V, moved, F), 0.1);
+  EXPECT_NEAR(unfold::metrics::pose_distance(V, moved, F, true), 0.0, 1e-9);
+  const Eigen::MatrixXd rotated = V * R.transpose();
+  EXPECT_NEAR(unfold::metrics::pose_distance(V, rotated, F), 0.0, 1e-9);
+  EXPECT_NEAR(unfold::metrics::pose_distance(V, rotated, F, true), 0.0, 1e-9);
+}

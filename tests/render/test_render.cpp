@@ -102,19 +102,7 @@ Image read_png_with_libpng(const fs::path& path) {
   return img;
 }
 
-std::string run(const std::string& command, int& status) {
-  std::string out;
-  FILE* p = ::popen((command + " 2>&1").c_str(), "r");
-  if (!p) {
-    status = -1;
-    return out;
-  }
-  char buf[4096];
-  std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  status = ::pclose(p);
-  return out;
-}
+std::string run(const std::string& command, int& status) { return unfold::testing::run_command(command, status); }
 
 template <class F>
 std::string error_of(F&& f) {

@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# Table I of the paper: stretching S (Eq. 7) and geodesic error A (Eq. 8) of our canonical poses,
+# per shape class averaged over the class's first 5 models (label-file order), beside the paper's
+# values. Classes: the 9 Watertight ones (rope = spring), SCAPE (mesh000..004), hand (McGill
+# hands). Canonical poses are cached in build/table1/ (SCAPE: build/scape-poses/) and computed
+# only when missing.
+# Usage: scripts/table1.sh [--jobs J] [--samples N (A's farthest-point samples, default 1000)]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+source scripts/lib/canonical_poses.sh
+data=../shared/data
+[ -d "$data/watertight" ] && [ -d "$data/scape" ] && [ -d "$data/mcgill_articulated" ] ||
+  { echo "skip: $data (watertight, scape, mcgill_articulated) not found"; exit 0; }
+jobs=2
+samples=1000
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --jobs) jobs=$2; shift 2 ;;
+    --samples) samples=$2; shift 2 ;;
+    *) echo "usage: $0 [--jobs J] [--samples N]" >&2; exit 2 ;;
+  esac
+done
+list=build/table1/models.tsv
+mkdir -p build/table1/watertight build/table1/mcgill
+: > "$list"
+first5() { awk -F'\t' -v c="$2" '$2 == c { print $1 }' "$1" | head -5; }
+wt=(); mc=(); sc=()
+for class in glasses ant chair octopus table fish spring armadillo fourleg; do
+  column=$class; [ "$class" = spring ] && column=rope
+  for f in $(first5 "$data/watertight/labels.tsv" "$class"); do
+    wt+=("$data/watertight/$f.xz")
+    printf '%s\t%s\t%s\n' "$column" "$data/watertight/$f.xz" "build/table1/watertight/${f%.*}.off" >> "$list"
+  done
+done
+for p in 000 001 002 003 004; do
+  sc+=("$data/scape/mesh$p.off.xz")
+  printf 'SCAPE\t%s\t%s\n' "$data/scape/mesh$p.off.xz" "build/scape-poses/mesh$p.off" >> "$list"
+done
+for f in $(first5 "$data/mcgill_articulated/labels.tsv" hands); do
+  mc+=("$data/mcgill_articulated/$f.xz")
+  printf 'hand\t%s\t%s\n' "$data/mcgill_articulated/$f.xz" "build/table1/mcgill/${f%.*}.off" >> "$list"
+done
+make_canonical_poses unfold "$jobs" build/table1/watertight "${wt[@]}"
+make_canonical_poses unfold "$jobs" build/scape-poses "${sc[@]}"
+make_canonical_poses unfold "$jobs" build/table1/mcgill "${mc[@]}"
+build/paper_table1 --models "$list" --samples "$samples"
