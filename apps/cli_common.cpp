@@ -8,6 +8,7 @@
 
 #include "unfold/common/error.hpp"
 #include "unfold/io/mesh_io.hpp"
+#include "unfold/io/surface_check.hpp"
 
 namespace unfold::cli {
 
@@ -30,6 +31,42 @@ double peak_rss_mb() {
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
   return usage.ru_maxrss / 1024.0;  // Linux reports KiB
+}
+
+void check_input_surface(const std::string& path, const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, bool repair) {
+  const io::SurfaceDefects d = io::check_surface(V, F);
+  if (d.clean()) return;
+  io::SurfaceDefects blocking, tolerated;
+  blocking.faces = tolerated.faces = d.faces;
+  blocking.components = tolerated.components = 1;
+  blocking.boundary_edges = d.boundary_edges;
+  blocking.non_manifold_edges = d.non_manifold_edges;
+  blocking.components = d.components;
+  blocking.repeated_index_faces = d.repeated_index_faces;
+  blocking.zero_area_faces = d.zero_area_faces;
+  blocking.duplicate_faces = d.duplicate_faces;
+  tolerated.non_manifold_vertices = d.non_manifold_vertices;
+  tolerated.misoriented_edges = d.misoriented_edges;
+  tolerated.duplicate_vertices = d.duplicate_vertices;
+  tolerated.unreferenced_vertices = d.unreferenced_vertices;
+  if (!tolerated.clean())
+    warn(fmt::format("{}: {} (tolerated: the tet mesh is built from the faces; unused vertices stay in place)", path,
+                     tolerated.describe()));
+  if (blocking.clean()) return;
+  if (!repair)
+    throw Error(path, blocking.describe() +
+                          "; rerun with --repair to close holes, drop degenerate or duplicate faces and unfold every "
+                          "component");
+  warn(fmt::format("{}: repairing {}", path, blocking.describe()));
+}
+
+void add_repair_flags(CLI::App& cmd, bool& repair_topology, tet::TetrahedralizeOptions& tet) {
+  auto* repair = cmd.add_flag("--repair", repair_topology,
+                              "repair open, non-manifold, multi-component or degenerate input (close holes, drop "
+                              "degenerate and duplicate faces, unfold every component) instead of failing");
+  cmd.add_flag("--no-repair", [&tet](std::int64_t) { tet.repair = false; },
+               "fail on self-intersecting input instead of moving the few folded vertices apart")
+      ->excludes(repair);
 }
 
 void write_json(const std::string& path, const nlohmann::json& doc) {

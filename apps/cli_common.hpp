@@ -7,7 +7,9 @@
 
 #include <tbb/global_control.h>
 
+#include "unfold/common/error.hpp"
 #include "unfold/solve/solve_options.hpp"
+#include "unfold/tet/tetrahedralize.hpp"
 
 namespace unfold::cli {
 
@@ -41,6 +43,29 @@ void end_progress();
 std::unique_ptr<tbb::global_control> apply_thread_limit();
 
 
+/// Checks the surface read from `path` before any work (io::check_surface). Open surfaces,
+/// non-manifold edges, several components, faces repeating a vertex, zero-area and duplicate
+/// faces throw Error(path, ...) unless `repair` (--repair), which lets the tetrahedralization
+/// close holes, drop those faces and unfold every component, and says so on stderr. Defects that
+/// do not matter to a tet mesh built from the faces (non-manifold vertices, inconsistent
+/// orientation, duplicate or unused vertices) are named in a warning.
+void check_input_surface(const std::string& path, const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, bool repair);
+
+/// --repair (sets repair_topology, see check_input_surface) and --no-repair (tet.repair = false:
+/// fail on self-intersections instead of moving the few folded vertices apart).
+void add_repair_flags(CLI::App& cmd, bool& repair_topology, tet::TetrahedralizeOptions& tet);
+
+/// Runs f(); an unfold::Error from a stage that does not know the file (tetrahedralization, a
+/// solver) is rethrown as "PATH: message", so every error line names the input.
+template <class F>
+decltype(auto) with_file_context(const std::string& path, F&& f) {
+  try {
+    return f();
+  } catch (const Error& e) {
+    throw Error(path, e.what());
+  }
+}
+
 /// Throws unless PATH names a format the writer knows (checked before long computations).
 void check_surface_output(const std::string& path);
 void check_volume_output(const std::string& path);
@@ -52,5 +77,6 @@ void add_example_command(CLI::App& app);
 void add_evaluate_command(CLI::App& app);
 void add_render_command(CLI::App& app);
 void add_correspond_command(CLI::App& app);
+void add_check_command(CLI::App& app);
 
 }  // namespace unfold::cli

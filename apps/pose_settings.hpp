@@ -13,9 +13,11 @@ struct PoseSettings {
   std::string method = "unfold";
   /// MDS methods only: MDS points (0 = the method's default: 1000, landmark MDS 100).
   int mds_samples = 0;
+  /// --repair: accept open, non-manifold, multi-component or degenerate input and repair it.
+  bool repair_topology = false;
 };
 
-/// --alpha, --solver, --max-iterations, --tolerance, --quality, --max-tet-volume, --no-repair.
+/// --alpha, --solver, --max-iterations, --tolerance, --quality, --max-tet-volume, --repair, --no-repair.
 void add_pose_options(CLI::App& cmd, PoseSettings& settings);
 
 /// Runs the pipeline with progress display; warns when the solver did not converge.

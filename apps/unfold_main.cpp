@@ -21,12 +21,15 @@ int main(int argc, char** argv) {
   add_evaluate_command(app);
   add_render_command(app);
   add_correspond_command(app);
+  add_check_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
     return app.exit(e);
+  } catch (const CLI::RuntimeError& e) {  // a command's own exit code, its messages already printed
+    return e.get_exit_code();
   } catch (const CLI::ParseError& e) {
     std::fprintf(stderr, "unfold: error: %s\n", e.what());
     return 2;

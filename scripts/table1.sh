@@ -3,7 +3,8 @@
 # per shape class averaged over the class's first 5 models (label-file order), beside the paper's
 # values. Classes: the 9 Watertight ones (rope = spring), SCAPE (mesh000..004), hand (McGill
 # hands). Canonical poses are cached in build/table1/ (SCAPE: build/scape-poses/) and computed
-# only when missing.
+# only when missing. Glasses use alpha = 20000 as in the paper (Sec. 4.2.2, Fig. 8: "models of
+# the glasses class overstretch with the usual value of alpha = 5K"); all others the default.
 # Usage: scripts/table1.sh [--jobs J] [--samples N (A's farthest-point samples, default 1000)]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -21,15 +22,16 @@ while [ $# -gt 0 ]; do
   esac
 done
 list=build/table1/models.tsv
-mkdir -p build/table1/watertight build/table1/mcgill
+mkdir -p build/table1/watertight build/table1/glasses-alpha20000 build/table1/mcgill
 : > "$list"
 first5() { awk -F'\t' -v c="$2" '$2 == c { print $1 }' "$1" | head -5; }
-wt=(); mc=(); sc=()
+wt=(); gl=(); mc=(); sc=()
 for class in glasses ant chair octopus table fish spring armadillo fourleg; do
   column=$class; [ "$class" = spring ] && column=rope
+  dir=build/table1/watertight; [ "$class" = glasses ] && dir=build/table1/glasses-alpha20000
   for f in $(first5 "$data/watertight/labels.tsv" "$class"); do
-    wt+=("$data/watertight/$f.xz")
-    printf '%s\t%s\t%s\n' "$column" "$data/watertight/$f.xz" "build/table1/watertight/${f%.*}.off" >> "$list"
+    if [ "$class" = glasses ]; then gl+=("$data/watertight/$f.xz"); else wt+=("$data/watertight/$f.xz"); fi
+    printf '%s\t%s\t%s\n' "$column" "$data/watertight/$f.xz" "$dir/${f%.*}.off" >> "$list"
   done
 done
 for p in 000 001 002 003 004; do
@@ -41,6 +43,9 @@ for f in $(first5 "$data/mcgill_articulated/labels.tsv" hands); do
   printf 'hand\t%s\t%s\n' "$data/mcgill_articulated/$f.xz" "build/table1/mcgill/${f%.*}.off" >> "$list"
 done
 make_canonical_poses unfold "$jobs" build/table1/watertight "${wt[@]}"
+POSE_OPTIONS=(--alpha 20000)
+make_canonical_poses unfold "$jobs" build/table1/glasses-alpha20000 "${gl[@]}"
+POSE_OPTIONS=()
 make_canonical_poses unfold "$jobs" build/scape-poses "${sc[@]}"
 make_canonical_poses unfold "$jobs" build/table1/mcgill "${mc[@]}"
 build/paper_table1 --models "$list" --samples "$samples"

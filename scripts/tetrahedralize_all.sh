@@ -53,7 +53,8 @@ run_one() {  # FILE -> writes $out/NAME.{mesh,json,log}
   local f=$1 name
   name=$(basename "$(dirname "$f")")_$(basename "$f" | sed 's/\.[a-z]*\.xz$//')
   rm -f "$out/$name.json"
-  if ! "$bin" tetrahedralize "$f" -o "$out/$name.mesh" --report "$out/$name.json" ${extra[@]+"${extra[@]}"} \
+  # --repair: two McGill models (b68, b125) are open (3 boundary edges each: a missing triangle).
+  if ! "$bin" tetrahedralize --repair "$f" -o "$out/$name.mesh" --report "$out/$name.json" ${extra[@]+"${extra[@]}"} \
       > "$out/$name.log" 2>&1; then
     rm -f "$out/$name.json"
   fi

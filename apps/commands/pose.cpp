@@ -35,8 +35,7 @@ void add_pose_options(CLI::App& cmd, PoseSettings& s) {
                  "largest tet volume as a fraction of the enclosed volume (0 = no limit)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  cmd.add_flag("--no-repair", [&o](std::int64_t) { o.tet.repair = false; },
-               "fail on self-intersecting, open or non-manifold input instead of repairing it");
+  add_repair_flags(cmd, s.repair_topology, o.tet);
 }
 
 solve::CanonicalPoseResult run_canonical_pose(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, PoseSettings& s) {
@@ -101,10 +100,12 @@ mds::MdsMethod mds_method_of(const std::string& method) {
 void run_mds_pose(const std::string& input, const std::string& output, const std::string& report,
                   const PoseSettings& s, std::chrono::steady_clock::time_point start) {
   const io::SurfaceMesh mesh = io::read_surface(input);
+  check_input_surface(input, mesh.V, mesh.F, s.repair_topology);
   mds::MdsOptions options;
   const mds::MdsMethod method = mds_method_of(s.method);
   options.samples = s.mds_samples > 0 ? s.mds_samples : (method == mds::MdsMethod::Landmark ? 100 : 1000);
-  const Eigen::MatrixXd X = mds::mds_canonical_form(mesh.V, mesh.F, method, options);
+  const Eigen::MatrixXd X =
+      with_file_context(input, [&] { return mds::mds_canonical_form(mesh.V, mesh.F, method, options); });
   io::write_surface(output, X, mesh.F);
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const double stretch = metrics::stretch_percent(mesh.V, X, mesh.F);
@@ -158,7 +159,9 @@ void add_pose_command(CLI::App& app) {
       return;
     }
     const io::SurfaceMesh mesh = io::read_surface(args->input);
-    const solve::CanonicalPoseResult r = run_canonical_pose(mesh.V, mesh.F, args->settings);
+    check_input_surface(args->input, mesh.V, mesh.F, args->settings.repair_topology);
+    const solve::CanonicalPoseResult r =
+        with_file_context(args->input, [&] { return run_canonical_pose(mesh.V, mesh.F, args->settings); });
     io::write_surface(args->output, r.V, mesh.F);
     if (!args->tets_out.empty()) io::write_tet_mesh(args->tets_out, {r.V_tets, r.T, {}});
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

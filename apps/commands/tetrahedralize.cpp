@@ -14,6 +14,7 @@ void add_tetrahedralize_command(CLI::App& app) {
   struct Args {
     std::string input, output, report;
     tet::TetrahedralizeOptions options;
+    bool repair_topology = false;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("input", args->input, "surface mesh (.off .obj .ply .stl, optionally .gz/.xz)")->required();
@@ -26,15 +27,16 @@ void add_tetrahedralize_command(CLI::App& app) {
                   "largest tet volume as a fraction of the enclosed volume (0 = no limit)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  cmd->add_flag("--no-repair", [args](std::int64_t) { args->options.repair = false; },
-                "fail on self-intersecting, open or non-manifold input instead of repairing it");
+  add_repair_flags(*cmd, args->repair_topology, args->options);
   cmd->callback([args] {
     const auto start = std::chrono::steady_clock::now();
     check_volume_output(args->output);
     const io::SurfaceMesh mesh = io::read_surface(args->input);
+    check_input_surface(args->input, mesh.V, mesh.F, args->repair_topology);
     args->options.verbose = global_options().verbose > 1;
     const auto t0 = std::chrono::steady_clock::now();
-    const tet::TetrahedralizeResult r = tet::tetrahedralize(mesh.V, mesh.F, args->options);
+    const tet::TetrahedralizeResult r =
+        with_file_context(args->input, [&] { return tet::tetrahedralize(mesh.V, mesh.F, args->options); });
     const double seconds_tet = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     io::write_tet_mesh(args->output, {r.V, r.T, mesh.F});
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -1,0 +1,60 @@
+// unfold check FILE...: reads each surface and names its defects (open, non-manifold,
+// misoriented, several components, degenerate or duplicate data), one line per file.
+#include <fmt/format.h>
+
+#include <cstdio>
+
+#include "cli_common.hpp"
+#include "unfold/common/error.hpp"
+#include "unfold/io/mesh_io.hpp"
+#include "unfold/io/surface_check.hpp"
+
+namespace unfold::cli {
+
+void add_check_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("check", "check surfaces for defects that stop or spoil an unfolding");
+  struct Args {
+    std::vector<std::string> inputs;
+    bool json = false;
+  };
+  auto args = std::make_shared<Args>();
+  cmd->add_option("inputs", args->inputs, "surface meshes (.off .obj .ply .stl, optionally .gz/.xz)")->required();
+  cmd->add_flag("--json", args->json, "print one JSON document (an array, one object per file) instead of lines");
+  cmd->callback([args] {
+    nlohmann::json all = nlohmann::json::array();
+    int bad = 0;
+    for (const std::string& path : args->inputs) {
+      nlohmann::json j{{"file", path}};
+      try {
+        const io::SurfaceMesh mesh = io::read_surface(path);
+        const io::SurfaceDefects d = io::check_surface(mesh.V, mesh.F);
+        bad += !d.clean();
+        j["clean"] = d.clean();
+        j["summary"] = d.describe();
+        j["vertices"] = d.vertices;
+        j["faces"] = d.faces;
+        j["defects"] = {{"unreferenced_vertices", d.unreferenced_vertices},
+                        {"duplicate_vertices", d.duplicate_vertices},
+                        {"repeated_index_faces", d.repeated_index_faces},
+                        {"zero_area_faces", d.zero_area_faces},
+                        {"duplicate_faces", d.duplicate_faces},
+                        {"boundary_edges", d.boundary_edges},
+                        {"non_manifold_edges", d.non_manifold_edges},
+                        {"non_manifold_vertices", d.non_manifold_vertices},
+                        {"misoriented_edges", d.misoriented_edges},
+                        {"components", d.components}};
+        if (!args->json) std::printf("%s: %s\n", path.c_str(), d.describe().c_str());
+      } catch (const Error& e) {
+        ++bad;
+        j["clean"] = false;
+        j["error"] = e.what();
+        if (!args->json) std::fprintf(stderr, "unfold: error: %s\n", e.what());
+      }
+      all.push_back(j);
+    }
+    if (args->json) std::printf("%s\n", all.dump(2).c_str());
+    if (bad > 0) throw CLI::RuntimeError(1);
+  });
+}
+
+}  // namespace unfold::cli

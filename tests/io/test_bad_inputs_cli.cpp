@@ -1,0 +1,221 @@
+// Bad inputs through the CLI (issue 12): every case fails with one line on stderr naming the file
+// and the problem, a non-zero exit code and no output file; repairable cases succeed with
+// --repair and say what they repaired. `unfold check` names the defects.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "test_helpers.hpp"
+#include "unfold/io/mesh_io.hpp"
+#include "unfold/io/surface_check.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// A closed, outward-oriented tetrahedron surface: the smallest clean input.
+const char* kTetrahedron = "0 0 0\n1 0 0\n0 1 0\n0 0 1\n";
+const char* kTetrahedronFaces = "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+
+class BadInputs : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("unfold_bad_inputs_" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::string write(const std::string& name, const std::string& bytes) {
+    const fs::path p = dir_ / name;
+    std::ofstream(p, std::ios::binary) << bytes;
+    return p.string();
+  }
+  std::string off(const std::string& name, int v, int f, const std::string& vertices, const std::string& faces) {
+    return write(name, "OFF\n" + std::to_string(v) + " " + std::to_string(f) + " 0\n" + vertices + faces);
+  }
+
+  // Runs `unfold ARGS` with stderr captured separately; returns stderr.
+  std::string run(const std::string& args, int& status) {
+    const std::string err = (dir_ / "stderr.txt").string();
+    unfold::testing::run_command(std::string(UNFOLD_CLI_PATH) + " " + args + " 2> " + err, status, false);
+    std::ifstream in(err);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  }
+
+  // The input must be rejected by `command` with one error line naming it and containing `what`,
+  // and no output may appear.
+  void expect_rejected(const std::string& command, const std::string& input, const std::string& what,
+                       const std::string& output_name = "out.mesh") {
+    const fs::path out = dir_ / output_name;
+    int status = 0;
+    const std::string err = run(command + " " + input + " -o " + out.string(), status);
+    EXPECT_NE(status, 0) << command << " " << input;
+    EXPECT_EQ(err.rfind("unfold: error: " + input + ": ", 0), 0u) << err;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+    EXPECT_NE(err.find(what), std::string::npos) << "expected '" << what << "' in: " << err;
+    EXPECT_FALSE(fs::exists(out)) << "partial output left by " << command << " " << input;
+    for (const auto& entry : fs::directory_iterator(dir_))  // no temp files of the atomic writer
+      EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos) << entry.path();
+  }
+
+  fs::path dir_;
+};
+
+}  // namespace
+
+TEST_F(BadInputs, FilesThatCannotBeRead) {
+  expect_rejected("tetrahedralize", (dir_ / "missing.off").string(), "cannot open file (no such file or directory)");
+  fs::create_directories(dir_ / "folder.off");
+  expect_rejected("tetrahedralize", (dir_ / "folder.off").string(), "it is a directory");
+  expect_rejected("tetrahedralize", write("shape.xyz", "1 2 3\n"), "unsupported mesh format '.xyz'");
+  expect_rejected("tetrahedralize", write("noext", "OFF\n"), "no extension");
+  expect_rejected("tetrahedralize", write("empty.off", ""), "file is empty");
+  expect_rejected("pose", write("empty2.obj", "\n\n"), "file is empty", "out.off");
+}
+
+TEST_F(BadInputs, WrongFormatAndTruncatedFiles) {
+  expect_rejected("tetrahedralize", write("obj_inside.off", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"), "bad header");
+  expect_rejected("tetrahedralize", off("short.off", 4, 4, kTetrahedron, "3 0 2 1\n3 0 1 3\n"), "declared faces");
+  expect_rejected("tetrahedralize", off("few_vertices.off", 4, 4, "0 0 0\n1 0 0\n", ""), "line");
+  expect_rejected("tetrahedralize", write("binary.stl", std::string(80, ' ') + std::string("\x05\0\0\0", 4) + "abc"),
+                  "truncated file");
+  expect_rejected("tetrahedralize",
+                  write("binary.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 4\nproperty float x\n"
+                                      "property float y\nproperty float z\nelement face 4\n"
+                                      "property list uchar int vertex_indices\nend_header\n\x01\x02"),
+                  "truncated file");
+  // Compressed data cut short.
+  const std::string good = off("good.off", 4, 4, kTetrahedron, kTetrahedronFaces);
+  const std::string xz = (dir_ / "cut.off.xz").string(), gz = (dir_ / "cut.off.gz").string();
+  unfold::io::write_file_atomic(xz, unfold::io::read_file_bytes(good));
+  unfold::io::write_file_atomic(gz, unfold::io::read_file_bytes(good));
+  for (const std::string& z : {xz, gz}) {
+    std::string bytes;
+    {
+      std::ifstream in(z, std::ios::binary);
+      bytes.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    std::ofstream(z, std::ios::binary | std::ios::trunc) << bytes.substr(0, bytes.size() / 2);
+    expect_rejected("tetrahedralize", z, "truncated");
+  }
+  write("garbage.off.gz", "this is not gzip data at all");
+  expect_rejected("tetrahedralize", (dir_ / "garbage.off.gz").string(), "corrupt gzip data");
+}
+
+TEST_F(BadInputs, BadNumbersAndIndices) {
+  expect_rejected("tetrahedralize", off("nan.off", 4, 4, "0 0 0\n1 0 nan\n0 1 0\n0 0 1\n", kTetrahedronFaces),
+                  "non-finite vertex coordinate");
+  expect_rejected("tetrahedralize", off("inf.off", 4, 4, "0 0 0\n1 0 inf\n0 1 0\n0 0 1\n", kTetrahedronFaces),
+                  "non-finite vertex coordinate");
+  expect_rejected("tetrahedralize", off("index.off", 4, 4, kTetrahedron, "3 0 2 1\n3 0 1 3\n3 0 3 9\n3 1 2 3\n"),
+                  "refers to vertex 9");
+  expect_rejected("tetrahedralize", write("index.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n"), "7");
+  expect_rejected("tetrahedralize", write("negative.obj", "v 0 0 0\nv 1 0 0\nf -1 -2 -5\n"), "-5");
+  expect_rejected("tetrahedralize", off("novertices.off", 0, 0, "", ""), "no vertices");
+  expect_rejected("tetrahedralize", write("nofaces.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n"), "no faces");
+}
+
+TEST_F(BadInputs, TopologicalDefectsNeedRepair) {
+  struct Case {
+    std::string file, what;
+  };
+  const std::vector<Case> cases = {
+      // A cube with its bottom face missing.
+      {off("open.off", 8, 10, "0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n",
+           "3 4 5 6\n3 4 6 7\n3 0 1 5\n3 0 5 4\n3 1 2 6\n3 1 6 5\n3 2 3 7\n3 2 7 6\n3 3 0 4\n3 3 4 7\n"),
+       "open surface (4 boundary edges)"},
+      // A tetrahedron with a fin on one edge.
+      {off("fin.off", 5, 5, std::string(kTetrahedron) + "0.5 -1 0.2\n", std::string(kTetrahedronFaces) + "3 0 1 4\n"),
+       "non-manifold edges"},
+      // Two separate tetrahedra.
+      {off("two.off", 8, 8, std::string(kTetrahedron) + "5 0 0\n6 0 0\n5 1 0\n5 0 1\n",
+           std::string(kTetrahedronFaces) + "3 4 6 5\n3 4 5 7\n3 4 7 6\n3 5 6 7\n"),
+       "2 components"},
+      // A tetrahedron with one face repeated.
+      {off("dupface.off", 4, 5, kTetrahedron, std::string(kTetrahedronFaces) + "3 1 2 3\n"), "duplicate faces"},
+  };
+  for (const Case& c : cases) {
+    expect_rejected("tetrahedralize", c.file, c.what);
+    expect_rejected("pose", c.file, c.what, "out.off");
+    int status = 0;
+    const std::string err = run("tetrahedralize --repair " + c.file + " -o " + (dir_ / "fixed.mesh").string(), status);
+    if (c.file.find("dupface") == std::string::npos) {  // a duplicated face leaves nothing to repair it into
+      EXPECT_EQ(status, 0) << c.file << ": " << err;
+      EXPECT_NE(err.find("warning: " + c.file + ": repairing "), std::string::npos) << err;
+      EXPECT_NE(err.find(c.what), std::string::npos) << err;
+      EXPECT_TRUE(fs::exists(dir_ / "fixed.mesh")) << c.file;
+    }
+    fs::remove(dir_ / "fixed.mesh");
+  }
+}
+
+TEST_F(BadInputs, ToleratedDefectsWarnAndProceed) {
+  // One face flipped: TetGen ignores facet orientation, so this only warns.
+  const std::string flipped = off("flipped.off", 4, 4, kTetrahedron, "3 0 1 2\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
+  int status = 0;
+  std::string err = run("tetrahedralize " + flipped + " -o " + (dir_ / "f.mesh").string(), status);
+  EXPECT_EQ(status, 0) << err;
+  EXPECT_NE(err.find("warning: " + flipped + ": inconsistent orientation"), std::string::npos) << err;
+  // -q silences the warning.
+  err = run("-q tetrahedralize " + flipped + " -o " + (dir_ / "g.mesh").string(), status);
+  EXPECT_EQ(status, 0);
+  EXPECT_EQ(err, "");
+}
+
+TEST_F(BadInputs, OutputProblemsLeaveNothingBehind) {
+  const std::string good = off("good.off", 4, 4, kTetrahedron, kTetrahedronFaces);
+  int status = 0;
+  std::string err = run("tetrahedralize " + good + " -o " + (dir_ / "no_such_dir" / "t.mesh").string(), status);
+  EXPECT_NE(status, 0);
+  EXPECT_NE(err.find("cannot create file"), std::string::npos) << err;
+  err = run("pose " + good + " -o " + (dir_ / "t.xyz").string(), status);
+  EXPECT_NE(status, 0);
+  EXPECT_NE(err.find("'.xyz'"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(dir_ / "t.xyz"));
+}
+
+TEST_F(BadInputs, CheckCommandNamesDefects) {
+  const std::string good = off("good.off", 4, 4, kTetrahedron, kTetrahedronFaces);
+  const std::string two = off("two.off", 8, 8, std::string(kTetrahedron) + "5 0 0\n6 0 0\n5 1 0\n5 0 1\n",
+                              std::string(kTetrahedronFaces) + "3 4 6 5\n3 4 5 7\n3 4 7 6\n3 5 6 7\n");
+  int status = 0;
+  std::string out = unfold::testing::run_command(std::string(UNFOLD_CLI_PATH) + " check " + good, status, false);
+  EXPECT_EQ(status, 0);
+  EXPECT_EQ(out, good + ": no defects\n");
+  out = unfold::testing::run_command(
+      std::string(UNFOLD_CLI_PATH) + " check " + good + " " + two + " " + (dir_ / "none.off").string(), status);
+  EXPECT_EQ(status, 1);
+  EXPECT_NE(out.find(two + ": 2 components"), std::string::npos) << out;
+  EXPECT_NE(out.find("none.off: cannot open file"), std::string::npos) << out;
+}
+
+// The library check on its own: every counter on purpose-built defects.
+TEST(SurfaceCheck, CountsEachDefect) {
+  Eigen::MatrixXd V(7, 3);
+  V << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 2, 0, 0, 9, 9, 9;  // 4 duplicates 0; 6 unused
+  Eigen::MatrixXi F(7, 3);
+  F << 0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3,  // closed tetrahedron
+      0, 1, 5,                              // zero area (collinear), makes edge 0-1 non-manifold
+      1, 1, 2,                              // repeated index
+      4, 2, 3;                              // uses the duplicate vertex 4
+  const unfold::io::SurfaceDefects d = unfold::io::check_surface(V, F);
+  EXPECT_EQ(d.unreferenced_vertices, 1);
+  EXPECT_EQ(d.duplicate_vertices, 1);
+  EXPECT_EQ(d.repeated_index_faces, 1);
+  EXPECT_EQ(d.zero_area_faces, 1);
+  EXPECT_EQ(d.non_manifold_edges, 2);  // 0-1 (three faces) and 2-3 (faces 0 2 / 1 2 3 / 4 2 3)
+  EXPECT_GT(d.boundary_edges, 0);
+  EXPECT_EQ(d.components, 1);
+  EXPECT_FALSE(d.clean());
+
+  Eigen::MatrixXi T(4, 3);
+  T << 0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3;
+  const Eigen::MatrixXd W = V.topRows(4);
+  EXPECT_TRUE(unfold::io::check_surface(W, T).clean()) << unfold::io::check_surface(W, T).describe();
+  T.row(0) << 0, 1, 2;  // flipped
+  EXPECT_EQ(unfold::io::check_surface(W, T).misoriented_edges, 3);
+}
