@@ -56,6 +56,7 @@ if(UNFOLD_BUILD_TESTS)
   # Tests find the shared benchmark meshes and the CLI through these paths.
   target_compile_definitions(unfold_tests PRIVATE
     UNFOLD_DATA_DIR="${CMAKE_SOURCE_DIR}/../shared/data"
+    UNFOLD_FUZZ_REGRESSIONS_DIR="${CMAKE_SOURCE_DIR}/tests/io/fuzz_regressions"
     UNFOLD_CLI_PATH="$<TARGET_FILE:unfold>")
   add_dependencies(unfold_tests unfold)
   include(GoogleTest)

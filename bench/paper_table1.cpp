@@ -3,7 +3,9 @@
 //   paper_table1 --models MODELS.tsv [--samples 1000]
 // MODELS.tsv: one line per model, "COLUMN<TAB>ORIGINAL<TAB>CANONICAL" (COLUMN one of the paper's:
 // glasses ant chair octopus table fish rope armadillo fourleg SCAPE hand). Models whose canonical
-// pose is missing are reported and left out of their class average.
+// pose is missing are reported and left out of their class average. The JSON report next to a
+// canonical pose (same stem, from `unfold pose --report`) says whether its solve converged; the
+// table counts the ones that did not.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
@@ -11,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -31,7 +34,7 @@ constexpr PaperColumn kPaper[] = {{"glasses", 11, .55}, {"ant", 13, .46},      {
 
 struct Sums {
   double S = 0, A = 0;
-  int models = 0, missing = 0;
+  int models = 0, missing = 0, not_converged = 0;
 };
 
 }  // namespace
@@ -66,11 +69,16 @@ int main(int argc, char** argv) {
       const auto o = unfold::io::read_surface(original);
       const auto c = unfold::io::read_surface(canonical);
       if (c.V.rows() != o.V.rows()) throw unfold::Error(canonical, "vertex count differs from " + original);
+      bool converged = true;
+      const std::filesystem::path report = std::filesystem::path(canonical).replace_extension(".json");
+      if (std::ifstream r(report); r) converged = nlohmann::json::parse(r).value("converged", true);
+      s.not_converged += !converged;
       const double S = unfold::metrics::stretch_percent_heat(o.V, c.V, o.F);
       unfold::metrics::GeodesicErrorOptions go;
       go.samples = samples;
       const double A = unfold::metrics::geodesic_error(o.V, c.V, o.F, go).value;
-      std::fprintf(stderr, "%-10s %-40s %8.1f %8.3f\n", column.c_str(), original.c_str(), S, A);
+      std::fprintf(stderr, "%-10s %-40s %8.1f %8.3f%s\n", column.c_str(), original.c_str(), S, A,
+                   converged ? "" : "  (solver did not converge)");
       s.S += S;
       s.A += A;
       ++s.models;
@@ -89,6 +97,7 @@ int main(int argc, char** argv) {
       const Sums& s = it->second;
       std::string v = S ? fmt::format("{:.1f}", s.S / s.models) : fmt::format("{:.2f}", s.A / s.models);
       if (s.missing > 0) v += fmt::format(" ({} of {})", s.models, s.models + s.missing);
+      if (s.not_converged > 0) v += fmt::format(" ({} not conv.)", s.not_converged);
       return v;
     };
     row("S % (paper)", [](const PaperColumn& p) { return fmt::format("{:.0f}", p.S); });
