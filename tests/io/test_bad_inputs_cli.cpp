@@ -135,6 +135,9 @@ TEST_F(BadInputs, TopologicalDefectsNeedRepair) {
       {off("two.off", 8, 8, std::string(kTetrahedron) + "5 0 0\n6 0 0\n5 1 0\n5 0 1\n",
            std::string(kTetrahedronFaces) + "3 4 6 5\n3 4 5 7\n3 4 7 6\n3 5 6 7\n"),
        "2 components"},
+      // A tetrahedron plus a zero-area triangle on one of its edges (vertex 4 on edge 0-1's line).
+      {off("sliver.off", 5, 5, std::string(kTetrahedron) + "2 0 0\n", std::string(kTetrahedronFaces) + "3 0 1 4\n"),
+       "zero-area faces"},
       // A tetrahedron with one face repeated.
       {off("dupface.off", 4, 5, kTetrahedron, std::string(kTetrahedronFaces) + "3 1 2 3\n"), "duplicate faces"},
   };
