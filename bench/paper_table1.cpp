@@ -1,5 +1,9 @@
 // Table I of the paper: stretching S (Eq. 7) and geodesic error A (Eq. 8) of canonical poses,
 // averaged per shape class, beside the paper's values.
+// S uses geodesic diameters along mesh edges (metrics::stretch_percent, as `unfold pose` reports):
+// the heat method's diameter of a strongly distorted canonical pose can be far off (Watertight
+// octopus 125: heat -63.9 % against +74.3 % along edges), so it is printed per model only. A
+// needs geodesics on the original surface alone, where the heat method is accurate.
 //   paper_table1 --models MODELS.tsv [--samples 1000]
 // MODELS.tsv: one line per model, "COLUMN<TAB>ORIGINAL<TAB>CANONICAL" (COLUMN one of the paper's:
 // glasses ant chair octopus table fish rope armadillo fourleg SCAPE hand). Models whose canonical
@@ -21,6 +25,7 @@
 #include "unfold/common/error.hpp"
 #include "unfold/io/mesh_io.hpp"
 #include "unfold/metrics/geodesic_metrics.hpp"
+#include "unfold/metrics/surface_measures.hpp"
 
 namespace {
 
@@ -51,7 +56,7 @@ int main(int argc, char** argv) {
     if (!in) throw unfold::Error(models, "cannot open");
     std::map<std::string, Sums> sums;
     std::string line;
-    std::fprintf(stderr, "%-10s %-40s %8s %8s\n", "column", "model", "S %", "A");
+    std::fprintf(stderr, "%-10s %-40s %8s %10s %8s\n", "column", "model", "S %", "S_heat %", "A");
     while (std::getline(in, line)) {
       if (line.empty()) continue;
       std::istringstream fields(line);
@@ -73,11 +78,12 @@ int main(int argc, char** argv) {
       const std::filesystem::path report = std::filesystem::path(canonical).replace_extension(".json");
       if (std::ifstream r(report); r) converged = nlohmann::json::parse(r).value("converged", true);
       s.not_converged += !converged;
-      const double S = unfold::metrics::stretch_percent_heat(o.V, c.V, o.F);
+      const double S = unfold::metrics::stretch_percent(o.V, c.V, o.F);
+      const double S_heat = unfold::metrics::stretch_percent_heat(o.V, c.V, o.F);
       unfold::metrics::GeodesicErrorOptions go;
       go.samples = samples;
       const double A = unfold::metrics::geodesic_error(o.V, c.V, o.F, go).value;
-      std::fprintf(stderr, "%-10s %-40s %8.1f %8.3f%s\n", column.c_str(), original.c_str(), S, A,
+      std::fprintf(stderr, "%-10s %-40s %8.1f %10.1f %8.3f%s\n", column.c_str(), original.c_str(), S, S_heat, A,
                    converged ? "" : "  (solver did not converge)");
       s.S += S;
       s.A += A;

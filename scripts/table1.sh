@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
-# Table I of the paper: stretching S (Eq. 7) and geodesic error A (Eq. 8) of our canonical poses,
+# Table I of the paper: stretching S (Eq. 7, along mesh edges) and geodesic error A (Eq. 8) of our canonical poses,
 # per shape class averaged over the class's first 5 models (label-file order), beside the paper's
 # values. Classes: the 9 Watertight ones (rope = spring), SCAPE (mesh000..004), hand (McGill
 # hands). Canonical poses are cached in build/table1/ (SCAPE: build/scape-poses/) and computed
 # only when missing. Glasses use alpha = 20000 as in the paper (Sec. 4.2.2, Fig. 8: "models of
 # the glasses class overstretch with the usual value of alpha = 5K"); all others the default.
 # Usage: scripts/table1.sh [--jobs J] [--samples N (A's farthest-point samples, default 1000)]
+#                          [--cached-only (no new unfolding: models without a pose are counted missing)]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/lib/canonical_poses.sh
@@ -14,11 +15,13 @@ data=../shared/data
   { echo "skip: $data (watertight, scape, mcgill_articulated) not found"; exit 0; }
 jobs=2
 samples=1000
+cached_only=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --jobs) jobs=$2; shift 2 ;;
     --samples) samples=$2; shift 2 ;;
-    *) echo "usage: $0 [--jobs J] [--samples N]" >&2; exit 2 ;;
+    --cached-only) cached_only=1; shift ;;
+    *) echo "usage: $0 [--jobs J] [--samples N] [--cached-only]" >&2; exit 2 ;;
   esac
 done
 list=build/table1/models.tsv
@@ -42,10 +45,12 @@ for f in $(first5 "$data/mcgill_articulated/labels.tsv" hands); do
   mc+=("$data/mcgill_articulated/$f.xz")
   printf 'hand\t%s\t%s\n' "$data/mcgill_articulated/$f.xz" "build/table1/mcgill/${f%.*}.off" >> "$list"
 done
+if [ "$cached_only" = 0 ]; then
 make_canonical_poses unfold "$jobs" build/table1/watertight "${wt[@]}"
 POSE_OPTIONS=(--alpha 20000)
 make_canonical_poses unfold "$jobs" build/table1/glasses-alpha20000 "${gl[@]}"
 POSE_OPTIONS=()
 make_canonical_poses unfold "$jobs" build/scape-poses "${sc[@]}"
 make_canonical_poses unfold "$jobs" build/table1/mcgill "${mc[@]}"
+fi
 build/paper_table1 --models "$list" --samples "$samples"
