@@ -38,7 +38,7 @@ void check_input_surface(const std::string& path, const Eigen::MatrixXd& V, cons
   if (d.clean()) return;
   io::SurfaceDefects blocking, tolerated;
   blocking.faces = tolerated.faces = d.faces;
-  blocking.components = tolerated.components = 1;
+  tolerated.components = 1;
   blocking.boundary_edges = d.boundary_edges;
   blocking.non_manifold_edges = d.non_manifold_edges;
   blocking.components = d.components;

@@ -99,8 +99,9 @@ mds::MdsMethod mds_method_of(const std::string& method) {
 /// the same shape as unfold's where the numbers exist.
 void run_mds_pose(const std::string& input, const std::string& output, const std::string& report,
                   const PoseSettings& s, std::chrono::steady_clock::time_point start) {
+  // No surface check: MDS needs no tet mesh, and mds_canonical_form handles open surfaces, several
+  // components (they ride along rigidly) and degenerate faces itself.
   const io::SurfaceMesh mesh = io::read_surface(input);
-  check_input_surface(input, mesh.V, mesh.F, s.repair_topology);
   mds::MdsOptions options;
   const mds::MdsMethod method = mds_method_of(s.method);
   options.samples = s.mds_samples > 0 ? s.mds_samples : (method == mds::MdsMethod::Landmark ? 100 : 1000);
