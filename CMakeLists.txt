@@ -27,17 +27,19 @@ find_library(TETGEN_LIBRARY NAMES tet REQUIRED)
 find_path(TETGEN_INCLUDE_DIR tetgen.h REQUIRED)
 find_library(CHOLMOD_LIBRARY NAMES cholmod REQUIRED)
 find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(MUMPS_LIBRARY NAMES dmumps_seq REQUIRED)
+find_path(MUMPS_INCLUDE_DIR dmumps_c.h REQUIRED)
 find_package(Threads REQUIRED)
 
 # The library: every .cpp under src/unfold, one stage per folder.
 file(GLOB_RECURSE UNFOLD_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/unfold/*.cpp)
 add_library(unfold_lib STATIC ${UNFOLD_SOURCES})
-target_include_directories(unfold_lib PUBLIC ${CMAKE_SOURCE_DIR}/src ${TETGEN_INCLUDE_DIR} ${CHOLMOD_INCLUDE_DIR})
+target_include_directories(unfold_lib PUBLIC ${CMAKE_SOURCE_DIR}/src ${TETGEN_INCLUDE_DIR} ${CHOLMOD_INCLUDE_DIR} ${MUMPS_INCLUDE_DIR})
 target_compile_definitions(unfold_lib PUBLIC TETLIBRARY CGAL_DISABLE_ROUNDING_MATH_CHECK=ON)
 target_link_libraries(unfold_lib PUBLIC
   Eigen3::Eigen CGAL::CGAL TBB::tbb fmt::fmt nlohmann_json::nlohmann_json
   ZLIB::ZLIB LibLZMA::LibLZMA PNG::PNG PkgConfig::IPOPT
-  ${TETGEN_LIBRARY} ${CHOLMOD_LIBRARY} Threads::Threads)
+  ${TETGEN_LIBRARY} ${CHOLMOD_LIBRARY} ${MUMPS_LIBRARY} Threads::Threads)
 target_compile_options(unfold_lib PRIVATE -Wall -Wextra -Wno-unused-parameter)
 
 add_executable(unfold ${CMAKE_SOURCE_DIR}/apps/unfold_main.cpp)

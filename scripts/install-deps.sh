@@ -5,7 +5,7 @@ set -euo pipefail
 PACKAGES=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libsuitesparse-dev libopenblas0-pthread libopenblas-dev
-  libtet1.5-dev coinor-libipopt-dev libmumps-dev libmetis-dev
+  libtet1.5-dev coinor-libipopt-dev libmumps-dev libmumps-seq-dev libmetis-dev
   libcgal-dev libgmp-dev libmpfr-dev libboost-dev
   libnanoflann-dev libtbb-dev libcli11-dev nlohmann-json3-dev libfmt-dev
   libsqlite3-dev libpng-dev zlib1g-dev liblzma-dev

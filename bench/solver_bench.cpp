@@ -1,0 +1,161 @@
+// Solver benchmark (issue 9): runs the dedicated Newton solver and the Ipopt reference side by side
+// on generated articulated shapes of about 3K, 9K, 20K and 45K tets, on SCAPE mesh000 and on
+// McGill b60 (a hand), one `unfold pose` process per mesh and solver so that each peak RSS is its
+// own, and prints one Markdown row per mesh and solver plus the fitted time exponent.
+//   solver_bench [--cli build/unfold] [--data ../shared/data] [--out build/solver-bench]
+//                [--solvers newton,ipopt] [--generated-only] [--cached]
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "unfold/example/articulated_shape.hpp"
+#include "unfold/io/mesh_io.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Mesh {
+  std::string name;
+  fs::path path;
+  bool generated = false;
+};
+
+struct Run {
+  bool ok = false;
+  long tets = 0;
+  double seconds = 0, energy = 0, volume_error = 0, min_vol_over_eps = 0, rss_mb = 0;
+  int iterations = 0;
+  bool converged = false;
+  std::string status;
+};
+
+std::string shell_quote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+Run run_pose(const std::string& cli, const Mesh& mesh, const std::string& solver, const fs::path& out, bool cached) {
+  const fs::path report = out / fmt::format("{}-{}.json", mesh.name, solver);
+  const fs::path pose = out / fmt::format("{}-{}.off", mesh.name, solver);
+  if (!cached || !fs::exists(report)) {
+    const std::string cmd = fmt::format("{} -q pose {} --solver {} -o {} --report {}", shell_quote(cli),
+                                        shell_quote(mesh.path.string()), solver, shell_quote(pose.string()),
+                                        shell_quote(report.string()));
+    std::fprintf(stderr, "solver_bench: %s\n", cmd.c_str());
+    if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "solver_bench: %s with %s failed\n", mesh.name.c_str(), solver.c_str());
+  }
+  Run r;
+  std::ifstream in(report);
+  if (!in) return r;
+  nlohmann::json j;
+  in >> j;
+  r.ok = true;
+  r.tets = j["volume"]["tets"].get<long>();
+  r.seconds = j["seconds"]["solve"].get<double>();
+  r.iterations = j["iterations"].get<int>();
+  r.energy = j["energy"]["final"].get<double>();
+  r.volume_error = j["constraints"]["max_relative_volume_error"].get<double>();
+  r.min_vol_over_eps = j["constraints"]["min_tet_volume_over_eps"].get<double>();
+  r.rss_mb = j.value("peak_rss_mb", 0.0);
+  r.converged = j["converged"].get<bool>();
+  r.status = j["status"].get<std::string>();
+  return r;
+}
+
+// Least-squares slope of log(seconds) against log(tets).
+double fitted_exponent(const std::vector<std::pair<double, double>>& tets_seconds) {
+  if (tets_seconds.size() < 2) return NAN;
+  Eigen::MatrixXd A(tets_seconds.size(), 2);
+  Eigen::VectorXd b(tets_seconds.size());
+  for (size_t i = 0; i < tets_seconds.size(); ++i) {
+    A(i, 0) = std::log(tets_seconds[i].first);
+    A(i, 1) = 1.0;
+    b[i] = std::log(tets_seconds[i].second);
+  }
+  return A.colPivHouseholderQr().solve(b)[0];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Newton solver against the Ipopt reference, side by side"};
+  std::string cli = "build/unfold", data = "../shared/data", out = "build/solver-bench", solver_list = "newton,ipopt";
+  bool generated_only = false, cached = false;
+  app.add_option("--cli", cli, "the unfold executable")->capture_default_str();
+  app.add_option("--data", data, "the shared benchmark data")->capture_default_str();
+  app.add_option("--out", out, "directory for generated meshes, poses and reports")->capture_default_str();
+  app.add_option("--solvers", solver_list, "comma-separated solvers; the last is the reference for the speed-up")
+      ->capture_default_str();
+  app.add_flag("--generated-only", generated_only, "skip SCAPE mesh000 and McGill b60");
+  app.add_flag("--cached", cached, "reuse reports already in --out");
+  CLI11_PARSE(app, argc, argv);
+  std::vector<std::string> solvers;
+  for (size_t start = 0; start <= solver_list.size();) {
+    const size_t comma = std::min(solver_list.find(',', start), solver_list.size());
+    if (comma > start) solvers.push_back(solver_list.substr(start, comma - start));
+    start = comma + 1;
+  }
+  fs::create_directories(out);
+
+  // Surface vertex targets that give about 3K, 9K, 20K and 45K tets with TetGen -pY.
+  std::vector<Mesh> meshes;
+  for (const auto& [label, vertices] : std::vector<std::pair<std::string, int>>{
+           {"gen-3k", 1000}, {"gen-9k", 3000}, {"gen-20k", 6700}, {"gen-45k", 15000}}) {
+    Mesh m{label, fs::path(out) / (label + ".off"), true};
+    if (!fs::exists(m.path)) {
+      Eigen::MatrixXd V;
+      Eigen::MatrixXi F;
+      unfold::example::ArticulatedShapeOptions o;
+      o.target_vertices = vertices;
+      unfold::example::articulated_shape(o, V, F);
+      unfold::io::write_surface(m.path, V, F);
+    }
+    meshes.push_back(m);
+  }
+  if (!generated_only) {
+    for (const auto& [label, rel] : std::vector<std::pair<std::string, std::string>>{
+             {"scape-mesh000", "scape/mesh000.off.xz"}, {"mcgill-b60-hand", "mcgill_articulated/b60.obj.xz"}}) {
+      const fs::path p = fs::path(data) / rel;
+      if (fs::exists(p)) meshes.push_back({label, p, false});
+      else std::fprintf(stderr, "solver_bench: skipping %s: %s not found\n", label.c_str(), p.string().c_str());
+    }
+  }
+
+  std::map<std::string, std::vector<std::pair<double, double>>> series;
+  std::printf("| mesh | solver | tets | seconds | iterations | converged | final energy | max rel. volume error | min vol/eps | peak RSS MB | speed-up |\n");
+  std::printf("|---|---|---:|---:|---:|---|---:|---:|---:|---:|---:|\n");
+  for (const Mesh& m : meshes) {
+    std::vector<Run> runs;
+    for (const std::string& s : solvers) runs.push_back(run_pose(cli, m, s, out, cached));
+    const Run& ref = runs.back();
+    for (size_t k = 0; k < solvers.size(); ++k) {
+      const Run& r = runs[k];
+      if (!r.ok) {
+        std::printf("| %s | %s | failed | | | | | | | | |\n", m.name.c_str(), solvers[k].c_str());
+        continue;
+      }
+      if (m.generated) series[solvers[k]].push_back({static_cast<double>(r.tets), r.seconds});
+      const std::string speedup = ref.ok && r.seconds > 0 ? fmt::format("{:.1f}x", ref.seconds / r.seconds) : "";
+      std::printf("%s\n", fmt::format("| {} | {} | {} | {:.2f} | {} | {} | {:.7f} | {:.1e} | {:.3f} | {:.0f} | {} |", m.name,
+                                      solvers[k], r.tets, r.seconds, r.iterations, r.converged ? "yes" : "**no**",
+                                      r.energy, r.volume_error, r.min_vol_over_eps, r.rss_mb, speedup)
+                              .c_str());
+    }
+  }
+  std::printf("\n");
+  for (const std::string& s : solvers)
+    std::printf("%s: seconds grow as tets^%.2f over the generated series\n", s.c_str(), fitted_exponent(series[s]));
+  return 0;
+}

@@ -1,0 +1,502 @@
+#include "unfold/solve/newton_solver.hpp"
+
+#include <fmt/format.h>
+
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "unfold/common/error.hpp"
+#include "unfold/energy/tet_volume.hpp"
+#include "unfold/solve/symmetric_indefinite_solver.hpp"
+
+namespace unfold::solve {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using Vec12 = Eigen::Matrix<double, 12, 1>;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr int kTetEdgeVertices[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// Quantities of one primal point x.
+struct Point {
+  Eigen::VectorXd x;    // 3n dofs
+  Eigen::VectorXd vol;  // k tet volumes
+  Eigen::VectorXd s;    // k slacks vol_t / vol0_t - eps / vol0_t (Ipopt's g - g_L)
+  Eigen::VectorXd c;    // n one-ring residuals ring_i / l_i - 1
+  double f = 0;         // n * Eq. 4, charge in its pairwise (translation-free) form
+  bool interior = false;
+};
+
+// The KKT matrix is stored per vertex as unknowns (dx_i, dy_i) at 4 i .. 4 i + 3; one triangle of
+// a vertex's 4x4 diagonal block (10 entries) at 10 i, and for every edge (i < j) the 15 entries of
+// the block with the rows of j and the columns of i at 10 n + 15 e: the 3x3 Hessian block, the
+// Jacobian row of y_j over x_i, and the Jacobian row of y_i over x_j (stored transposed).
+class NewtonSolver {
+ public:
+  NewtonSolver(const energy::UnfoldingProblem& p, const SolveOptions& o)
+      : p_(p), o_(o), n_(p.num_vertices()), k_(p.num_tets()), T_(p.tets()), E_(p.edges()), TE_(p.tet_edges()) {
+    vol0_ = p.rest_tet_volumes();
+    ring0_ = p.rest_one_ring_volumes();
+    lower_ = Eigen::VectorXd(k_);
+    for (int t = 0; t < k_; ++t) lower_[t] = p.epsilon() / vol0_[t];
+    choose_gauge();
+    build_pattern();
+  }
+
+  SolveResult run() {
+    const auto start = Clock::now();
+    SolveResult result;
+    Point pt = evaluate(centered(p_.rest_dofs()));
+    result.energy_initial = p_.energy(pt.x);
+    if (!pt.interior) throw Error("the rest state violates Eq. 6");
+    Eigen::VectorXd y = Eigen::VectorXd::Zero(n_);
+    double mu = kInitialBarrier;
+    Eigen::VectorXd z = mu * pt.s.cwiseInverse();
+    Eigen::VectorXd nu = Eigen::VectorXd::Zero(n_);  // per-constraint l1 penalties of the merit function
+    double shift_last = 0;  // Hessian shift that gave the right inertia last time
+    std::string status = "maximum number of iterations exceeded";
+    bool converged = false;
+    int it = 0;
+    for (;; ++it) {
+      const Eigen::VectorXd grad_f = objective_gradient(pt);
+      const Errors err = errors(pt, grad_f, y, z, 0.0);
+      report(it, pt, err, mu, shift_last, start);
+      if (err.total <= o_.optimality_tolerance && err.primal <= o_.constraint_tolerance) {
+        converged = true;
+        status = "optimal solution found";
+        break;
+      }
+      if (it >= o_.max_iterations) break;
+      if (o_.on_iteration) {
+        IterationInfo info;
+        info.iteration = it;
+        info.energy = pt.f / n_;
+        info.constraint_violation = err.primal;
+        info.optimality = err.total;
+        info.seconds = seconds_since(start);
+        if (!o_.on_iteration(info)) {
+          status = "stopped by request";
+          break;
+        }
+      }
+      // Monotone barrier update (Fiacco-McCormick, as Ipopt's default): decrease mu while the
+      // current point already solves the barrier problem well enough.
+      const double mu_min = std::min(o_.optimality_tolerance, o_.constraint_tolerance) / 10.0;
+      while (mu > mu_min && errors(pt, grad_f, y, z, mu).total <= kBarrierTolFactor * mu) {
+        mu = std::max(mu_min, std::min(0.2 * mu, std::pow(mu, 1.5)));
+        nu.setZero();  // the merit function changed
+      }
+      const double tau = std::max(0.99, 1.0 - mu);
+
+      // Newton step on the barrier problem with inertia correction.
+      Eigen::VectorXd dx, dy;
+      double shift = 0;
+      bool step_ok = false;
+      for (int attempt = 0; attempt < 30 && !step_ok; ++attempt) {
+        // Start from a third of the last working shift (0 once it has decayed), then grow it.
+        if (attempt == 0) {
+          shift = shift_last / kShiftDecrease < kMinShift ? 0.0 : shift_last / kShiftDecrease;
+        } else if (shift == 0) {
+          shift = kFirstShift;
+        } else {
+          shift *= shift_last == 0 ? 100.0 : 8.0;
+        }
+        auto t_a = Clock::now();
+        assemble(pt, y, z, shift);
+        auto t_f = Clock::now();
+        const bool factorized = kkt_->factorize(values_);
+        if (o_.verbosity >= 2)
+          std::fprintf(stderr, "  assemble %.3fs factorize %.3fs shift %.2e negative %d (want %d)\n",
+                       std::chrono::duration<double>(t_f - t_a).count(), seconds_since(t_f), shift,
+                       factorized ? negative_eigenvalues() : -1, n_);
+        if (!factorized) continue;
+        if (negative_eigenvalues() != n_) continue;
+        step_ok = true;
+      }
+      if (!step_ok) {
+        status = "could not make the Newton matrix positive on the constraints' tangent space";
+        break;
+      }
+      shift_last = shift;
+      Eigen::VectorXd rhs(4 * n_);
+      {
+        const Eigen::VectorXd r = dual_residual(pt, grad_f, y, mu * pt.s.cwiseInverse());
+        for (int i = 0; i < n_; ++i) {
+          for (int c = 0; c < 3; ++c) rhs[4 * i + c] = pinned_[3 * i + c] ? 0.0 : -r[3 * i + c];
+          rhs[4 * i + 3] = -pt.c[i];
+        }
+      }
+      const Eigen::VectorXd u = solve_kkt(rhs);
+      if (o_.verbosity >= 2) std::fprintf(stderr, "  kkt relative residual %.2e\n", (kkt_times(u) - rhs).norm() / rhs.norm());
+      dx.resize(3 * n_);
+      dy.resize(n_);
+      for (int i = 0; i < n_; ++i) {
+        dx.segment<3>(3 * i) = u.segment<3>(4 * i);
+        dy[i] = u[4 * i + 3];
+      }
+      // Bound multiplier step from the linearized complementarity S z = mu.
+      const Eigen::VectorXd ds = slack_directional_derivative(pt, dx);
+      const Eigen::VectorXd dz = (mu * pt.s.cwiseInverse() - z).array() - z.array() * ds.array() / pt.s.array();
+      double alpha_z = 1.0;
+      for (int t = 0; t < k_; ++t)
+        if (dz[t] < 0) alpha_z = std::min(alpha_z, -tau * z[t] / dz[t]);
+
+      // Line search on phi = f - mu sum log s + nu |c|_1.
+      // Weighted l1 merit: each constraint's weight just above its multiplier (a single weight
+      // above the largest multiplier over-penalizes the many small one-rings and stalls steps).
+      nu = nu.cwiseMax(1.1 * (y + dy).cwiseAbs());
+      const double phi0 = merit(pt, mu, nu);
+      const Eigen::VectorXd barrier_grad = dual_residual(pt, grad_f, Eigen::VectorXd::Zero(n_), mu * pt.s.cwiseInverse());
+      const double slope = barrier_grad.dot(dx) - nu.dot(pt.c.cwiseAbs());
+      double alpha = 1.0;
+      Point trial;
+      bool accepted = false;
+      int boundary_rejects = 0;
+      auto inside = [&](const Point& q) {
+        return q.interior && !(q.s.array() < (1.0 - tau) * pt.s.array()).any();
+      };
+      int corrections = 0;
+      for (int ls = 0; ls < 40; ++ls, alpha *= 0.5) {
+        trial = evaluate(pt.x + alpha * dx);
+        if (!inside(trial)) {
+          ++boundary_rejects;
+          continue;
+        }
+        if (merit(trial, mu, nu) <= phi0 + 1e-4 * alpha * std::min(slope, 0.0)) {
+          accepted = true;
+          break;
+        }
+        // Second-order correction of a rejected full step (the Maratos effect: the constraints'
+        // curvature makes a superlinearly convergent step look worse under the l1 merit). It
+        // reuses the factorization: min-norm move back onto the linearized constraints.
+        if (ls == 0) {
+          Eigen::VectorXd x_soc = pt.x + dx;
+          for (; corrections < kMaxCorrections; ++corrections) {
+            Eigen::VectorXd rhs_soc = Eigen::VectorXd::Zero(4 * n_);
+            for (int i = 0; i < n_; ++i) rhs_soc[4 * i + 3] = -trial.c[i];
+            const Eigen::VectorXd u_soc = solve_kkt(rhs_soc);
+            for (int i = 0; i < n_; ++i) x_soc.segment<3>(3 * i) += u_soc.segment<3>(4 * i);
+            Point corrected = evaluate(x_soc);
+            if (!inside(corrected)) break;
+            const bool better = corrected.c.cwiseAbs().sum() < trial.c.cwiseAbs().sum();
+            trial = std::move(corrected);
+            if (merit(trial, mu, nu) <= phi0 + 1e-4 * std::min(slope, 0.0)) {
+              accepted = true;
+              break;
+            }
+            if (!better) break;
+          }
+          if (accepted) {
+            ++corrections;
+            break;
+          }
+        }
+      }
+      if (o_.verbosity >= 2) std::fprintf(stderr, "  alpha %.3g alpha_z %.3g nu %.3g boundary rejects %d slope %.3g corrections %d\n", alpha, alpha_z, nu.maxCoeff(), boundary_rejects, slope, corrections);
+      if (!accepted) {
+        status = "line search failed";
+        break;
+      }
+      pt = std::move(trial);
+      y += alpha * dy;
+      z += alpha_z * dz;
+      // Keep the bound multipliers within a factor 1e10 of their primal-dual estimate (Ipopt).
+      for (int t = 0; t < k_; ++t) z[t] = std::clamp(z[t], mu / (1e10 * pt.s[t]), 1e10 * mu / pt.s[t]);
+    }
+    result.x = centered(pt.x);
+    result.converged = converged;
+    result.status = status;
+    result.iterations = it;
+    result.energy_final = p_.energy(result.x);
+    result.seconds = seconds_since(start);
+    return result;
+  }
+
+ private:
+  static constexpr double kInitialBarrier = 0.1;     // Ipopt's mu_init
+  static constexpr double kBarrierTolFactor = 10.0;  // Ipopt's barrier_tol_factor
+  static constexpr double kFirstShift = 1e-4, kMinShift = 1e-8;
+  static constexpr double kMultiplierRegularization = 1e-8;
+  static constexpr int kMaxCorrections = 4;  // Ipopt's max_soc
+  static constexpr double kShiftDecrease = 3.0;  // Ipopt's kappa_w^-
+
+  struct Errors {
+    double dual = 0, primal = 0, complementarity = 0, total = 0;
+  };
+
+  // Translations and rotations change nothing: fix vertex a completely, two coordinates of b and
+  // one of c (spread-out vertices, the coordinates that pin the rotation best).
+  void choose_gauge() {
+    const Eigen::VectorXd& x = p_.rest_dofs();
+    auto pos = [&](int i) -> Eigen::Vector3d { return x.segment<3>(3 * i); };
+    int a = 0, b = 0, c = 0;
+    for (int i = 0; i < n_; ++i)
+      if (pos(i).squaredNorm() > pos(a).squaredNorm()) a = i;
+    for (int i = 0; i < n_; ++i)
+      if ((pos(i) - pos(a)).squaredNorm() > (pos(b) - pos(a)).squaredNorm()) b = i;
+    const Eigen::Vector3d ab = (pos(b) - pos(a)).normalized();
+    auto off_line = [&](int i) { return (pos(i) - pos(a) - (pos(i) - pos(a)).dot(ab) * ab).squaredNorm(); };
+    for (int i = 0; i < n_; ++i)
+      if (off_line(i) > off_line(c)) c = i;
+    pinned_.assign(3 * n_, 0);
+    int along;
+    ab.cwiseAbs().maxCoeff(&along);
+    int normal_axis;
+    ab.cross(pos(c) - pos(a)).cwiseAbs().maxCoeff(&normal_axis);
+    for (int d = 0; d < 3; ++d) {
+      pinned_[3 * a + d] = 1;
+      if (d != along) pinned_[3 * b + d] = 1;
+    }
+    pinned_[3 * c + normal_axis] = 1;
+  }
+
+  Eigen::VectorXd centered(const Eigen::VectorXd& x) const {
+    Eigen::VectorXd out = x;
+    Eigen::Map<Eigen::Matrix<double, 3, Eigen::Dynamic>> m(out.data(), 3, n_);
+    m.colwise() -= m.rowwise().mean();
+    return out;
+  }
+
+  Point evaluate(const Eigen::VectorXd& x) const {
+    Point pt;
+    pt.x = x;
+    pt.vol = p_.tet_volumes_of(x);
+    pt.s = pt.vol.cwiseQuotient(vol0_) - lower_;
+    pt.interior = (pt.s.array() > 0).all();
+    pt.c = energy::sum_over_one_rings(T_, pt.vol, n_).cwiseQuotient(ring0_).array() - 1.0;
+    pt.f = n_ * (p_.charge_energy(centered(x)) + p_.spring_energy(x));
+    return pt;
+  }
+
+  double merit(const Point& pt, double mu, const Eigen::VectorXd& nu) const {
+    return pt.f - mu * pt.s.array().log().sum() + nu.dot(pt.c.cwiseAbs());
+  }
+
+  // Gradient of f (= n * Eq. 4 with the pairwise charge).
+  Eigen::VectorXd objective_gradient(const Point& pt) const {
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(3 * n_);
+    const Eigen::VectorXd xc = centered(pt.x);
+    p_.add_energy_gradient(pt.x, n_, g);  // charge part uses x, replaced next
+    g += pt.x - xc;                       // -x_i  ->  -(x_i - mean)
+    return g;
+  }
+
+  // grad f + J^T y - G^T w (w: bound multipliers or mu / s), pinned dofs zeroed.
+  Eigen::VectorXd dual_residual(const Point& pt, const Eigen::VectorXd& grad_f, const Eigen::VectorXd& y,
+                                const Eigen::VectorXd& w) const {
+    Eigen::VectorXd r = grad_f;
+    const Eigen::VectorXd y_over_l = y.cwiseQuotient(ring0_);
+    for (int t = 0; t < k_; ++t) {
+      double a = -w[t] / vol0_[t];
+      for (int q = 0; q < 4; ++q) a += y_over_l[T_(t, q)];
+      const Vec12 g = volume_gradient(pt.x, t);
+      for (int q = 0; q < 4; ++q) r.segment<3>(3 * T_(t, q)) += a * g.segment<3>(3 * q);
+    }
+    for (int d = 0; d < 3 * n_; ++d)
+      if (pinned_[d]) r[d] = 0;
+    return r;
+  }
+
+  // Scaled errors of Ipopt's stopping test (mu = 0) or of the barrier problem (mu > 0).
+  Errors errors(const Point& pt, const Eigen::VectorXd& grad_f, const Eigen::VectorXd& y, const Eigen::VectorXd& z,
+                double mu) const {
+    constexpr double s_max = 100.0;
+    const double m = n_ + k_;
+    const double s_d = std::max(s_max, (y.cwiseAbs().sum() + z.cwiseAbs().sum()) / m) / s_max;
+    const double s_c = std::max(s_max, z.cwiseAbs().sum() / k_) / s_max;
+    Errors e;
+    e.dual = dual_residual(pt, grad_f, y, z).cwiseAbs().maxCoeff() / s_d;
+    e.primal = pt.c.cwiseAbs().maxCoeff();
+    e.complementarity = (pt.s.cwiseProduct(z).array() - mu).abs().maxCoeff() / s_c;
+    e.total = std::max({e.dual, e.primal, e.complementarity});
+    return e;
+  }
+
+  Vec12 volume_gradient(const Eigen::VectorXd& x, int t) const {
+    return energy::tet_volume_gradient(x.segment<3>(3 * T_(t, 0)), x.segment<3>(3 * T_(t, 1)),
+                                       x.segment<3>(3 * T_(t, 2)), x.segment<3>(3 * T_(t, 3)));
+  }
+
+  // Linearized change of every slack along dx.
+  Eigen::VectorXd slack_directional_derivative(const Point& pt, const Eigen::VectorXd& dx) const {
+    Eigen::VectorXd ds(k_);
+    for (int t = 0; t < k_; ++t) {
+      const Vec12 g = volume_gradient(pt.x, t);
+      double v = 0;
+      for (int q = 0; q < 4; ++q) v += g.segment<3>(3 * q).dot(dx.segment<3>(3 * T_(t, q)));
+      ds[t] = v / vol0_[t];
+    }
+    return ds;
+  }
+
+  void build_pattern() {
+    const int e_count = static_cast<int>(E_.rows());
+    const int nnz = 10 * n_ + 15 * e_count;
+    std::vector<int> rows(nnz), cols(nnz);
+    for (int i = 0; i < n_; ++i)
+      for (int a = 0, s = 10 * i; a < 4; ++a)
+        for (int b = 0; b <= a; ++b, ++s) rows[s] = 4 * i + a, cols[s] = 4 * i + b;
+    for (int e = 0; e < e_count; ++e) {
+      const int i = E_(e, 0), j = E_(e, 1);
+      int s = 10 * n_ + 15 * e;
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b, ++s) rows[s] = 4 * j + a, cols[s] = 4 * i + b;
+      for (int c = 0; c < 3; ++c, ++s) rows[s] = 4 * j + 3, cols[s] = 4 * i + c;
+      for (int c = 0; c < 3; ++c, ++s) rows[s] = 4 * j + c, cols[s] = 4 * i + 3;
+    }
+    // Entries in a pinned dof's row or column are zeroed after assembly (its diagonal set to 1).
+    for (int s = 0; s < nnz; ++s) {
+      const bool pin_r = rows[s] % 4 != 3 && pinned_[3 * (rows[s] / 4) + rows[s] % 4];
+      const bool pin_c = cols[s] % 4 != 3 && pinned_[3 * (cols[s] / 4) + cols[s] % 4];
+      if (rows[s] == cols[s] && pin_r) pinned_diagonal_slots_.push_back(s);
+      else if (pin_r || pin_c) pinned_offdiagonal_slots_.push_back(s);
+    }
+    values_.assign(nnz, 0.0);
+    rows_ = rows;
+    cols_ = cols;
+    kkt_ = std::make_unique<SymmetricIndefiniteSolver>(4 * n_, rows, cols);
+  }
+
+  static int diag_slot(int i, int a, int b) { return 10 * i + a * (a + 1) / 2 + b; }  // a >= b
+  int edge_slot(int e) const { return 10 * n_ + 15 * e; }
+
+  void add_vertex_block(int i, const Eigen::Matrix3d& K) {
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b <= a; ++b) values_[diag_slot(i, a, b)] += K(a, b);
+  }
+  // Adds the block K = d2/(dx_i dx_j) (i != j) to the stored block of their edge.
+  void add_pair_block(int i, int j, int e, const Eigen::Matrix3d& K) {
+    const bool i_is_row = i > j;  // the stored block has the rows of the larger index
+    double* v = values_.data() + edge_slot(e);
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) v[3 * a + b] += i_is_row ? K(a, b) : K(b, a);
+  }
+
+  // W + shift I in the dof rows, J in the multiplier rows, pinned dofs decoupled.
+  void assemble(const Point& pt, const Eigen::VectorXd& y, const Eigen::VectorXd& z, double shift) {
+    std::fill(values_.begin(), values_.end(), 0.0);
+    for (int i = 0; i < n_; ++i)
+      for (int a = 0; a < 3; ++a) values_[diag_slot(i, a, a)] += shift - 1.0;  // charge: -I
+    const Eigen::VectorXd& w = p_.edge_weights();
+    const Eigen::VectorXd& r = p_.edge_rest_lengths();
+    for (int e = 0; e < E_.rows(); ++e) {
+      const int i = E_(e, 0), j = E_(e, 1);
+      const Eigen::Vector3d d = pt.x.segment<3>(3 * i) - pt.x.segment<3>(3 * j);
+      const double len = d.norm();
+      if (len == 0) continue;
+      const Eigen::Vector3d u = d / len;
+      // Exact spring curvature, compressive (negative) part included: dropping it (projected
+      // Newton) made the final convergence linear, 150 iterations instead of 24 on McGill b60.
+      const Eigen::Matrix3d K = n_ * w[e] *
+          ((1.0 - r[e] / len) * Eigen::Matrix3d::Identity() + (r[e] / len) * u * u.transpose());
+      add_vertex_block(i, K);
+      add_vertex_block(j, K);
+      add_pair_block(i, j, e, -K);
+    }
+    const Eigen::VectorXd y_over_l = y.cwiseQuotient(ring0_);
+    for (int t = 0; t < k_; ++t) {
+      const Eigen::Vector3d X[4] = {pt.x.segment<3>(3 * T_(t, 0)), pt.x.segment<3>(3 * T_(t, 1)),
+                                    pt.x.segment<3>(3 * T_(t, 2)), pt.x.segment<3>(3 * T_(t, 3))};
+      const Vec12 g = energy::tet_volume_gradient(X[0], X[1], X[2], X[3]);
+      double m = -z[t] / vol0_[t];  // Lagrangian weight of this tet's volume Hessian
+      for (int q = 0; q < 4; ++q) m += y_over_l[T_(t, q)];
+      const double sigma = z[t] / (pt.s[t] * vol0_[t] * vol0_[t]);  // barrier: sigma g g^T
+      const Eigen::Matrix<double, 12, 12> Hv = energy::tet_volume_hessian(X[0], X[1], X[2], X[3]);
+      for (int q = 0; q < 4; ++q) add_vertex_block(T_(t, q), sigma * g.segment<3>(3 * q) * g.segment<3>(3 * q).transpose());
+      for (int le = 0; le < 6; ++le) {
+        const int a = kTetEdgeVertices[le][0], b = kTetEdgeVertices[le][1];
+        const Eigen::Matrix3d C =
+            m * Hv.block<3, 3>(3 * a, 3 * b) + sigma * g.segment<3>(3 * a) * g.segment<3>(3 * b).transpose();
+        add_pair_block(T_(t, a), T_(t, b), TE_(t, le), C);
+      }
+      // Jacobian of the one-ring rows: row R gets g_p / l_R for every vertex p of the tet.
+      for (int rr = 0; rr < 4; ++rr) {
+        const int R = T_(t, rr);
+        const double inv_l = 1.0 / ring0_[R];
+        for (int c = 0; c < 3; ++c) values_[10 * R + 6 + c] += g[3 * rr + c] * inv_l;
+      }
+      for (int le = 0; le < 6; ++le) {
+        const int a = kTetEdgeVertices[le][0], b = kTetEdgeVertices[le][1];
+        const int e = TE_(t, le);
+        const bool a_small = T_(t, a) < T_(t, b);
+        const int small = a_small ? a : b, large = a_small ? b : a;
+        double* v = values_.data() + edge_slot(e);
+        // Row y_large over x_small, then row y_small over x_large.
+        for (int c = 0; c < 3; ++c) v[9 + c] += g[3 * small + c] / ring0_[T_(t, large)];
+        for (int c = 0; c < 3; ++c) v[12 + c] += g[3 * large + c] / ring0_[T_(t, small)];
+      }
+    }
+    // Quasi-definite: a tiny negative diagonal on the multiplier rows (static pivoting needs it).
+    for (int i = 0; i < n_; ++i) values_[10 * i + 9] = -kMultiplierRegularization;
+    for (int s : pinned_offdiagonal_slots_) values_[s] = 0.0;
+    for (int s : pinned_diagonal_slots_) values_[s] = 1.0;
+  }
+
+  // The charge's Hessian is -(I - 1 1^T / n) per coordinate; the factorized matrix K has only
+  // the sparse -I, so the exact matrix is K + U U^T with U the 3 columns 1 / sqrt(n) on the free
+  // dofs of each coordinate. Solves use Sherman-Morrison-Woodbury, the inertia Haynsworth's
+  // formula: neg(K + U U^T) = neg(K) + neg(-(I + U^T K^-1 U)) - 3.
+  void prepare_low_rank() {
+    low_rank_U_ = Eigen::MatrixXd::Zero(4 * n_, 3);
+    for (int i = 0; i < n_; ++i)
+      for (int c = 0; c < 3; ++c)
+        if (!pinned_[3 * i + c]) low_rank_U_(4 * i + c, c) = 1.0 / std::sqrt(static_cast<double>(n_));
+    low_rank_Z_.resize(4 * n_, 3);
+    for (int c = 0; c < 3; ++c) low_rank_Z_.col(c) = kkt_->solve(low_rank_U_.col(c));
+    low_rank_S_ = Eigen::Matrix3d::Identity() + low_rank_U_.transpose() * low_rank_Z_;
+  }
+  int negative_eigenvalues() {
+    prepare_low_rank();
+    const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(low_rank_S_).eigenvalues();
+    return kkt_->negative_eigenvalues() + static_cast<int>((ev.array() > 0).count()) - 3;
+  }
+  Eigen::VectorXd kkt_times(const Eigen::VectorXd& u) const {
+    Eigen::VectorXd out = low_rank_U_ * (low_rank_U_.transpose() * u);
+    for (size_t s = 0; s < values_.size(); ++s) {
+      out[rows_[s]] += values_[s] * u[cols_[s]];
+      if (rows_[s] != cols_[s]) out[cols_[s]] += values_[s] * u[rows_[s]];
+    }
+    return out;
+  }
+  Eigen::VectorXd solve_kkt(const Eigen::VectorXd& rhs) const {
+    Eigen::VectorXd u = kkt_->solve(rhs);
+    u -= low_rank_Z_ * low_rank_S_.ldlt().solve(low_rank_U_.transpose() * u);
+    return u;
+  }
+
+  void report(int it, const Point& pt, const Errors& err, double mu, double shift, Clock::time_point start) const {
+    if (o_.verbosity < 1) return;
+    std::fprintf(stderr, "newton %3d  E %.10g  primal %.2e  dual %.2e  compl %.2e  mu %.1e  shift %.1e  %.2fs\n", it,
+                 pt.f / n_, err.primal, err.dual, err.complementarity, mu, shift, seconds_since(start));
+  }
+
+  const energy::UnfoldingProblem& p_;
+  const SolveOptions& o_;
+  int n_, k_;
+  const Eigen::MatrixXi &T_, &E_, &TE_;
+  Eigen::VectorXd vol0_, ring0_, lower_;
+  std::vector<char> pinned_;
+  std::vector<int> pinned_diagonal_slots_, pinned_offdiagonal_slots_;
+  std::vector<double> values_;
+  std::vector<int> rows_, cols_;
+  std::unique_ptr<SymmetricIndefiniteSolver> kkt_;
+  Eigen::MatrixXd low_rank_U_, low_rank_Z_;
+  Eigen::Matrix3d low_rank_S_;
+};
+
+}  // namespace
+
+SolveResult solve_with_newton(const energy::UnfoldingProblem& problem, const SolveOptions& options) {
+  NewtonSolver solver(problem, options);
+  return solver.run();
+}
+
+}  // namespace unfold::solve

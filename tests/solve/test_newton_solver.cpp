@@ -1,0 +1,63 @@
+#include <gtest/gtest.h>
+
+#include "test_helpers.hpp"
+#include "unfold/energy/unfolding_problem.hpp"
+#include "unfold/example/articulated_shape.hpp"
+#include "unfold/solve/canonical_pose.hpp"
+#include "unfold/solve/ipopt_solver.hpp"
+#include "unfold/solve/newton_solver.hpp"
+#include "unfold/solve/symmetric_indefinite_solver.hpp"
+
+using unfold::energy::UnfoldingProblem;
+
+TEST(SymmetricIndefiniteSolver, SolvesAQuasiDefiniteSystemAndCountsItsNegativeEigenvalues) {
+  // [H J^T; J -d] with H = tridiag(-1, 4, -1) (3 x 3) and one constraint row: one negative eigenvalue.
+  const std::vector<int> rows = {0, 1, 1, 2, 2, 3, 3, 3, 3};
+  const std::vector<int> cols = {0, 0, 1, 1, 2, 0, 1, 2, 3};
+  const std::vector<double> values = {4, -1, 4, -1, 4, 1, 2, 3, -1e-8};
+  unfold::solve::SymmetricIndefiniteSolver solver(4, rows, cols);
+  ASSERT_TRUE(solver.factorize(values));
+  EXPECT_EQ(solver.negative_eigenvalues(), 1);
+  Eigen::MatrixXd K = Eigen::MatrixXd::Zero(4, 4);
+  for (size_t s = 0; s < rows.size(); ++s) K(rows[s], cols[s]) = K(cols[s], rows[s]) = values[s];
+  const Eigen::Vector4d b(1, -2, 3, 0.5);
+  EXPECT_LT((K * solver.solve(b) - b).norm(), 1e-10);
+}
+
+TEST(NewtonSolver, UnfoldsACubeKeepingVolumesAndCentroid) {
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi T;
+  unfold::testing::cube_tet_mesh(3, 0.2, V, T);
+  UnfoldingProblem p(V, T, 50);
+  const auto r = unfold::solve::solve_with_newton(p);
+  ASSERT_TRUE(r.converged) << r.status;
+  EXPECT_LT(r.energy_final, r.energy_initial);
+  const auto c = p.check_constraints(r.x);
+  EXPECT_LT(c.max_relative_volume_error, 1e-6);
+  EXPECT_EQ(c.inverted_tets, 0);
+  EXPECT_GE(c.min_tet_volume_over_eps, 1.0 - 1e-6);
+  EXPECT_LT(c.centroid_offset, 1e-12);
+  EXPECT_GT(r.x.squaredNorm(), p.rest_dofs().squaredNorm() * 1.0001);
+}
+
+// Same problem, same stopping rule: the two solvers reach the same energy (issue 9's quality bar:
+// no higher than the reference's plus 0.1 % of its magnitude) on an articulated shape.
+TEST(NewtonSolver, ReachesTheInteriorPointReferenceEnergyOnAnArticulatedShape) {
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi F;
+  unfold::example::ArticulatedShapeOptions o;
+  o.target_vertices = 700;
+  o.pose_seed = 4;
+  unfold::example::articulated_shape(o, V, F);
+  unfold::solve::CanonicalPoseOptions options;
+  options.solver = "newton";
+  const auto newton = unfold::solve::canonical_pose(V, F, options);
+  options.solver = "ipopt";
+  const auto ipopt = unfold::solve::canonical_pose(V, F, options);
+  ASSERT_TRUE(newton.solve.converged) << newton.solve.status;
+  ASSERT_TRUE(ipopt.solve.converged) << ipopt.solve.status;
+  EXPECT_LE(newton.solve.energy_final, ipopt.solve.energy_final + 1e-3 * std::abs(ipopt.solve.energy_final));
+  EXPECT_LE(newton.max_relative_volume_error, 1e-6);
+  EXPECT_EQ(newton.inverted_tets, 0);
+  EXPECT_GE(newton.min_tet_volume_over_eps, 1.0 - 1e-6);
+}
