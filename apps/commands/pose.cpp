@@ -19,9 +19,9 @@ void add_pose_options(CLI::App& cmd, PoseSettings& s) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   cmd.add_option("--solver", o.solver,
-                 "solver: newton (interior-point Newton written for this problem), ipopt (general interior point, the reference) or alm (augmented Lagrangian + preconditioned L-BFGS, experimental)")
+                 "solver: newton (primal-dual interior-point Newton written for this problem) or ipopt (general-purpose interior point, the reference)")
       ->capture_default_str()
-      ->check(CLI::IsMember({"newton", "ipopt", "alm"}));
+      ->check(CLI::IsMember({"newton", "ipopt"}));
   cmd.add_option("--max-iterations", o.solve.max_iterations, "solver iteration limit")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);

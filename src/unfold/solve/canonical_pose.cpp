@@ -7,7 +7,6 @@
 #include "unfold/common/error.hpp"
 #include "unfold/energy/unfolding_problem.hpp"
 #include "unfold/metrics/surface_measures.hpp"
-#include "unfold/solve/alm_solver.hpp"
 #include "unfold/solve/ipopt_solver.hpp"
 #include "unfold/solve/newton_solver.hpp"
 
@@ -20,8 +19,8 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 CanonicalPoseResult canonical_pose(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
                                    const CanonicalPoseOptions& options) {
-  if (options.solver != "ipopt" && options.solver != "alm" && options.solver != "newton")
-    throw Error(fmt::format("unknown solver '{}' (expected newton, ipopt or alm)", options.solver));
+  if (options.solver != "ipopt" && options.solver != "newton")
+    throw Error(fmt::format("unknown solver '{}' (expected newton or ipopt)", options.solver));
   CanonicalPoseResult out;
   auto t0 = std::chrono::steady_clock::now();
   tet::TetrahedralizeResult tets = tet::tetrahedralize(V, F, options.tet);
@@ -54,7 +53,6 @@ CanonicalPoseResult canonical_pose(const Eigen::MatrixXd& V, const Eigen::Matrix
   const energy::UnfoldingProblem problem(V_used, T_used, options.alpha);
   t0 = std::chrono::steady_clock::now();
   if (options.solver == "newton") out.solve = solve_with_newton(problem, options.solve);
-  else if (options.solver == "alm") out.solve = solve_with_alm(problem, options.solve);
   else out.solve = solve_with_ipopt(problem, options.solve);
   out.seconds_solve = seconds_since(t0);
   const auto report = problem.check_constraints(out.solve.x);

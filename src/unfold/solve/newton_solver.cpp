@@ -91,7 +91,7 @@ class NewtonSolver {
       // current point already solves the barrier problem well enough.
       const double mu_min = std::min(o_.optimality_tolerance, o_.constraint_tolerance) / 10.0;
       while (mu > mu_min && errors(pt, grad_f, y, z, mu).total <= kBarrierTolFactor * mu) {
-        mu = std::max(mu_min, std::min(0.2 * mu, std::pow(mu, 1.5)));
+        mu = std::max(mu_min, std::min(0.2 * mu, std::pow(mu, 1.5)));  // Ipopt's kappa_mu, theta_mu
         nu.setZero();  // the merit function changed
       }
       const double tau = std::max(0.99, 1.0 - mu);
@@ -156,7 +156,11 @@ class NewtonSolver {
       const double phi0 = merit(pt, mu, nu);
       const Eigen::VectorXd barrier_grad = dual_residual(pt, grad_f, Eigen::VectorXd::Zero(n_), mu * pt.s.cwiseInverse());
       const double slope = barrier_grad.dot(dx) - nu.dot(pt.c.cwiseAbs());
+      // First trial step: the fraction to the boundary of the linearized slacks (exact for the
+      // bound multipliers, a good guess for the cubic tet volumes); halving after that.
       double alpha = 1.0;
+      for (int t = 0; t < k_; ++t)
+        if (ds[t] < 0) alpha = std::min(alpha, -tau * pt.s[t] / ds[t]);
       Point trial;
       bool accepted = false;
       int boundary_rejects = 0;
