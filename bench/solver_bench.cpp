@@ -35,7 +35,7 @@ struct Run {
   bool ok = false;
   long tets = 0;
   double seconds = 0, energy = 0, volume_error = 0, min_vol_over_eps = 0, rss_mb = 0;
-  int iterations = 0;
+  int iterations = 0, factorizations = 0;
   bool converged = false;
   std::string status;
 };
@@ -65,6 +65,7 @@ Run run_pose(const std::string& cli, const Mesh& mesh, const std::string& solver
   r.tets = j["volume"]["tets"].get<long>();
   r.seconds = j["seconds"]["solve"].get<double>();
   r.iterations = j["iterations"].get<int>();
+  r.factorizations = j.value("factorizations", 0);
   r.energy = j["energy"]["final"].get<double>();
   r.volume_error = j["constraints"]["max_relative_volume_error"].get<double>();
   r.min_vol_over_eps = j["constraints"]["min_tet_volume_over_eps"].get<double>();
@@ -112,7 +113,7 @@ int main(int argc, char** argv) {
   // Surface vertex targets that give about 3K, 9K, 20K and 45K tets with TetGen -pY.
   std::vector<Mesh> meshes;
   for (const auto& [label, vertices] : std::vector<std::pair<std::string, int>>{
-           {"gen-3k", 1000}, {"gen-9k", 3000}, {"gen-20k", 6700}, {"gen-45k", 15000}}) {
+           {"gen-3k", 1000}, {"gen-9k", 2100}, {"gen-20k", 4650}, {"gen-45k", 10500}}) {
     Mesh m{label, fs::path(out) / (label + ".off"), true};
     if (!fs::exists(m.path)) {
       Eigen::MatrixXd V;
@@ -134,8 +135,8 @@ int main(int argc, char** argv) {
   }
 
   std::map<std::string, std::vector<std::pair<double, double>>> series;
-  std::printf("| mesh | solver | tets | seconds | iterations | converged | final energy | max rel. volume error | min vol/eps | peak RSS MB | speed-up |\n");
-  std::printf("|---|---|---:|---:|---:|---|---:|---:|---:|---:|---:|\n");
+  std::printf("| mesh | solver | tets | seconds | iterations | factorizations | converged | final energy | max rel. volume error | min vol/eps | peak RSS MB | speed-up |\n");
+  std::printf("|---|---|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|\n");
   for (const Mesh& m : meshes) {
     std::vector<Run> runs;
     for (const std::string& s : solvers) runs.push_back(run_pose(cli, m, s, out, cached));
@@ -143,13 +144,14 @@ int main(int argc, char** argv) {
     for (size_t k = 0; k < solvers.size(); ++k) {
       const Run& r = runs[k];
       if (!r.ok) {
-        std::printf("| %s | %s | failed | | | | | | | | |\n", m.name.c_str(), solvers[k].c_str());
+        std::printf("| %s | %s | failed | | | | | | | | | |\n", m.name.c_str(), solvers[k].c_str());
         continue;
       }
       if (m.generated) series[solvers[k]].push_back({static_cast<double>(r.tets), r.seconds});
       const std::string speedup = ref.ok && r.seconds > 0 ? fmt::format("{:.1f}x", ref.seconds / r.seconds) : "";
-      std::printf("%s\n", fmt::format("| {} | {} | {} | {:.2f} | {} | {} | {:.7f} | {:.1e} | {:.3f} | {:.0f} | {} |", m.name,
-                                      solvers[k], r.tets, r.seconds, r.iterations, r.converged ? "yes" : "**no**",
+      std::printf("%s\n", fmt::format("| {} | {} | {} | {:.2f} | {} | {} | {} | {:.7f} | {:.1e} | {:.3f} | {:.0f} | {} |", m.name,
+                                      solvers[k], r.tets, r.seconds, r.iterations,
+                                      r.factorizations > 0 ? std::to_string(r.factorizations) : "n/a", r.converged ? "yes" : "**no**",
                                       r.energy, r.volume_error, r.min_vol_over_eps, r.rss_mb, speedup)
                               .c_str());
     }

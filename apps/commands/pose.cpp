@@ -74,6 +74,7 @@ nlohmann::json pose_report(const std::string& input, const PoseSettings& s, cons
                  {"surface_vertices_outside_tets", r.vertices_outside_tets}};
   j["energy"] = {{"initial", r.solve.energy_initial}, {"final", r.solve.energy_final}};
   j["iterations"] = r.solve.iterations;
+  if (r.solve.factorizations > 0) j["factorizations"] = r.solve.factorizations;
   j["converged"] = r.solve.converged;
   j["status"] = r.solve.status;
   j["tolerances"] = {{"optimality", s.options.solve.optimality_tolerance},

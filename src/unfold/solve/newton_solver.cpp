@@ -62,6 +62,7 @@ class NewtonSolver {
     Eigen::VectorXd z = mu * pt.s.cwiseInverse();
     Eigen::VectorXd nu = Eigen::VectorXd::Zero(n_);  // per-constraint l1 penalties of the merit function
     double shift_last = 0;  // Hessian shift that gave the right inertia last time
+    int factorizations = 0;
     std::string status = "maximum number of iterations exceeded";
     bool converged = false;
     int it = 0;
@@ -113,6 +114,7 @@ class NewtonSolver {
         assemble(pt, y, z, shift);
         auto t_f = Clock::now();
         const bool factorized = kkt_->factorize(values_);
+        ++factorizations;
         if (o_.verbosity >= 2)
           std::fprintf(stderr, "  assemble %.3fs factorize %.3fs shift %.2e negative %d (want %d)\n",
                        std::chrono::duration<double>(t_f - t_a).count(), seconds_since(t_f), shift,
@@ -219,6 +221,7 @@ class NewtonSolver {
     result.converged = converged;
     result.status = status;
     result.iterations = it;
+    result.factorizations = factorizations;
     result.energy_final = p_.energy(result.x);
     result.seconds = seconds_since(start);
     return result;

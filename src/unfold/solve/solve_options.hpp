@@ -31,6 +31,7 @@ struct SolveResult {
   bool converged = false;
   std::string status;  ///< solver's termination message
   int iterations = 0;
+  int factorizations = 0;  ///< numeric factorizations of the Newton matrix (0 if the solver does not say)
   double energy_initial = 0, energy_final = 0;
   double seconds = 0;
 };
