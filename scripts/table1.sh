@@ -7,6 +7,7 @@
 # the glasses class overstretch with the usual value of alpha = 5K"); all others the default.
 # Usage: scripts/table1.sh [--jobs J] [--samples N (A's farthest-point samples, default 1000)]
 #                          [--cached-only (no new unfolding: models without a pose are counted missing)]
+#                          [--solver ipopt|newton (for poses not cached yet; the default is unfold's)]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/lib/canonical_poses.sh
@@ -16,12 +17,14 @@ data=../shared/data
 jobs=2
 samples=1000
 cached_only=0
+solver_options=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --jobs) jobs=$2; shift 2 ;;
     --samples) samples=$2; shift 2 ;;
     --cached-only) cached_only=1; shift ;;
-    *) echo "usage: $0 [--jobs J] [--samples N] [--cached-only]" >&2; exit 2 ;;
+    --solver) solver_options=(--solver "$2"); shift 2 ;;
+    *) echo "usage: $0 [--jobs J] [--samples N] [--cached-only] [--solver ipopt|newton]" >&2; exit 2 ;;
   esac
 done
 list=build/table1/models.tsv
@@ -46,10 +49,11 @@ for f in $(first5 "$data/mcgill_articulated/labels.tsv" hands); do
   printf 'hand\t%s\t%s\n' "$data/mcgill_articulated/$f.xz" "build/table1/mcgill/${f%.*}.off" >> "$list"
 done
 if [ "$cached_only" = 0 ]; then
+POSE_OPTIONS=("${solver_options[@]}")
 make_canonical_poses unfold "$jobs" build/table1/watertight "${wt[@]}"
-POSE_OPTIONS=(--alpha 20000)
+POSE_OPTIONS=("${solver_options[@]}" --alpha 20000)
 make_canonical_poses unfold "$jobs" build/table1/glasses-alpha20000 "${gl[@]}"
-POSE_OPTIONS=()
+POSE_OPTIONS=("${solver_options[@]}")
 make_canonical_poses unfold "$jobs" build/scape-poses "${sc[@]}"
 make_canonical_poses unfold "$jobs" build/table1/mcgill "${mc[@]}"
 fi
