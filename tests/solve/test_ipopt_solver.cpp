@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include "solve/cube_unfolding_case.hpp"
 #include "test_helpers.hpp"
 #include "unfold/energy/unfolding_problem.hpp"
 #include "unfold/solve/ipopt_solver.hpp"
@@ -82,19 +83,5 @@ TEST(IpoptSolver, LagrangianHessianMatchesFiniteDifferences) {
 }
 
 TEST(IpoptSolver, UnfoldsACubeKeepingVolumesAndCentroid) {
-  Fixture f;
-  unfold::testing::cube_tet_mesh(3, 0.2, f.V, f.T);
-  UnfoldingProblem p(f.V, f.T, 50);
-  unfold::solve::SolveOptions o;
-  o.max_iterations = 500;
-  const auto r = unfold::solve::solve_with_ipopt(p, o);
-  ASSERT_TRUE(r.converged) << r.status;
-  EXPECT_LT(r.energy_final, r.energy_initial);
-  const auto c = p.check_constraints(r.x);
-  EXPECT_LT(c.max_relative_volume_error, 1e-5);
-  EXPECT_EQ(c.inverted_tets, 0);
-  EXPECT_GE(c.min_tet_volume_over_eps, 1.0 - 1e-6);
-  EXPECT_LT(c.centroid_offset, 1e-6);
-  // The charge term pushes vertices apart: the spread grows.
-  EXPECT_GT(r.x.squaredNorm(), p.rest_dofs().squaredNorm() * 1.0001);
+  unfold::testing::expect_cube_unfolds(unfold::solve::solve_with_ipopt, 1e-5, 1e-6);
 }

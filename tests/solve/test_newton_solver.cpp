@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include "solve/cube_unfolding_case.hpp"
 #include "test_helpers.hpp"
 #include "unfold/energy/unfolding_problem.hpp"
 #include "unfold/example/articulated_shape.hpp"
@@ -25,19 +26,7 @@ TEST(SymmetricIndefiniteSolver, SolvesAQuasiDefiniteSystemAndCountsItsNegativeEi
 }
 
 TEST(NewtonSolver, UnfoldsACubeKeepingVolumesAndCentroid) {
-  Eigen::MatrixXd V;
-  Eigen::MatrixXi T;
-  unfold::testing::cube_tet_mesh(3, 0.2, V, T);
-  UnfoldingProblem p(V, T, 50);
-  const auto r = unfold::solve::solve_with_newton(p);
-  ASSERT_TRUE(r.converged) << r.status;
-  EXPECT_LT(r.energy_final, r.energy_initial);
-  const auto c = p.check_constraints(r.x);
-  EXPECT_LT(c.max_relative_volume_error, 1e-6);
-  EXPECT_EQ(c.inverted_tets, 0);
-  EXPECT_GE(c.min_tet_volume_over_eps, 1.0 - 1e-6);
-  EXPECT_LT(c.centroid_offset, 1e-12);
-  EXPECT_GT(r.x.squaredNorm(), p.rest_dofs().squaredNorm() * 1.0001);
+  unfold::testing::expect_cube_unfolds(unfold::solve::solve_with_newton, 1e-6, 1e-12);
 }
 
 // Same problem, same stopping rule: the two solvers reach the same energy (issue 9's quality bar:
