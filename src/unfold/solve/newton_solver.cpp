@@ -115,13 +115,11 @@ class NewtonSolver {
         auto t_f = Clock::now();
         const bool factorized = kkt_->factorize(values_);
         ++factorizations;
+        const int negative = factorized ? negative_eigenvalues() : -1;
         if (o_.verbosity >= 2)
           std::fprintf(stderr, "  assemble %.3fs factorize %.3fs shift %.2e negative %d (want %d)\n",
-                       std::chrono::duration<double>(t_f - t_a).count(), seconds_since(t_f), shift,
-                       factorized ? negative_eigenvalues() : -1, n_);
-        if (!factorized) continue;
-        if (negative_eigenvalues() != n_) continue;
-        step_ok = true;
+                       std::chrono::duration<double>(t_f - t_a).count(), seconds_since(t_f), shift, negative, n_);
+        step_ok = negative == n_;
       }
       if (!step_ok) {
         status = "could not make the Newton matrix positive on the constraints' tangent space";
@@ -460,6 +458,7 @@ class NewtonSolver {
     for (int c = 0; c < 3; ++c) low_rank_Z_.col(c) = kkt_->solve(low_rank_U_.col(c));
     low_rank_S_ = Eigen::Matrix3d::Identity() + low_rank_U_.transpose() * low_rank_Z_;
   }
+  // Also prepares the low-rank correction used by solve_kkt for this factorization.
   int negative_eigenvalues() {
     prepare_low_rank();
     const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(low_rank_S_).eigenvalues();
