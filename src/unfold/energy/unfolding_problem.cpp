@@ -9,11 +9,6 @@
 #include "unfold/energy/tet_volume.hpp"
 
 namespace unfold::energy {
-namespace {
-
-constexpr int kTetEdgeVertices[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
-
-}  // namespace
 
 UnfoldingProblem::UnfoldingProblem(const Eigen::MatrixXd& V_rest, const Eigen::MatrixXi& T, double alpha)
     : n_(static_cast<int>(V_rest.rows())), alpha_(alpha), T_(T) {

@@ -18,6 +18,9 @@
 
 namespace unfold::energy {
 
+/// The 6 edges of a tet as pairs of its local vertex slots, in the order of tet_edges().
+inline constexpr int kTetEdgeVertices[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
+
 /// Multiplies alpha; see the header comment and README ("Calibration of alpha").
 inline constexpr double kAlphaCalibration = 0.08;
 

@@ -14,9 +14,10 @@
 namespace unfold::solve {
 namespace {
 
+using energy::kTetEdgeVertices;
+
 using Ipopt::Index;
 using Ipopt::Number;
-constexpr int kTetEdgeVertices[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
 
 // Sparse layouts (all offsets in entries):
 //  Hessian, lower triangle: vertex i's diagonal block at 6i (6 entries, a >= b), then edge e = (i < j)

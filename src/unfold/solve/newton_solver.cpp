@@ -18,10 +18,11 @@
 namespace unfold::solve {
 namespace {
 
+using energy::kTetEdgeVertices;
+
 using Clock = std::chrono::steady_clock;
 using Vec12 = Eigen::Matrix<double, 12, 1>;
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr int kTetEdgeVertices[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
@@ -68,7 +69,7 @@ class NewtonSolver {
     int it = 0;
     for (;; ++it) {
       const Eigen::VectorXd grad_f = objective_gradient(pt);
-      const Errors err = errors(pt, grad_f, y, z, 0.0);
+      const Errors err = errors(pt, grad_f, y, z);
       report(it, pt, err, mu, shift_last, start);
       if (err.total <= o_.optimality_tolerance && err.primal <= o_.constraint_tolerance) {
         converged = true;
@@ -91,7 +92,7 @@ class NewtonSolver {
       // Monotone barrier update (Fiacco-McCormick, as Ipopt's default): decrease mu while the
       // current point already solves the barrier problem well enough.
       const double mu_min = std::min(o_.optimality_tolerance, o_.constraint_tolerance) / 10.0;
-      while (mu > mu_min && errors(pt, grad_f, y, z, mu).total <= kBarrierTolFactor * mu) {
+      while (mu > mu_min && barrier_error(err, pt, z, mu) <= kBarrierTolFactor * mu) {
         mu = std::max(mu_min, std::min(0.2 * mu, std::pow(mu, 1.5)));  // Ipopt's kappa_mu, theta_mu
         nu.setZero();  // the merit function changed
       }
@@ -235,6 +236,7 @@ class NewtonSolver {
 
   struct Errors {
     double dual = 0, primal = 0, complementarity = 0, total = 0;
+    double complementarity_scale = 1;  // Ipopt's s_c
   };
 
   // Translations and rotations change nothing: fix vertex a completely, two coordinates of b and
@@ -310,19 +312,25 @@ class NewtonSolver {
     return r;
   }
 
-  // Scaled errors of Ipopt's stopping test (mu = 0) or of the barrier problem (mu > 0).
-  Errors errors(const Point& pt, const Eigen::VectorXd& grad_f, const Eigen::VectorXd& y, const Eigen::VectorXd& z,
-                double mu) const {
+  // Scaled errors of Ipopt's stopping test (the complementarity against mu = 0).
+  Errors errors(const Point& pt, const Eigen::VectorXd& grad_f, const Eigen::VectorXd& y,
+                const Eigen::VectorXd& z) const {
     constexpr double s_max = 100.0;
     const double m = n_ + k_;
     const double s_d = std::max(s_max, (y.cwiseAbs().sum() + z.cwiseAbs().sum()) / m) / s_max;
-    const double s_c = std::max(s_max, z.cwiseAbs().sum() / k_) / s_max;
     Errors e;
+    e.complementarity_scale = std::max(s_max, z.cwiseAbs().sum() / k_) / s_max;
     e.dual = dual_residual(pt, grad_f, y, z).cwiseAbs().maxCoeff() / s_d;
     e.primal = pt.c.cwiseAbs().maxCoeff();
-    e.complementarity = (pt.s.cwiseProduct(z).array() - mu).abs().maxCoeff() / s_c;
+    e.complementarity = pt.s.cwiseProduct(z).cwiseAbs().maxCoeff() / e.complementarity_scale;
     e.total = std::max({e.dual, e.primal, e.complementarity});
     return e;
+  }
+
+  // The same error for the barrier problem at mu: only the complementarity term changes.
+  static double barrier_error(const Errors& e, const Point& pt, const Eigen::VectorXd& z, double mu) {
+    const double complementarity = (pt.s.cwiseProduct(z).array() - mu).abs().maxCoeff() / e.complementarity_scale;
+    return std::max({e.dual, e.primal, complementarity});
   }
 
   Vec12 volume_gradient(const Eigen::VectorXd& x, int t) const {
