@@ -30,16 +30,26 @@ find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(MUMPS_LIBRARY NAMES dmumps_seq REQUIRED)
 find_path(MUMPS_INCLUDE_DIR dmumps_c.h REQUIRED)
 find_package(Threads REQUIRED)
+find_package(OpenSSL REQUIRED)  # SHA-256 content hashes of indexed shapes
+find_package(SQLite3 REQUIRED)
+# OpenCV: SIFT features and k-means for CM-BOF. Debian's -dev packages of the individual modules
+# ship no CMake config (that comes with the libopencv-dev meta package), so find the parts.
+find_path(OPENCV_INCLUDE_DIR opencv2/features2d.hpp PATH_SUFFIXES opencv4 REQUIRED)
+foreach(module core imgproc flann features2d)
+  find_library(OPENCV_${module}_LIBRARY NAMES opencv_${module} REQUIRED)
+  list(APPEND OPENCV_LIBRARIES ${OPENCV_${module}_LIBRARY})
+endforeach()
 
 # The library: every .cpp under src/unfold, one stage per folder.
 file(GLOB_RECURSE UNFOLD_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/unfold/*.cpp)
 add_library(unfold_lib STATIC ${UNFOLD_SOURCES})
-target_include_directories(unfold_lib PUBLIC ${CMAKE_SOURCE_DIR}/src ${TETGEN_INCLUDE_DIR} ${CHOLMOD_INCLUDE_DIR} ${MUMPS_INCLUDE_DIR})
+target_include_directories(unfold_lib PUBLIC ${CMAKE_SOURCE_DIR}/src ${TETGEN_INCLUDE_DIR} ${CHOLMOD_INCLUDE_DIR} ${MUMPS_INCLUDE_DIR} ${OPENCV_INCLUDE_DIR})
 target_compile_definitions(unfold_lib PUBLIC TETLIBRARY CGAL_DISABLE_ROUNDING_MATH_CHECK=ON)
 target_link_libraries(unfold_lib PUBLIC
   Eigen3::Eigen CGAL::CGAL TBB::tbb fmt::fmt nlohmann_json::nlohmann_json
   ZLIB::ZLIB LibLZMA::LibLZMA PNG::PNG PkgConfig::IPOPT
-  ${TETGEN_LIBRARY} ${CHOLMOD_LIBRARY} ${MUMPS_LIBRARY} Threads::Threads)
+  ${TETGEN_LIBRARY} ${CHOLMOD_LIBRARY} ${MUMPS_LIBRARY} Threads::Threads
+  OpenSSL::Crypto SQLite::SQLite3 ${OPENCV_LIBRARIES})
 target_compile_options(unfold_lib PRIVATE -Wall -Wextra -Wno-unused-parameter)
 
 add_executable(unfold ${CMAKE_SOURCE_DIR}/apps/unfold_main.cpp)

@@ -8,7 +8,8 @@ PACKAGES=(
   libtet1.5-dev coinor-libipopt-dev libmumps-dev libmumps-seq-dev libmetis-dev
   libcgal-dev libgmp-dev libmpfr-dev libboost-dev
   libnanoflann-dev libtbb-dev libcli11-dev nlohmann-json3-dev libfmt-dev
-  libsqlite3-dev libpng-dev zlib1g-dev liblzma-dev
+  libsqlite3-dev libssl-dev libpng-dev
+  libopencv-core-dev libopencv-imgproc-dev libopencv-flann-dev libopencv-features2d-dev zlib1g-dev liblzma-dev
   libgtest-dev libgmock-dev libbenchmark-dev xz-utils
 )
 missing=()
