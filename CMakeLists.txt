@@ -52,9 +52,9 @@ target_link_libraries(unfold_lib PUBLIC
   OpenSSL::Crypto SQLite::SQLite3 ${OPENCV_LIBRARIES})
 target_compile_options(unfold_lib PRIVATE -Wall -Wextra -Wno-unused-parameter)
 
-add_executable(unfold ${CMAKE_SOURCE_DIR}/apps/unfold_main.cpp)
-file(GLOB UNFOLD_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/apps/commands/*.cpp ${CMAKE_SOURCE_DIR}/apps/cli_common.cpp)
-target_sources(unfold PRIVATE ${UNFOLD_APP_SOURCES})
+# The CLI: main and shared conventions in apps/, one file per command in apps/commands/.
+file(GLOB UNFOLD_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/apps/*.cpp ${CMAKE_SOURCE_DIR}/apps/commands/*.cpp)
+add_executable(unfold ${UNFOLD_APP_SOURCES})
 target_include_directories(unfold PRIVATE ${CMAKE_SOURCE_DIR}/apps)
 target_link_libraries(unfold PRIVATE unfold_lib CLI11::CLI11)
 

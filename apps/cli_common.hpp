@@ -78,5 +78,8 @@ void add_evaluate_command(CLI::App& app);
 void add_render_command(CLI::App& app);
 void add_correspond_command(CLI::App& app);
 void add_check_command(CLI::App& app);
+void add_index_command(CLI::App& app);
+void add_query_command(CLI::App& app);
+void add_benchmark_command(CLI::App& app);
 
 }  // namespace unfold::cli

@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "unfold/io/mesh_io.hpp"
 #include "unfold/solve/canonical_pose.hpp"
 
 namespace unfold::cli {
@@ -15,6 +16,8 @@ struct PoseSettings {
   int mds_samples = 0;
   /// --repair: accept open, non-manifold, multi-component or degenerate input and repair it.
   bool repair_topology = false;
+  /// Draw the solver's progress line on a terminal (off when several shapes are solved at once).
+  bool solver_progress = true;
 };
 
 /// --alpha, --solver, --max-iterations, --tolerance, --quality, --max-tet-volume, --repair, --no-repair.
@@ -27,5 +30,19 @@ solve::CanonicalPoseResult run_canonical_pose(const Eigen::MatrixXd& V, const Ei
 /// The report of `unfold pose --report`.
 nlohmann::json pose_report(const std::string& input, const PoseSettings& settings, const Eigen::MatrixXi& F,
                            const solve::CanonicalPoseResult& result, double seconds_total);
+
+/// A canonical pose with its report.
+struct PoseOutput {
+  Eigen::MatrixXd V;        ///< n x 3, the input's vertices in order
+  Eigen::MatrixXd V_tets;   ///< unfold only: the whole unfolded tet mesh
+  Eigen::MatrixXi T;        ///< unfold only: its tets
+  nlohmann::json report;    ///< what `unfold pose --report` writes
+  bool converged = true;    ///< false when the solver stopped short (MDS: always true)
+  double stretch_percent = 0;
+};
+
+/// The canonical pose of `mesh` (read from `input`, named in errors) by settings.method: the
+/// unfolding of Sec. 3 (after check_input_surface) or an MDS baseline. Throws unfold::Error.
+PoseOutput compute_pose(const std::string& input, const io::SurfaceMesh& mesh, PoseSettings& settings);
 
 }  // namespace unfold::cli

@@ -22,6 +22,9 @@ int main(int argc, char** argv) {
   add_render_command(app);
   add_correspond_command(app);
   add_check_command(app);
+  add_index_command(app);
+  add_query_command(app);
+  add_benchmark_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -40,7 +40,7 @@ void add_pose_options(CLI::App& cmd, PoseSettings& s) {
 
 solve::CanonicalPoseResult run_canonical_pose(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, PoseSettings& s) {
   s.options.solve.verbosity = global_options().verbose;
-  s.options.solve.on_iteration = solver_progress(s.options.solve.max_iterations);
+  if (s.solver_progress) s.options.solve.on_iteration = solver_progress(s.options.solve.max_iterations);
   s.options.tet.verbose = global_options().verbose > 1;
   solve::CanonicalPoseResult r = solve::canonical_pose(V, F, s.options);
   end_progress();
@@ -96,37 +96,47 @@ mds::MdsMethod mds_method_of(const std::string& method) {
   return mds::MdsMethod::Landmark;
 }
 
-/// The baselines of Sec. 4: MDS canonical forms of the heat-method geodesics, with a report of
-/// the same shape as unfold's where the numbers exist.
-void run_mds_pose(const std::string& input, const std::string& output, const std::string& report,
-                  const PoseSettings& s, std::chrono::steady_clock::time_point start) {
-  // No surface check: MDS needs no tet mesh, and mds_canonical_form handles open surfaces, several
-  // components (they ride along rigidly) and degenerate faces itself.
-  const io::SurfaceMesh mesh = io::read_surface(input);
-  mds::MdsOptions options;
-  const mds::MdsMethod method = mds_method_of(s.method);
-  options.samples = s.mds_samples > 0 ? s.mds_samples : (method == mds::MdsMethod::Landmark ? 100 : 1000);
-  const Eigen::MatrixXd X =
-      with_file_context(input, [&] { return mds::mds_canonical_form(mesh.V, mesh.F, method, options); });
-  io::write_surface(output, X, mesh.F);
-  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const double stretch = metrics::stretch_percent(mesh.V, X, mesh.F);
-  if (!report.empty()) {
-    nlohmann::json j;
-    j["input"] = input;
-    j["method"] = s.method;
-    j["mds"] = {{"algorithm", mds::to_string(method)}, {"samples", options.samples}, {"geodesics", "heat"}};
-    j["surface"] = {{"vertices", mesh.V.rows()}, {"faces", mesh.F.rows()}};
-    j["stretch_percent"] = stretch;
-    j["seconds"] = {{"total", total}};
-    j["peak_rss_mb"] = peak_rss_mb();
-    write_json(report, j);
-  }
-  info(fmt::format("{} MDS with {} points: stretch {:.1f} %, total {:.1f} s", mds::to_string(method), options.samples,
-                   stretch, total));
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
 }  // namespace
+
+PoseOutput compute_pose(const std::string& input, const io::SurfaceMesh& mesh, PoseSettings& s) {
+  const auto start = std::chrono::steady_clock::now();
+  PoseOutput out;
+  if (s.method == "unfold") {
+    check_input_surface(input, mesh.V, mesh.F, s.repair_topology);
+    solve::CanonicalPoseResult r = with_file_context(input, [&] { return run_canonical_pose(mesh.V, mesh.F, s); });
+    out.report = pose_report(input, s, mesh.F, r, seconds_since(start));
+    out.converged = r.solve.converged;
+    out.stretch_percent = r.stretch_percent;
+    out.V = std::move(r.V);
+    out.V_tets = std::move(r.V_tets);
+    out.T = std::move(r.T);
+    return out;
+  }
+  // The baselines of Sec. 4: MDS canonical forms of the heat-method geodesics, with a report of
+  // the same shape as unfold's where the numbers exist. No surface check: MDS needs no tet mesh,
+  // and mds_canonical_form handles open surfaces, several components (they ride along rigidly)
+  // and degenerate faces itself.
+  mds::MdsOptions options;
+  const mds::MdsMethod method = mds_method_of(s.method);
+  options.samples = s.mds_samples > 0 ? s.mds_samples : (method == mds::MdsMethod::Landmark ? 100 : 1000);
+  out.V = with_file_context(input, [&] { return mds::mds_canonical_form(mesh.V, mesh.F, method, options); });
+  out.stretch_percent = metrics::stretch_percent(mesh.V, out.V, mesh.F);
+  nlohmann::json& j = out.report;
+  j["input"] = input;
+  j["method"] = s.method;
+  j["mds"] = {{"algorithm", mds::to_string(method)}, {"samples", options.samples}, {"geodesics", "heat"}};
+  j["surface"] = {{"vertices", mesh.V.rows()}, {"faces", mesh.F.rows()}};
+  j["stretch_percent"] = out.stretch_percent;
+  j["seconds"] = {{"total", seconds_since(start)}};
+  j["peak_rss_mb"] = peak_rss_mb();
+  info(fmt::format("{} MDS with {} points: stretch {:.1f} %, total {:.1f} s", mds::to_string(method), options.samples,
+                   out.stretch_percent, seconds_since(start)));
+  return out;
+}
 
 void add_pose_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("pose", "compute the detail-preserving canonical pose of a surface mesh");
@@ -154,22 +164,19 @@ void add_pose_command(CLI::App& app) {
     const auto limit = apply_thread_limit();
     // Fail on a bad output name before spending minutes on the solve.
     check_surface_output(args->output);
-    if (!args->tets_out.empty()) check_volume_output(args->tets_out);
-    if (args->settings.method != "unfold") {
-      if (!args->tets_out.empty()) throw Error(args->tets_out, "--tets-out needs --method unfold (MDS uses no tets)");
-      run_mds_pose(args->input, args->output, args->report, args->settings, start);
-      return;
+    if (!args->tets_out.empty()) {
+      check_volume_output(args->tets_out);
+      if (args->settings.method != "unfold") throw Error(args->tets_out, "--tets-out needs --method unfold (MDS uses no tets)");
     }
     const io::SurfaceMesh mesh = io::read_surface(args->input);
-    check_input_surface(args->input, mesh.V, mesh.F, args->settings.repair_topology);
-    const solve::CanonicalPoseResult r =
-        with_file_context(args->input, [&] { return run_canonical_pose(mesh.V, mesh.F, args->settings); });
-    io::write_surface(args->output, r.V, mesh.F);
-    if (!args->tets_out.empty()) io::write_tet_mesh(args->tets_out, {r.V_tets, r.T, {}});
-    const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    if (!args->report.empty()) write_json(args->report, pose_report(args->input, args->settings, mesh.F, r, total));
-    info(fmt::format("stretch {:.1f} %, max relative volume error {:.2e}, total {:.1f} s", r.stretch_percent,
-                     r.max_relative_volume_error, total));
+    PoseOutput pose = compute_pose(args->input, mesh, args->settings);
+    io::write_surface(args->output, pose.V, mesh.F);
+    if (!args->tets_out.empty()) io::write_tet_mesh(args->tets_out, {pose.V_tets, pose.T, {}});
+    pose.report["seconds"]["total"] = seconds_since(start);
+    if (!args->report.empty()) write_json(args->report, pose.report);
+    if (args->settings.method == "unfold")
+      info(fmt::format("stretch {:.1f} %, max relative volume error {:.2e}, total {:.1f} s", pose.stretch_percent,
+                       pose.report["constraints"]["max_relative_volume_error"].get<double>(), seconds_since(start)));
   });
 }
 

@@ -1,0 +1,101 @@
+// unfold benchmark --db DB --out DIR: every indexed shape queried against all others; the
+// Princeton Shape Benchmark measures, the distance matrix and the precision-recall plot.
+#include <fmt/format.h>
+
+#include <filesystem>
+
+#include "cli_common.hpp"
+#include "unfold/io/mesh_io.hpp"
+#include "unfold/render/plot.hpp"
+#include "unfold/render/render.hpp"
+#include "unfold/retrieval/retrieval_metrics.hpp"
+#include "unfold/retrieval/shape_matching.hpp"
+
+namespace unfold::cli {
+
+void add_benchmark_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("benchmark", "retrieval benchmark of a database: NN, tiers, E, DCG, precision-recall");
+  struct Args {
+    std::string db, match = "cmbof", out, name;
+    int min_class_size = 2;
+    bool json = false;
+  };
+  auto args = std::make_shared<Args>();
+  cmd->add_option("--db", args->db, "shape database made by `unfold index` (class labels required)")->required();
+  cmd->add_option("--match", args->match, "cmbof (CM-BOF histograms) or corr (correspondence cost, Eq. 10)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"cmbof", "corr"}));
+  cmd->add_option("--out", args->out, "output folder: distances.matrix, models.tsv, metrics.json, ranks.tsv, "
+                                      "precision_recall.csv, precision_recall.png")
+      ->required();
+  cmd->add_option("--name", args->name, "curve name in the plot (default: the database file name)");
+  cmd->add_option("--min-class-size", args->min_class_size, "classes with fewer models are not used as queries")
+      ->capture_default_str()
+      ->check(CLI::Range(2, 1000000));
+  cmd->add_flag("--json", args->json, "print metrics.json to stdout instead of the table");
+  cmd->callback([args] {
+    const auto limit = apply_thread_limit();
+    const retrieval::Matcher matcher = retrieval::matcher_from_string(args->match);
+    const auto db = retrieval::ShapeDatabase::open(args->db, retrieval::ShapeDatabase::Mode::read_only);
+    const retrieval::MatchableShapes shapes = retrieval::load_matchable_shapes(db, matcher);
+    if (shapes.failed > 0) warn(fmt::format("{}: {} shapes failed to index and are left out", args->db, shapes.failed));
+    const int n = static_cast<int>(shapes.names.size());
+    if (n < 2) throw Error(args->db, fmt::format("{} matchable shapes; a benchmark needs at least 2", n));
+    int unlabelled = 0;
+    for (const auto& l : shapes.labels) unlabelled += l.empty();
+    if (unlabelled == n) throw Error(args->db, "no shape has a class label (index with --labels)");
+    if (unlabelled > 0) warn(fmt::format("{}: {} shapes have no class label (never relevant, not queries)", args->db, unlabelled));
+    std::filesystem::create_directories(args->out);
+    const std::filesystem::path out(args->out);
+
+    const auto start = std::chrono::steady_clock::now();
+    bool progress_open = false;
+    const Eigen::MatrixXf D = retrieval::distance_matrix(shapes.descriptors, matcher, [&](std::int64_t done, std::int64_t total) {
+      if (!show_progress()) return;
+      std::fprintf(stderr, "\rmatching: %lld/%lld pairs", static_cast<long long>(done), static_cast<long long>(total));
+      progress_open = true;
+    });
+    if (progress_open) std::fprintf(stderr, "\n");
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    retrieval::RetrievalOptions options;
+    options.min_class_size = args->min_class_size;
+    const retrieval::RetrievalEvaluation e = retrieval::evaluate_retrieval(D, shapes.labels, options);
+
+    retrieval::write_distance_matrix(out / "distances.matrix", D);
+    std::string models = "index\tfile\tclass\n", ranks = "query\tfile\tclass\tranked_indices\n";
+    for (int i = 0; i < n; ++i) {
+      models += fmt::format("{}\t{}\t{}\n", i, shapes.names[i], shapes.labels[i]);
+      ranks += fmt::format("{}\t{}\t{}\t{}\n", i, shapes.names[i], shapes.labels[i], fmt::join(e.ranks[i], " "));
+    }
+    io::write_file_atomic(out / "models.tsv", models);
+    io::write_file_atomic(out / "ranks.tsv", ranks);
+    std::string pr = "recall\tprecision\tqueries\n";
+    render::PrCurve curve;
+    curve.name = args->name.empty() ? std::filesystem::path(args->db).stem().string() : args->name;
+    for (std::size_t l = 0; l < e.recall.size(); ++l) {
+      pr += fmt::format("{:.2f}\t{:.6f}\t{}\n", e.recall[l], e.precision[l], e.recall_queries[l]);
+      if (e.recall_queries[l] > 0) {
+        curve.recall.push_back(e.recall[l]);
+        curve.precision.push_back(e.precision[l]);
+      }
+    }
+    io::write_file_atomic(out / "precision_recall.csv", pr);
+    if (!curve.recall.empty()) render::write_png(out / "precision_recall.png", render::render_precision_recall_plot({curve}));
+    const auto& a = e.average;
+    const nlohmann::json metrics = {{"NN", a.nn},           {"FT", a.first_tier}, {"ST", a.second_tier},
+                                    {"E", a.e_measure},     {"DCG", a.dcg},       {"models", n},
+                                    {"queries", e.queries.size()}, {"match", args->match}, {"db", args->db},
+                                    {"seconds_matching", seconds}};
+    write_json((out / "metrics.json").string(), metrics);
+    if (args->json) {
+      std::printf("%s\n", metrics.dump(2).c_str());
+    } else {
+      std::printf("%-8s %6s %6s %6s %6s %6s %6s\n", "match", "models", "NN", "1-tier", "2-tier", "E", "DCG");
+      std::printf("%-8s %6d %6.1f %6.1f %6.1f %6.1f %6.1f\n", args->match.c_str(), n, a.nn, a.first_tier,
+                  a.second_tier, a.e_measure, a.dcg);
+    }
+    info(fmt::format("{} pairs matched in {:.1f} s", std::int64_t(n) * (n - 1) / 2, seconds));
+  });
+}
+
+}  // namespace unfold::cli

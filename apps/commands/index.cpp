@@ -1,0 +1,367 @@
+// unfold index INPUTS --db DB: canonical poses and CM-BOF features of many shapes into a shape
+// database (resumable, parallel, shardable); unfold merge: combine shard databases.
+#include <fmt/format.h>
+#include <spawn.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <cstring>
+#include <map>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <mutex>
+#include <thread>
+
+#include "cli_common.hpp"
+#include "index_settings.hpp"
+#include "pose_settings.hpp"
+#include "unfold/descriptor/sift_features.hpp"
+#include "unfold/io/mesh_io.hpp"
+#include "unfold/mesh/simplify_surface.hpp"
+#include "unfold/retrieval/database_vocabulary.hpp"
+#include "unfold/retrieval/shape_database.hpp"
+#include "unfold/retrieval/shape_labels.hpp"
+
+extern char** environ;
+
+namespace unfold::cli {
+namespace {
+
+using retrieval::ShapeDatabase;
+using retrieval::ShapeRecord;
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+/// "K/N" with 1 <= K <= N.
+std::pair<int, int> parse_shard(const std::string& s) {
+  int k = 0, n = 0;
+  char slash = 0, extra = 0;
+  if (std::sscanf(s.c_str(), "%d%c%d%c", &k, &slash, &n, &extra) != 3 || slash != '/' || n < 1 || k < 1 || k > n)
+    throw Error("--shard", fmt::format("'{}' is not K/N with 1 <= K <= N", s));
+  return {k, n};
+}
+
+/// One line of progress on a terminal: shapes done, failures, ETA.
+class IndexProgress {
+ public:
+  explicit IndexProgress(int total) : total_(total), start_(Clock::now()) {}
+  void update(int done, int failed, const std::string& last) {
+    if (!show_progress()) return;
+    const double elapsed = seconds_since(start_);
+    const double eta = done > 0 ? elapsed / done * (total_ - done) : 0;
+    std::fprintf(stderr, "\r\033[Kindexing: %d/%d shapes, %d failed, %.0f s elapsed, ETA %.0f s  %s", done, total_,
+                 failed, elapsed, eta, last.c_str());
+    std::fflush(stderr);
+    open_ = true;
+  }
+  ~IndexProgress() {
+    if (open_) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  int total_;
+  Clock::time_point start_;
+  bool open_ = false;
+};
+
+ShapeRecord index_one_shape(const std::string& path, const std::string& name, const std::string& hash,
+                            const std::string& settings_json, const std::string& label, IndexSettings settings) {
+  const auto start = Clock::now();
+  ShapeRecord r;
+  r.name = name;
+  r.source_path = path;
+  r.content_hash = hash;
+  r.settings = settings_json;
+  r.label = label;
+  try {
+    io::SurfaceMesh mesh = io::read_surface(path);
+    const int input_vertices = static_cast<int>(mesh.V.rows());
+    if (settings.simplify_vertices > 0) {
+      io::SurfaceMesh simplified;
+      with_file_context(path, [&] {
+        mesh::simplify_surface(mesh.V, mesh.F, settings.simplify_vertices, simplified.V, simplified.F);
+      });
+      mesh = std::move(simplified);
+    }
+    PoseOutput pose = compute_pose(path, mesh, settings.pose);
+    pose.report["index"] = {{"input_vertices", input_vertices}, {"indexed_vertices", mesh.V.rows()}};
+    const descriptor::ViewFeatures features =
+        with_file_context(path, [&] { return descriptor::cmbof_features(pose.V, mesh.F); });
+    r.V = std::move(pose.V);
+    r.F = std::move(mesh.F);
+    r.pose_report = pose.report.dump();
+    r.features = descriptor::to_bytes(features);
+    r.ok = true;
+    if (!pose.converged)
+      warn(fmt::format("{}: the solver did not converge; indexed its last iterate", path));
+  } catch (const Error& e) {
+    r.ok = false;
+    r.error = e.what();
+    r.V.resize(0, 3);
+    r.F.resize(0, 3);
+  }
+  r.seconds = seconds_since(start);
+  return r;
+}
+
+void print_vocabulary_update(const retrieval::VocabularyUpdate& u, int words) {
+  if (u.trained)
+    info(fmt::format("vocabulary: {} words trained on {} shapes, {} histograms in {:.1f} s", words, u.shapes,
+                     u.histograms, u.seconds));
+  else
+    info(fmt::format("vocabulary: unchanged, {} new histograms in {:.1f} s", u.histograms, u.seconds));
+}
+
+}  // namespace
+
+void add_index_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("index", "index shapes into a shape database (canonical pose, CM-BOF features)");
+  struct Args {
+    std::vector<std::string> inputs, labels;
+    std::string db, shard, report;
+    int jobs = 0;
+    bool no_vocabulary = false;
+    IndexSettings settings;
+    retrieval::VocabularyOptions vocabulary;
+  };
+  auto args = std::make_shared<Args>();
+  cmd->add_option("inputs", args->inputs, "surface meshes (.off .obj .ply .stl, optionally .gz/.xz)")->required();
+  cmd->add_option("--db", args->db, "shape database (SQLite file, created if missing)")->required();
+  cmd->add_option("--labels", args->labels, "class labels: file<TAB>class TSV or PSB .cla (repeatable)");
+  cmd->add_option("-j,--jobs", args->jobs, "shapes indexed in parallel (0 = one per core)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--shard", args->shard,
+                  "K/N: index only every N-th input starting at the K-th (for batch schedulers; combine the "
+                  "shard databases with `unfold merge`, which trains the vocabulary)");
+  cmd->add_option("--words", args->vocabulary.words, "CM-BOF visual vocabulary size")
+      ->capture_default_str()
+      ->check(CLI::Range(2, 100000));
+  cmd->add_option("--seed", args->vocabulary.seed, "seed of the vocabulary's k-means")->capture_default_str();
+  cmd->add_flag("--no-vocabulary", args->no_vocabulary, "do not train the vocabulary (implied by --shard)");
+  cmd->add_option("--report", args->report, "write a JSON report of this run");
+  add_index_settings_options(*cmd, args->settings);
+  cmd->callback([args] {
+    const auto start = Clock::now();
+    const auto limit = apply_thread_limit();
+    auto& s = args->settings;
+    const std::string settings_json = index_settings_json(s).dump();
+
+    retrieval::ShapeLabels labels;
+    for (const auto& file : args->labels)
+      for (auto& [k, v] : retrieval::read_shape_labels(file)) labels[k] = v;
+
+    std::vector<std::string> inputs = args->inputs;
+    if (!args->shard.empty()) {
+      const auto [k, n] = parse_shard(args->shard);
+      std::vector<std::string> mine;
+      for (std::size_t i = 0; i < inputs.size(); ++i)
+        if (static_cast<int>(i % n) == k - 1) mine.push_back(inputs[i]);
+      inputs = std::move(mine);
+    }
+    // Names are the database keys: two inputs with one name would overwrite each other.
+    {
+      std::map<std::string, std::string> seen;
+      for (const auto& in : inputs) {
+        const auto [it, fresh] = seen.emplace(retrieval::shape_name(in), in);
+        if (!fresh) throw Error(in, fmt::format("has the same name as {} (shapes are keyed by file name)", it->second));
+      }
+    }
+
+    ShapeDatabase db = ShapeDatabase::open(args->db, ShapeDatabase::Mode::read_write_create);
+    check_index_settings(db, settings_json);
+
+    struct Todo {
+      std::string path, name, hash, label;
+    };
+    std::vector<Todo> todo;
+    int skipped = 0;
+    for (const auto& in : inputs) {
+      Todo t{in, retrieval::shape_name(in), retrieval::file_sha256_hex(in), retrieval::label_of(labels, retrieval::shape_name(in))};
+      if (db.contains(t.name, t.hash, settings_json)) {
+        ++skipped;
+        continue;
+      }
+      todo.push_back(std::move(t));
+    }
+    info(fmt::format("{} shapes to index, {} already in {}", todo.size(), skipped, args->db));
+
+    int jobs = args->jobs > 0 ? args->jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    jobs = std::min<int>(jobs, std::max<std::size_t>(1, todo.size()));
+
+    // Every shape is posed in a worker process of its own (`unfold index-shape`): MUMPS, which
+    // both solvers factorize with, is not thread-safe, and a crash in one shape (a CGAL assertion,
+    // memory) must not take the run down. The worker writes its record into a one-shape database
+    // that this process merges (one transaction) and deletes.
+    const std::string exe = std::filesystem::read_symlink("/proc/self/exe").string();
+    const std::filesystem::path tmp_dir = std::filesystem::temp_directory_path();
+    std::vector<std::string> env;
+    for (char** e = environ; *e; ++e)
+      if (std::string_view(*e).substr(0, 21) != "OPENBLAS_NUM_THREADS=") env.emplace_back(*e);
+    // One BLAS thread per worker when the workers fill the cores.
+    if (jobs > 1) env.emplace_back("OPENBLAS_NUM_THREADS=1");
+    std::vector<char*> envp;
+    for (auto& e : env) envp.push_back(e.data());
+    envp.push_back(nullptr);
+
+    struct Running {
+      std::size_t task;
+      std::filesystem::path db;
+    };
+    std::map<pid_t, Running> running;
+    int done = 0, failed = 0;
+    double shape_seconds = 0;
+    std::vector<std::string> failures;
+    IndexProgress progress(static_cast<int>(todo.size()));
+    std::size_t next = 0;
+    auto spawn = [&](std::size_t task) {
+      const Todo& t = todo[task];
+      const std::filesystem::path part = tmp_dir / fmt::format("unfold-index-{}-{}.db", getpid(), task);
+      std::filesystem::remove(part);
+      std::vector<std::string> argv = {exe};
+      if (global_options().quiet) argv.push_back("-q");
+      for (int v = 0; v < global_options().verbose; ++v) argv.push_back("-v");
+      if (global_options().threads > 0) argv.push_back(fmt::format("--threads={}", global_options().threads));
+      for (const std::string& a : {std::string("index-shape"), t.path, std::string("--part"), part.string(),
+                                   std::string("--name"), t.name, std::string("--hash"), t.hash,
+                                   std::string("--label=") + t.label, std::string("--settings"), settings_json})
+        argv.push_back(a);
+      std::vector<char*> cargv;
+      for (auto& a : argv) cargv.push_back(a.data());
+      cargv.push_back(nullptr);
+      pid_t pid = 0;
+      if (const int rc = posix_spawn(&pid, exe.c_str(), nullptr, nullptr, cargv.data(), envp.data()); rc != 0)
+        throw Error(exe, fmt::format("cannot start a worker: {}", std::strerror(rc)));
+      running[pid] = {task, part};
+    };
+    auto finish = [&](const Running& job, int status) {
+      const Todo& t = todo[job.task];
+      bool merged = false;
+      if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && std::filesystem::exists(job.db)) {
+        db.merge_from(job.db);
+        merged = true;
+      }
+      for (const char* suffix : {"", "-wal", "-shm", "-journal"}) std::filesystem::remove(job.db.string() + suffix);
+      ShapeRecord r;
+      if (merged) {
+        r = db.shape(t.name, retrieval::Columns::summary).value_or(ShapeRecord{});
+      } else {
+        r.name = t.name;
+        r.source_path = t.path;
+        r.content_hash = t.hash;
+        r.settings = settings_json;
+        r.label = t.label;
+        r.V.resize(0, 3);
+        r.F.resize(0, 3);
+        r.error = WIFSIGNALED(status) ? fmt::format("{}: the worker was killed by signal {} ({})", t.path,
+                                                    WTERMSIG(status), strsignal(WTERMSIG(status)))
+                                      : fmt::format("{}: the worker failed (exit code {})", t.path, WEXITSTATUS(status));
+        db.put(r);
+      }
+      ++done;
+      shape_seconds += r.seconds;
+      if (!r.ok) {
+        ++failed;
+        failures.push_back(r.error);
+        warn(fmt::format("{} (recorded as failed, the run goes on)", r.error));
+      }
+      progress.update(done, failed, t.name);
+    };
+    while (next < todo.size() || !running.empty()) {
+      while (running.size() < static_cast<std::size_t>(jobs) && next < todo.size()) spawn(next++);
+      int status = 0;
+      const pid_t pid = waitpid(-1, &status, 0);
+      if (pid < 0) {
+        if (errno == EINTR) continue;
+        throw Error(args->db, fmt::format("waiting for workers: {}", std::strerror(errno)));
+      }
+      const auto it = running.find(pid);
+      if (it == running.end()) continue;
+      const Running job = it->second;
+      running.erase(it);
+      finish(job, status);
+    }
+
+    nlohmann::json report = {{"db", args->db},
+                             {"inputs", inputs.size()},
+                             {"indexed", done - failed},
+                             {"failed", failed},
+                             {"skipped", skipped},
+                             {"failures", failures},
+                             {"jobs", jobs},
+                             {"settings", nlohmann::json::parse(settings_json)}};
+    if (!args->no_vocabulary && args->shard.empty()) {
+      const auto u = retrieval::update_vocabulary(db, args->vocabulary);
+      print_vocabulary_update(u, args->vocabulary.words);
+      report["vocabulary"] = {{"trained", u.trained}, {"shapes", u.shapes}, {"words", args->vocabulary.words},
+                              {"histograms", u.histograms}, {"seconds", u.seconds}};
+    }
+    report["seconds"] = {{"shapes", shape_seconds}, {"total", seconds_since(start)}};
+    if (!args->report.empty()) write_json(args->report, report);
+    if (!global_options().quiet)
+      std::fprintf(stderr, "indexed %d shapes (%d failed), %d already present, %zu in %s, %.1f s\n", done - failed,
+                   failed, skipped, db.size(), args->db.c_str(), seconds_since(start));
+  });
+
+  // The worker of `unfold index` (one shape into a one-shape database); not for direct use.
+  auto* worker = app.add_subcommand("index-shape", "");
+  worker->group("");
+  struct WorkerArgs {
+    std::string input, part, name, hash, label, settings;
+  };
+  auto wargs = std::make_shared<WorkerArgs>();
+  worker->add_option("input", wargs->input)->required();
+  worker->add_option("--part", wargs->part)->required();
+  worker->add_option("--name", wargs->name)->required();
+  worker->add_option("--hash", wargs->hash)->required();
+  worker->add_option("--label", wargs->label);
+  worker->add_option("--settings", wargs->settings)->required();
+  worker->callback([wargs] {
+    // Die with the indexer: a killed run leaves no orphan computing for nobody.
+    prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (getppid() == 1) return;
+    const auto limit = apply_thread_limit();
+    IndexSettings s = index_settings_from_json(nlohmann::json::parse(wargs->settings), wargs->part);
+    s.pose.solver_progress = false;
+    const ShapeRecord r = index_one_shape(wargs->input, wargs->name, wargs->hash, wargs->settings, wargs->label, s);
+    ShapeDatabase part = ShapeDatabase::open(wargs->part, ShapeDatabase::Mode::read_write_create);
+    part.put(r);
+  });
+
+  auto* merge = app.add_subcommand("merge", "combine shape databases (e.g. shards of `unfold index --shard`)");
+  struct MergeArgs {
+    std::vector<std::string> inputs;
+    std::string db;
+    retrieval::VocabularyOptions vocabulary;
+  };
+  auto margs = std::make_shared<MergeArgs>();
+  merge->add_option("inputs", margs->inputs, "shape databases to merge into --db")->required()->check(CLI::ExistingFile);
+  merge->add_option("--db", margs->db, "the combined database (created if missing)")->required();
+  merge->add_option("--words", margs->vocabulary.words, "CM-BOF visual vocabulary size")
+      ->capture_default_str()
+      ->check(CLI::Range(2, 100000));
+  merge->add_option("--seed", margs->vocabulary.seed, "seed of the vocabulary's k-means")->capture_default_str();
+  merge->callback([margs] {
+    const auto limit = apply_thread_limit();
+    ShapeDatabase db = ShapeDatabase::open(margs->db, ShapeDatabase::Mode::read_write_create);
+    for (const auto& in : margs->inputs) {
+      {
+        const ShapeDatabase other = ShapeDatabase::open(in, ShapeDatabase::Mode::read_only);
+        if (const auto theirs = other.meta(kIndexSettingsMetaKey)) check_index_settings(db, *theirs, in);
+      }
+      const auto m = db.merge_from(in);
+      info(fmt::format("{}: {} added, {} replaced, {} kept", in, m.added, m.replaced, m.kept));
+    }
+    const auto u = retrieval::update_vocabulary(db, margs->vocabulary);
+    print_vocabulary_update(u, margs->vocabulary.words);
+    if (!global_options().quiet) std::fprintf(stderr, "%zu shapes in %s\n", db.size(), margs->db.c_str());
+  });
+}
+
+}  // namespace unfold::cli

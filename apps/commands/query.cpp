@@ -1,0 +1,112 @@
+// unfold query Q --db DB: the canonical pose of Q (with the database's settings) matched against
+// every indexed shape, ranked.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <numeric>
+
+#include "cli_common.hpp"
+#include "index_settings.hpp"
+#include "unfold/descriptor/sift_features.hpp"
+#include "unfold/io/mesh_io.hpp"
+#include "unfold/mesh/simplify_surface.hpp"
+#include "unfold/retrieval/correspondence_cost.hpp"
+#include "unfold/retrieval/database_vocabulary.hpp"
+#include "unfold/retrieval/shape_matching.hpp"
+
+namespace unfold::cli {
+namespace {
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+}  // namespace
+
+void add_query_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("query", "rank the shapes of a database by similarity to a query shape");
+  struct Args {
+    std::string input, db, match = "cmbof", report;
+    int k = 10;
+    bool json = false;
+  };
+  auto args = std::make_shared<Args>();
+  cmd->add_option("input", args->input, "query surface mesh (.off .obj .ply .stl, optionally .gz/.xz)")->required();
+  cmd->add_option("--db", args->db, "shape database made by `unfold index`")->required();
+  cmd->add_option("--match", args->match, "cmbof (CM-BOF histograms) or corr (correspondence cost, Eq. 10)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"cmbof", "corr"}));
+  cmd->add_option("-k", args->k, "how many shapes to list (0 = all)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--json", args->json, "print the ranking as JSON instead of a table");
+  cmd->add_option("--report", args->report, "also write the JSON to this file");
+  cmd->callback([args] {
+    const auto start = Clock::now();
+    const auto limit = apply_thread_limit();
+    const retrieval::Matcher matcher = retrieval::matcher_from_string(args->match);
+    const auto db = retrieval::ShapeDatabase::open(args->db, retrieval::ShapeDatabase::Mode::read_only);
+    IndexSettings settings = stored_index_settings(db);
+    descriptor::VisualVocabulary vocabulary;
+    if (matcher == retrieval::Matcher::cmbof) vocabulary = retrieval::stored_vocabulary(db);
+    const auto load_start = Clock::now();
+    const retrieval::MatchableShapes models = retrieval::load_matchable_shapes(db, matcher);
+    const double load_seconds = seconds_since(load_start);
+    if (models.names.empty()) throw Error(args->db, "no successfully indexed shape to match against");
+
+    // The query goes through exactly what the indexed shapes went through.
+    const auto pose_start = Clock::now();
+    io::SurfaceMesh mesh = io::read_surface(args->input);
+    if (settings.simplify_vertices > 0) {
+      io::SurfaceMesh simplified;
+      with_file_context(args->input, [&] {
+        mesh::simplify_surface(mesh.V, mesh.F, settings.simplify_vertices, simplified.V, simplified.F);
+      });
+      mesh = std::move(simplified);
+    }
+    const PoseOutput pose = compute_pose(args->input, mesh, settings.pose);
+    if (!pose.converged) warn(fmt::format("{}: the solver did not converge; matching its last iterate", args->input));
+    const double pose_seconds = seconds_since(pose_start);
+
+    const auto match_start = Clock::now();
+    retrieval::MatchingDescriptor query;
+    with_file_context(args->input, [&] {
+      if (matcher == retrieval::Matcher::cmbof)
+        query.histograms = descriptor::cmbof_descriptor(pose.V, mesh.F, vocabulary);
+      else
+        query.samples = retrieval::correspondence_samples(pose.V, mesh.F);
+    });
+    const std::vector<double> d = retrieval::query_distances(query, models.descriptors, matcher);
+    std::vector<int> order(d.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return d[a] < d[b]; });
+    const double match_seconds = seconds_since(match_start);
+
+    const std::size_t shown = args->k == 0 ? order.size() : std::min<std::size_t>(args->k, order.size());
+    nlohmann::json j;
+    j["query"] = args->input;
+    j["db"] = args->db;
+    j["match"] = args->match;
+    j["models"] = models.names.size();
+    j["results"] = nlohmann::json::array();
+    for (std::size_t r = 0; r < shown; ++r) {
+      const int i = order[r];
+      j["results"].push_back(
+          {{"rank", r + 1}, {"name", models.names[i]}, {"class", models.labels[i]}, {"distance", d[i]}, {"source", models.sources[i]}});
+    }
+    j["seconds"] = {{"load_database", load_seconds},
+                    {"pose", pose_seconds},
+                    {"match", match_seconds},
+                    {"total", seconds_since(start)}};
+    if (!args->report.empty()) write_json(args->report, j);
+    if (args->json) {
+      std::printf("%s\n", j.dump(2).c_str());
+    } else {
+      std::printf("%-5s %-12s %-28s %s\n", "rank", "distance", "name", "class");
+      for (const auto& row : j["results"])
+        std::printf("%-5d %-12.6f %-28s %s\n", row["rank"].get<int>(), row["distance"].get<double>(),
+                    row["name"].get<std::string>().c_str(), row["class"].get<std::string>().c_str());
+    }
+    if (!global_options().quiet)
+      std::fprintf(stderr, "query: pose %.2f s, matching %zu shapes %.3f s (database load %.3f s), total %.2f s\n",
+                   pose_seconds, models.names.size(), match_seconds, load_seconds, seconds_since(start));
+  });
+}
+
+}  // namespace unfold::cli

@@ -1,0 +1,100 @@
+#include "index_settings.hpp"
+
+#include <fmt/format.h>
+
+#include "unfold/common/error.hpp"
+
+namespace unfold::cli {
+
+// Bumped whenever the descriptor computation changes, so old databases are not mixed with new.
+static constexpr const char* kDescriptorVersion = "cmbof-1: 66 views of 256 x 256 depth, OpenCV SIFT";
+
+void add_index_settings_options(CLI::App& cmd, IndexSettings& s) {
+  s.pose.options.solver = "newton";
+  s.pose.repair_topology = true;
+  cmd.add_option("--method", s.pose.method,
+                 "canonical form: unfold (this paper), cmds (classical MDS), lsmds (least-squares MDS), lmds "
+                 "(landmark MDS)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"unfold", "cmds", "lsmds", "lmds"}));
+  cmd.add_option("--samples", s.pose.mds_samples, "MDS methods: points embedded by MDS (default 1000; lmds 100)")
+      ->check(CLI::Range(4, 100000));
+  cmd.add_option("--simplify", s.simplify_vertices,
+                 "simplify inputs with more vertices to about this many before posing (0 = full resolution)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  add_pose_options(cmd, s.pose);
+}
+
+nlohmann::json index_settings_json(const IndexSettings& s) {
+  const auto& o = s.pose.options;
+  nlohmann::json j = {{"method", s.pose.method},
+                      {"simplify_vertices", s.simplify_vertices},
+                      {"descriptor", kDescriptorVersion}};
+  if (s.pose.method == "unfold") {
+    j["alpha"] = o.alpha;
+    j["solver"] = o.solver;
+    j["max_iterations"] = o.solve.max_iterations;
+    j["tolerance"] = o.solve.optimality_tolerance;
+    j["quality"] = o.tet.quality;
+    j["max_tet_volume"] = o.tet.max_volume_fraction;
+    j["repair_topology"] = s.pose.repair_topology;
+    j["repair_self_intersections"] = o.tet.repair;
+  } else {
+    j["mds_samples"] = s.pose.mds_samples;
+  }
+  return j;  // nlohmann::json objects keep their keys sorted
+}
+
+IndexSettings index_settings_from_json(const nlohmann::json& j, const std::string& context) {
+  IndexSettings s;
+  try {
+    s.pose.method = j.at("method").get<std::string>();
+    s.simplify_vertices = j.at("simplify_vertices").get<int>();
+    if (j.at("descriptor").get<std::string>() != kDescriptorVersion)
+      throw Error(context, fmt::format("indexed with descriptor '{}', this unfold computes '{}'; re-index",
+                                       j.at("descriptor").get<std::string>(), kDescriptorVersion));
+    auto& o = s.pose.options;
+    if (s.pose.method == "unfold") {
+      o.alpha = j.at("alpha").get<double>();
+      o.solver = j.at("solver").get<std::string>();
+      o.solve.max_iterations = j.at("max_iterations").get<int>();
+      o.solve.optimality_tolerance = j.at("tolerance").get<double>();
+      o.tet.quality = j.at("quality").get<double>();
+      o.tet.max_volume_fraction = j.at("max_tet_volume").get<double>();
+      s.pose.repair_topology = j.at("repair_topology").get<bool>();
+      o.tet.repair = j.at("repair_self_intersections").get<bool>();
+    } else {
+      s.pose.mds_samples = j.at("mds_samples").get<int>();
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(context, fmt::format("malformed index settings: {}", e.what()));
+  }
+  return s;
+}
+
+void check_index_settings(retrieval::ShapeDatabase& db, const std::string& settings_json, const std::string& context) {
+  const auto stored = db.meta(kIndexSettingsMetaKey);
+  if (!stored) {
+    db.set_meta(kIndexSettingsMetaKey, settings_json);
+    return;
+  }
+  if (*stored != settings_json)
+    throw Error(context.empty() ? db.path().string() : context,
+                fmt::format("indexed with other settings ({}) than these ({}); use another database", *stored,
+                            settings_json));
+}
+
+IndexSettings stored_index_settings(const retrieval::ShapeDatabase& db) {
+  const auto stored = db.meta(kIndexSettingsMetaKey);
+  if (!stored) throw Error(db.path().string(), "no index settings: not a database made by `unfold index`");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(*stored);
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(db.path().string(), "malformed index settings");
+  }
+  return index_settings_from_json(j, db.path().string());
+}
+
+}  // namespace unfold::cli

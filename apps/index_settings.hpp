@@ -1,0 +1,43 @@
+#pragma once
+// The settings a shape database is indexed with: how each shape is simplified, posed and
+// described. Stored as JSON in every row and in the database's meta table, so `unfold query`
+// treats a query exactly like the indexed shapes and a database never mixes settings.
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "pose_settings.hpp"
+#include "unfold/retrieval/shape_database.hpp"
+
+namespace unfold::cli {
+
+struct IndexSettings {
+  PoseSettings pose;
+  /// Simplify inputs with more vertices to about this many before posing (0 = full resolution).
+  int simplify_vertices = 3000;
+};
+
+/// Meta key of the settings JSON.
+inline constexpr const char* kIndexSettingsMetaKey = "index_settings";
+
+/// --method, --samples, --simplify and the pose options (add_pose_options). Indexing defaults:
+/// --solver newton, --repair (real collections have open and non-manifold models).
+void add_index_settings_options(CLI::App& cmd, IndexSettings& settings);
+
+/// Every setting that changes a stored pose or descriptor, as JSON (keys sorted: equal settings
+/// give equal text).
+nlohmann::json index_settings_json(const IndexSettings& settings);
+
+/// The inverse of index_settings_json. Throws unfold::Error(context, ...) on a key missing or of
+/// the wrong type.
+IndexSettings index_settings_from_json(const nlohmann::json& json, const std::string& context);
+
+/// Records `settings_json` as the database's settings when it has none; throws
+/// unfold::Error(context or the db path, "...") when it has different ones.
+void check_index_settings(retrieval::ShapeDatabase& db, const std::string& settings_json,
+                          const std::string& context = "");
+
+/// The database's settings (throws when it has none: not an index made by `unfold index`).
+IndexSettings stored_index_settings(const retrieval::ShapeDatabase& db);
+
+}  // namespace unfold::cli

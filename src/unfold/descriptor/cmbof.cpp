@@ -1,0 +1,250 @@
+#include "unfold/descriptor/cmbof.hpp"
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cstring>
+#include <map>
+#include <utility>
+
+#include "unfold/common/error.hpp"
+
+namespace unfold::descriptor {
+namespace {
+
+const std::string kHistContext = "view histograms";
+const std::string kDistContext = "cmbof distance";
+constexpr char kMagic[4] = {'U', 'F', 'V', 'H'};
+constexpr std::uint32_t kVersion = 1;
+
+void put_u32(std::string& s, std::uint32_t v) {
+  for (int k = 0; k < 4; ++k) s.push_back(static_cast<char>((v >> (8 * k)) & 0xFF));
+}
+std::uint32_t get_u32(std::string_view s, std::size_t at) {
+  std::uint32_t v = 0;
+  for (int k = 0; k < 4; ++k) v |= static_cast<std::uint32_t>(static_cast<unsigned char>(s[at + k])) << (8 * k);
+  return v;
+}
+
+/// The distinct (view of a, view of b) pairs that clock matching compares, and per rotation the
+/// 66 pair indices it sums (in view order).
+struct PairTable {
+  std::vector<std::pair<int, int>> pairs;
+  std::vector<std::array<int, 66>> pair_of;  // [rotation][v]
+};
+
+const PairTable& pair_table() {
+  static const PairTable table = [] {
+    PairTable t;
+    std::map<std::pair<int, int>, int> index;
+    for (const auto& perm : cmbof_view_permutations()) {
+      std::array<int, 66> row{};
+      for (int v = 0; v < 66; ++v) {
+        const auto key = std::make_pair(v, perm[v]);
+        auto [it, inserted] = index.emplace(key, static_cast<int>(t.pairs.size()));
+        if (inserted) t.pairs.push_back(key);
+        row[v] = it->second;
+      }
+      t.pair_of.push_back(row);
+    }
+    return t;
+  }();
+  return table;
+}
+
+}  // namespace
+
+/// The view-distance kernel, with access to the bit sets. Built twice: with the POPCNT
+/// instruction where the CPU has it, and portable.
+struct CmbofKernel {
+  [[gnu::always_inline]] static inline double view_distance(const ViewHistograms& a, int va, const ViewHistograms& b,
+                                                              int vb) {
+    const int sa = a.total_[va], sb = b.total_[vb];
+    if (sa == 0 || sb == 0) return (sa == 0 && sb == 0) ? 0.0 : 1.0;
+    const std::uint64_t* x = a.bits_.data() + static_cast<std::size_t>(va) * a.blocks_;
+    const std::uint64_t* y = b.bits_.data() + static_cast<std::size_t>(vb) * b.blocks_;
+    int common = 0;
+    for (int k = 0; k < a.blocks_; ++k) common += std::popcount(x[k] & y[k]);
+    // sum_w min(h_a, h_b) = #{w: both >= 1} + sum_w min(h_a - 1, h_b - 1) over words with both >= 2.
+    int i = a.excess_offsets_[va], i_end = a.excess_offsets_[va + 1];
+    int j = b.excess_offsets_[vb], j_end = b.excess_offsets_[vb + 1];
+    while (i < i_end && j < j_end) {
+      const int wa = a.excess_word_[i], wb = b.excess_word_[j];
+      if (wa == wb) {
+        common += std::min(a.excess_count_[i], b.excess_count_[j]);
+        ++i, ++j;
+      } else if (wa < wb) {
+        ++i;
+      } else {
+        ++j;
+      }
+    }
+    return 1.0 - static_cast<double>(common) / static_cast<double>(std::max(sa, sb));
+  }
+
+  [[gnu::always_inline]] static inline CmbofMatch match_body(const ViewHistograms& a, const ViewHistograms& b) {
+    const PairTable& t = pair_table();
+    std::array<double, 66 * 66> d;  // only the first t.pairs.size() entries are used
+    for (std::size_t p = 0; p < t.pairs.size(); ++p) d[p] = view_distance(a, t.pairs[p].first, b, t.pairs[p].second);
+    CmbofMatch best{2.0, 0};
+    for (std::size_t r = 0; r < t.pair_of.size(); ++r) {
+      double sum = 0.0;
+      for (int v = 0; v < 66; ++v) sum += d[t.pair_of[r][v]];
+      const double mean = sum / 66.0;
+      if (mean < best.distance) best = {mean, static_cast<int>(r)};
+    }
+    return best;
+  }
+
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+  __attribute__((target("popcnt"))) static CmbofMatch match_popcnt(const ViewHistograms& a, const ViewHistograms& b) {
+    return match_body(a, b);
+  }
+  static bool has_popcnt() {
+    static const bool has = __builtin_cpu_supports("popcnt");
+    return has;
+  }
+#endif
+  static CmbofMatch match_portable(const ViewHistograms& a, const ViewHistograms& b) { return match_body(a, b); }
+
+  static CmbofMatch match(const ViewHistograms& a, const ViewHistograms& b) {
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+    if (has_popcnt()) return match_popcnt(a, b);
+#endif
+    return match_portable(a, b);
+  }
+};
+
+ViewHistograms::ViewHistograms(int vocabulary_size, const std::vector<std::vector<int>>& words,
+                               const std::vector<std::vector<int>>& counts)
+    : vocabulary_size_(vocabulary_size) {
+  if (vocabulary_size < 1) throw Error(kHistContext, "the vocabulary size must be >= 1");
+  if (words.size() != kCmbofViews || counts.size() != kCmbofViews)
+    throw Error(kHistContext, "expected 66 views, got " + std::to_string(words.size()));
+  blocks_ = (vocabulary_size + 63) / 64;
+  bits_.assign(static_cast<std::size_t>(kCmbofViews) * blocks_, 0);
+  offsets_.push_back(0);
+  excess_offsets_.push_back(0);
+  for (int v = 0; v < kCmbofViews; ++v) {
+    if (words[v].size() != counts[v].size())
+      throw Error(kHistContext, "view " + std::to_string(v) + ": words and counts differ in length");
+    int total = 0;
+    for (std::size_t k = 0; k < words[v].size(); ++k) {
+      const int w = words[v][k], c = counts[v][k];
+      if (w < 0 || w >= vocabulary_size || (k > 0 && w <= words[v][k - 1]))
+        throw Error(kHistContext, "view " + std::to_string(v) + ": word ids must be increasing in 0.." +
+                                      std::to_string(vocabulary_size - 1));
+      if (c < 1 || c > (1 << 24)) throw Error(kHistContext, "view " + std::to_string(v) + ": counts must be 1..2^24");
+      word_.push_back(w);
+      count_.push_back(c);
+      total += c;
+      if (total > (1 << 24)) throw Error(kHistContext, "view " + std::to_string(v) + ": more than 2^24 features");
+      bits_[static_cast<std::size_t>(v) * blocks_ + w / 64] |= std::uint64_t{1} << (w % 64);
+      if (c >= 2) {
+        excess_word_.push_back(w);
+        excess_count_.push_back(c - 1);
+      }
+    }
+    total_.push_back(total);
+    offsets_.push_back(static_cast<int>(word_.size()));
+    excess_offsets_.push_back(static_cast<int>(excess_word_.size()));
+  }
+}
+
+ViewHistograms cmbof_histograms(const ViewFeatures& features, const VisualVocabulary& vocabulary) {
+  const std::string c = "cmbof_histograms";
+  if (vocabulary.size() == 0) throw Error(c, "the vocabulary is empty");
+  if (static_cast<std::size_t>(features.descriptors.rows()) != features.view.size())
+    throw Error(c, "descriptors and view have different numbers of rows");
+  for (int v : features.view)
+    if (v < 0 || v >= kCmbofViews) throw Error(c, "view id " + std::to_string(v) + " outside 0..65");
+  const Eigen::VectorXi word = vocabulary.assign(features);
+  std::vector<std::vector<int>> per_view(kCmbofViews);
+  for (std::size_t i = 0; i < features.view.size(); ++i) per_view[features.view[i]].push_back(word(static_cast<Eigen::Index>(i)));
+  std::vector<std::vector<int>> words(kCmbofViews), counts(kCmbofViews);
+  for (int v = 0; v < kCmbofViews; ++v) {
+    std::vector<int>& ids = per_view[v];
+    std::sort(ids.begin(), ids.end());
+    for (std::size_t k = 0; k < ids.size(); ++k) {
+      if (k > 0 && ids[k] == ids[k - 1]) {
+        ++counts[v].back();
+      } else {
+        words[v].push_back(ids[k]);
+        counts[v].push_back(1);
+      }
+    }
+  }
+  return ViewHistograms(vocabulary.size(), words, counts);
+}
+
+ViewHistograms cmbof_descriptor(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
+                                const VisualVocabulary& vocabulary, const SiftOptions& options) {
+  if (vocabulary.size() == 0) throw Error("cmbof_descriptor", "the vocabulary is empty");
+  return cmbof_histograms(cmbof_features(V, F, options), vocabulary);
+}
+
+double cmbof_view_distance(const ViewHistograms& a, int view_a, const ViewHistograms& b, int view_b) {
+  if (a.views() != kCmbofViews || b.views() != kCmbofViews) throw Error(kDistContext, "histograms are not built");
+  if (a.vocabulary_size() != b.vocabulary_size())
+    throw Error(kDistContext, "vocabulary sizes differ (" + std::to_string(a.vocabulary_size()) + " and " +
+                                  std::to_string(b.vocabulary_size()) + ")");
+  if (view_a < 0 || view_a >= kCmbofViews || view_b < 0 || view_b >= kCmbofViews)
+    throw Error(kDistContext, "view index outside 0..65");
+  return CmbofKernel::view_distance(a, view_a, b, view_b);
+}
+
+CmbofMatch cmbof_match(const ViewHistograms& a, const ViewHistograms& b) {
+  if (a.views() != kCmbofViews || b.views() != kCmbofViews) throw Error(kDistContext, "histograms are not built");
+  if (a.vocabulary_size() != b.vocabulary_size())
+    throw Error(kDistContext, "vocabulary sizes differ (" + std::to_string(a.vocabulary_size()) + " and " +
+                                  std::to_string(b.vocabulary_size()) + ")");
+  return CmbofKernel::match(a, b);
+}
+
+double cmbof_distance(const ViewHistograms& a, const ViewHistograms& b) { return cmbof_match(a, b).distance; }
+
+std::string to_bytes(const ViewHistograms& h) {
+  if (h.views() != kCmbofViews) throw Error(kHistContext, "histograms are not built");
+  std::string s(kMagic, 4);
+  put_u32(s, kVersion);
+  put_u32(s, static_cast<std::uint32_t>(h.vocabulary_size()));
+  put_u32(s, kCmbofViews);
+  for (int v = 0; v < kCmbofViews; ++v) put_u32(s, static_cast<std::uint32_t>(h.words(v).size()));
+  for (int v = 0; v < kCmbofViews; ++v) {
+    const auto w = h.words(v), c = h.counts(v);
+    for (std::size_t k = 0; k < w.size(); ++k) {
+      put_u32(s, static_cast<std::uint32_t>(w[k]));
+      put_u32(s, static_cast<std::uint32_t>(c[k]));
+    }
+  }
+  return s;
+}
+
+ViewHistograms view_histograms_from_bytes(std::string_view bytes) {
+  constexpr std::size_t kHeader = 16 + 4 * kCmbofViews;
+  if (bytes.size() < 16 || std::memcmp(bytes.data(), kMagic, 4) != 0) throw Error(kHistContext, "not a histograms blob");
+  const std::uint32_t version = get_u32(bytes, 4);
+  if (version != kVersion) throw Error(kHistContext, "unsupported version " + std::to_string(version));
+  const std::uint32_t vocabulary_size = get_u32(bytes, 8);
+  if (vocabulary_size < 1 || vocabulary_size > (1u << 30)) throw Error(kHistContext, "bad vocabulary size");
+  if (get_u32(bytes, 12) != kCmbofViews) throw Error(kHistContext, "the number of views is not 66");
+  if (bytes.size() < kHeader) throw Error(kHistContext, "truncated");
+  std::uint64_t entries = 0;
+  std::vector<std::uint32_t> n(kCmbofViews);
+  for (int v = 0; v < kCmbofViews; ++v) entries += n[v] = get_u32(bytes, 16 + 4 * v);
+  if (bytes.size() != kHeader + 8 * entries)
+    throw Error(kHistContext, "size " + std::to_string(bytes.size()) + " does not match " + std::to_string(entries) +
+                                  " entries");
+  std::vector<std::vector<int>> words(kCmbofViews), counts(kCmbofViews);
+  std::size_t at = kHeader;
+  for (int v = 0; v < kCmbofViews; ++v)
+    for (std::uint32_t k = 0; k < n[v]; ++k, at += 8) {
+      const std::uint32_t w = get_u32(bytes, at), c = get_u32(bytes, at + 4);
+      if (w >= vocabulary_size || c < 1 || c > (1u << 24)) throw Error(kHistContext, "bad entry in view " + std::to_string(v));
+      words[v].push_back(static_cast<int>(w));
+      counts[v].push_back(static_cast<int>(c));
+    }
+  return ViewHistograms(static_cast<int>(vocabulary_size), words, counts);  // checks the order
+}
+
+}  // namespace unfold::descriptor

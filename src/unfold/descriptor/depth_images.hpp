@@ -1,0 +1,67 @@
+#pragma once
+// Pose normalization and depth images for CM-BOF [Lian et al. 2010]: the shape is moved into its
+// area-weighted principal frame and scaled into the unit ball, then rendered orthographically
+// by the 66 cameras of cmbof_cameras() into depth images. Software z-buffer rasterizer
+// with exact fixed-point edge functions (no cracks between triangles), parallel over views
+// (oneTBB); the output is deterministic whatever the thread count.
+#include <Eigen/Core>
+#include <vector>
+
+namespace unfold::descriptor {
+
+/// V (n x 3, units) moved into the canonical CM-BOF pose: translated so that the area-weighted
+/// centroid of the surface (V, F m x 3) is at the origin, rotated into its area-weighted
+/// principal frame (unfold::align::principal_frame(V, F): the axes of decreasing variance become
+/// x, y, z; a proper rotation, the axis signs are arbitrary and left to clock matching), and
+/// scaled so that the vertex of F farthest from the origin is at distance 1 (vertices not used by
+/// F are moved along but ignored for the scale). Returns n x 3, unitless.
+/// Throws unfold::Error("normalize_pose", ...) for a mesh unfold::render::validate_mesh rejects.
+Eigen::MatrixXd normalize_pose(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F);
+
+/// A square depth image: size x size pixels, row-major, rows top to bottom:
+/// depth[y * size + x]. 0 = background (no surface); a covered pixel holds (1 + p.v) / 2 of the
+/// nearest surface point p seen along viewpoint v, clamped to [2^-16, 1]: larger = nearer to the
+/// camera, 1 = at distance 1 from the origin towards the camera.
+struct DepthImage {
+  int size = 0;
+  std::vector<float> depth;
+
+  float at(int x, int y) const { return depth[static_cast<std::size_t>(y) * size + x]; }
+};
+
+/// The camera of one view: unit vectors, right-handed picture (right = -towards x up).
+struct DepthCamera {
+  Eigen::Vector3d towards;  ///< the viewpoint: from the origin towards the camera
+  Eigen::Vector3d up;       ///< picture up, orthogonal to towards
+  Eigen::Vector3d right;    ///< picture right = (-towards) x up
+};
+
+/// The camera for the viewpoint direction v (any length, non-zero) with picture-up `up` made
+/// orthogonal to v; up = zero: +z made orthogonal to v, or +y when |v.z| > 0.9 |v|.
+/// Throws unfold::Error("depth_camera", ...) for a zero or non-finite v, or an up parallel to v.
+DepthCamera depth_camera(const Eigen::Vector3d& v, const Eigen::Vector3d& up = Eigen::Vector3d::Zero());
+
+/// The 66 CM-BOF cameras: cmbof_viewpoints() with cmbof_view_up_vectors(), so that the images of
+/// a shape turned by an octahedral rotation are the shape's images permuted (cmbof_view_permutations)
+/// and turned in the picture by multiples of 90 degrees (exactly, pixel for pixel, up to rounding
+/// of the rasterizer's fixed-point coordinates).
+std::vector<DepthCamera> cmbof_cameras();
+
+/// Depth images of the surface (V_normalized n x 3, F m x 3; usually normalize_pose output) seen
+/// by each camera: orthographic, looking from camera.towards towards the origin, the picture
+/// covering [-1, 1]^2 in (right, up) coordinates, pixel (x, y) sampled at its centre
+/// (-1 + (2x + 1) / size, 1 - (2y + 1) / size). Every triangle is drawn whatever its orientation;
+/// surface outside [-1, 1]^2 is cut off. Returns one size x size image per camera, in order.
+/// Throws unfold::Error("render_depth_images", ...) for a mesh validate_mesh rejects, a vertex
+/// farther than 2 from the origin, a camera that is not orthonormal or size outside 8..4096.
+std::vector<DepthImage> render_depth_images(const Eigen::MatrixXd& V_normalized, const Eigen::MatrixXi& F,
+                                            const std::vector<DepthCamera>& cameras, int size = 256);
+
+/// Same with depth_camera(viewpoints.row(k)) (default up rule) for each row of viewpoints (k x 3,
+/// e.g. cmbof_viewpoints()). Note: cmbof_features renders with cmbof_cameras() instead, whose up
+/// vectors follow the octahedral rotations.
+std::vector<DepthImage> render_depth_images(const Eigen::MatrixXd& V_normalized, const Eigen::MatrixXi& F,
+                                            const Eigen::Matrix<double, Eigen::Dynamic, 3>& viewpoints,
+                                            int size = 256);
+
+}  // namespace unfold::descriptor

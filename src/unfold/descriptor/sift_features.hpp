@@ -1,0 +1,57 @@
+#pragma once
+// SIFT features of the CM-BOF depth images [Lian et al. 2010] (OpenCV's cv::SIFT, Lowe 2004), one
+// bag of 128-byte descriptors per view, and their serialization.
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "unfold/descriptor/depth_images.hpp"
+
+namespace unfold::descriptor {
+
+/// The SIFT descriptors of all views of one shape. Row i of descriptors (128 bytes, OpenCV's
+/// scaling: each entry of the normalized, clipped descriptor times 512, saturated to 0..255)
+/// belongs to view view[i]; views are in increasing order and, within a view, rows are sorted
+/// lexicographically (so the result does not depend on OpenCV's keypoint order).
+struct ViewFeatures {
+  std::vector<int> view;
+  Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 128, Eigen::RowMajor> descriptors;
+
+  int rows() const { return static_cast<int>(view.size()); }
+};
+
+struct SiftOptions {
+  /// Keep at most this many features per view (the strongest by contrast response);
+  /// 0 = all that OpenCV finds.
+  int max_features_per_view = 0;
+  int octave_layers = 3;              ///< cv::SIFT nOctaveLayers (Lowe: 3)
+  double contrast_threshold = 0.04;   ///< cv::SIFT contrastThreshold (OpenCV default)
+  double edge_threshold = 10.0;       ///< cv::SIFT edgeThreshold (OpenCV default)
+  double sigma = 1.6;                 ///< cv::SIFT sigma (OpenCV default)
+  int image_size = 256;               ///< depth image size used by cmbof_features (pixels)
+};
+
+/// The 8-bit image SIFT sees: pixel = round(255 * depth), at least 1 on covered pixels
+/// (background stays 0), so the full depth range [0, 1] uses the full grey range.
+std::vector<std::uint8_t> depth_to_gray8(const DepthImage& image);
+
+/// SIFT descriptors of every image (image k = view k). cv::SIFT::detectAndCompute on
+/// depth_to_gray8 of each image, parallel over images (oneTBB); deterministic.
+/// Throws unfold::Error("sift_features", ...) for an image whose depth does not hold size^2 values
+/// or for bad options.
+ViewFeatures sift_features(const std::vector<DepthImage>& images, const SiftOptions& options = {});
+
+/// normalize_pose + render_depth_images(cmbof_cameras(), options.image_size) + sift_features
+/// of the surface V (n x 3, units) and F (m x 3): the 66-view CM-BOF features of a shape.
+/// Throws unfold::Error as those do.
+ViewFeatures cmbof_features(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const SiftOptions& options = {});
+
+/// Little-endian binary form: "UFVF", u32 version (1), u32 rows, rows x u32 view, rows x 128 bytes.
+std::string to_bytes(const ViewFeatures& features);
+/// Inverse of to_bytes. Throws unfold::Error("view features", ...) for a wrong magic, version or
+/// size, or views out of order.
+ViewFeatures view_features_from_bytes(std::string_view bytes);
+
+}  // namespace unfold::descriptor

@@ -1,0 +1,165 @@
+// GCC 12 reports a false -Waggressive-loop-optimizations inside Eigen's matrix-vector kernel
+// (instantiated by the distance product below); the code is fine.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Waggressive-loop-optimizations"
+#endif
+#include "unfold/descriptor/visual_vocabulary.hpp"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#if defined(__GNUC__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wdeprecated-enum-enum-conversion"
+#endif
+#include <opencv2/core.hpp>
+#if defined(__GNUC__)
+#pragma GCC diagnostic pop
+#endif
+#include <random>
+
+#include "unfold/common/error.hpp"
+
+namespace unfold::descriptor {
+namespace {
+
+const std::string kContext = "visual vocabulary";
+constexpr char kMagic[4] = {'U', 'F', 'V', 'V'};
+constexpr std::uint32_t kVersion = 1;
+
+void put_u32(std::string& s, std::uint32_t v) {
+  for (int k = 0; k < 4; ++k) s.push_back(static_cast<char>((v >> (8 * k)) & 0xFF));
+}
+std::uint32_t get_u32(std::string_view s, std::size_t at) {
+  std::uint32_t v = 0;
+  for (int k = 0; k < 4; ++k) v |= static_cast<std::uint32_t>(static_cast<unsigned char>(s[at + k])) << (8 * k);
+  return v;
+}
+
+/// Uniform integer in [0, n) from a 64-bit generator, without modulo bias.
+std::uint64_t uniform_below(std::mt19937_64& rng, std::uint64_t n) {
+  const std::uint64_t limit = ~std::uint64_t{0} - (~std::uint64_t{0} % n);
+  std::uint64_t x;
+  do x = rng();
+  while (x >= limit);
+  return x % n;
+}
+
+}  // namespace
+
+VisualVocabulary::VisualVocabulary(Centers centers) : centers_(std::move(centers)) {
+  if (centers_.rows() < 1) throw Error(kContext, "a vocabulary needs at least one word");
+  if (!centers_.allFinite()) throw Error(kContext, "word centres must be finite");
+  squared_norms_ = centers_.rowwise().squaredNorm();
+}
+
+VisualVocabulary VisualVocabulary::train(const std::vector<const ViewFeatures*>& shapes, int words,
+                                         std::uint64_t seed, int max_training_descriptors, int max_iterations) {
+  if (words < 1) throw Error(kContext, "the number of words must be >= 1");
+  if (max_training_descriptors < 1) throw Error(kContext, "max_training_descriptors must be >= 1");
+  if (max_iterations < 1) throw Error(kContext, "max_iterations must be >= 1");
+  // Every descriptor as (shape, row).
+  std::vector<std::pair<int, int>> all;
+  for (std::size_t s = 0; s < shapes.size(); ++s) {
+    if (shapes[s] == nullptr) throw Error(kContext, "training shape " + std::to_string(s) + " is null");
+    for (Eigen::Index r = 0; r < shapes[s]->descriptors.rows(); ++r) all.push_back({static_cast<int>(s), static_cast<int>(r)});
+  }
+  if (all.size() < static_cast<std::size_t>(words))
+    throw Error(kContext, "only " + std::to_string(all.size()) + " training descriptors for " + std::to_string(words) +
+                              " words");
+  // Seeded subsample: a partial Fisher-Yates shuffle, then back into input order.
+  std::mt19937_64 rng(seed);
+  const std::size_t m = std::min<std::size_t>(all.size(), static_cast<std::size_t>(max_training_descriptors));
+  if (m < static_cast<std::size_t>(words))
+    throw Error(kContext, "max_training_descriptors (" + std::to_string(m) + ") is below the number of words");
+  if (m < all.size()) {
+    for (std::size_t i = 0; i < m; ++i) std::swap(all[i], all[i + uniform_below(rng, all.size() - i)]);
+    all.resize(m);
+    std::sort(all.begin(), all.end());
+  }
+  cv::Mat data(static_cast<int>(m), 128, CV_32F);
+  for (std::size_t i = 0; i < m; ++i) {
+    const auto row = shapes[all[i].first]->descriptors.row(all[i].second);
+    float* out = data.ptr<float>(static_cast<int>(i));
+    for (int k = 0; k < 128; ++k) out[k] = static_cast<float>(row(k));
+  }
+  cv::Mat labels, centers;
+  cv::RNG& cv_rng = cv::theRNG();
+  const cv::RNG saved = cv_rng;
+  cv_rng = cv::RNG(rng());  // cv::RNG maps a zero state to a non-zero one
+  try {
+    cv::kmeans(data, words, labels,
+               cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, max_iterations, 1.0), 1,
+               cv::KMEANS_PP_CENTERS, centers);
+  } catch (const cv::Exception& e) {
+    cv_rng = saved;
+    throw Error(kContext, std::string("k-means failed: ") + e.what());
+  }
+  cv_rng = saved;
+  Centers C(words, 128);
+  for (int w = 0; w < words; ++w) std::memcpy(C.row(w).data(), centers.ptr<float>(w), 128 * sizeof(float));
+  return VisualVocabulary(std::move(C));
+}
+
+Eigen::VectorXi VisualVocabulary::assign(const ViewFeatures& features) const {
+  if (size() == 0) throw Error(kContext, "the vocabulary is empty");
+  const Eigen::Index n = features.descriptors.rows();
+  Eigen::VectorXi out(n);
+  constexpr Eigen::Index kBlock = 128;
+  const Eigen::Index blocks = (n + kBlock - 1) / kBlock;
+  tbb::parallel_for(Eigen::Index{0}, blocks, [&](Eigen::Index b) {
+    const Eigen::Index r0 = b * kBlock, rows = std::min(kBlock, n - r0);
+    const Eigen::Matrix<float, Eigen::Dynamic, 128, Eigen::RowMajor> D =
+        features.descriptors.middleRows(r0, rows).cast<float>();
+    // ||d - c||^2 = ||d||^2 - 2 d.c + ||c||^2; ||d||^2 does not change the argmin.
+    const Eigen::MatrixXf G = centers_ * D.transpose();  // words x rows: column j = d_j . c_w
+    for (Eigen::Index j = 0; j < rows; ++j) {
+      int best = 0;
+      float best_value = squared_norms_(0) - 2.0f * G(0, j);
+      for (Eigen::Index w = 1; w < G.rows(); ++w) {
+        const float value = squared_norms_(w) - 2.0f * G(w, j);
+        if (value < best_value) best_value = value, best = static_cast<int>(w);
+      }
+      out(r0 + j) = best;
+    }
+  });
+  return out;
+}
+
+std::string to_bytes(const VisualVocabulary& vocabulary) {
+  const auto& C = vocabulary.centers();
+  std::string s(kMagic, 4);
+  put_u32(s, kVersion);
+  put_u32(s, static_cast<std::uint32_t>(C.rows()));
+  put_u32(s, 128);
+  s.reserve(16 + C.size() * 4);
+  for (Eigen::Index i = 0; i < C.size(); ++i) {
+    std::uint32_t bits;
+    const float f = C.data()[i];
+    std::memcpy(&bits, &f, 4);
+    put_u32(s, bits);
+  }
+  return s;
+}
+
+VisualVocabulary visual_vocabulary_from_bytes(std::string_view bytes) {
+  if (bytes.size() < 16 || std::memcmp(bytes.data(), kMagic, 4) != 0) throw Error(kContext, "not a vocabulary blob");
+  const std::uint32_t version = get_u32(bytes, 4);
+  if (version != kVersion) throw Error(kContext, "unsupported version " + std::to_string(version));
+  const std::uint64_t words = get_u32(bytes, 8);
+  if (get_u32(bytes, 12) != 128) throw Error(kContext, "descriptor dimension is not 128");
+  if (words < 1) throw Error(kContext, "no words");
+  if (bytes.size() != 16 + words * 128 * 4)
+    throw Error(kContext, "size " + std::to_string(bytes.size()) + " does not match " + std::to_string(words) + " words");
+  VisualVocabulary::Centers C(static_cast<Eigen::Index>(words), 128);
+  for (Eigen::Index i = 0; i < C.size(); ++i) {
+    const std::uint32_t bits = get_u32(bytes, 16 + 4 * static_cast<std::size_t>(i));
+    std::memcpy(C.data() + i, &bits, 4);
+  }
+  if (!C.allFinite()) throw Error(kContext, "non-finite word centre");
+  return VisualVocabulary(std::move(C));
+}
+
+}  // namespace unfold::descriptor

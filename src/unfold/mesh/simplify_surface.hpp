@@ -1,0 +1,24 @@
+#pragma once
+// Surface simplification by edge collapse (CGAL Surface_mesh_simplification, Garland-Heckbert
+// quadric error metrics), used to index large databases at a fixed resolution: the canonical pose
+// depends little on resolution (Sec. 4.3, Fig. 13), its cost a lot.
+#include <Eigen/Core>
+
+namespace unfold::mesh {
+
+struct SimplifyStatistics {
+  int input_vertices = 0, output_vertices = 0;
+  int collapsed_edges = 0;
+};
+
+/// Simplifies the triangle surface (V n x 3, F m x 3) to about `target_vertices` vertices (the
+/// edge count stops at 3 target_vertices, which is that vertex count on a closed surface) by
+/// Garland-Heckbert edge collapses with placements that do not flip a face normal. Surfaces with at
+/// most target_vertices vertices are returned unchanged. Before simplifying, coincident vertices
+/// are merged and degenerate faces dropped, and non-manifold vertices are split (CGAL polygon soup
+/// repair and orientation), so any soup gives a valid mesh; the output is a new mesh (vertex order
+/// is not kept). Throws unfold::Error when no face survives the repair or target_vertices < 4.
+SimplifyStatistics simplify_surface(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, int target_vertices,
+                                    Eigen::MatrixXd& V_out, Eigen::MatrixXi& F_out);
+
+}  // namespace unfold::mesh

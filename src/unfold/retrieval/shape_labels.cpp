@@ -1,0 +1,79 @@
+#include "unfold/retrieval/shape_labels.hpp"
+
+#include <fmt/format.h>
+
+#include <cctype>
+#include <sstream>
+#include <vector>
+
+#include "unfold/common/error.hpp"
+#include "unfold/io/mesh_io.hpp"
+
+namespace unfold::retrieval {
+namespace {
+
+void add_label(ShapeLabels& labels, const std::string& key, const std::string& label, const std::string& where) {
+  const auto [it, inserted] = labels.emplace(key, label);
+  if (!inserted && it->second != label)
+    throw Error(where, fmt::format("'{}' is labelled both '{}' and '{}'", key, it->second, label));
+}
+
+ShapeLabels read_cla(const std::string& path, const std::string& text) {
+  std::istringstream in(text);
+  std::string magic;
+  int version = 0, classes = 0, models = 0;
+  if (!(in >> magic >> version) || magic != "PSB") throw Error(path, "not a PSB classification file (no 'PSB 1' header)");
+  if (!(in >> classes >> models) || classes < 0 || models < 0) throw Error(path, "missing 'numClasses numModels'");
+  ShapeLabels labels;
+  int listed = 0;
+  for (int c = 0; c < classes; ++c) {
+    std::string name, parent;
+    int count = -1;
+    if (!(in >> name >> parent >> count) || count < 0)
+      throw Error(path, fmt::format("class {} of {}: expected 'name parent count'", c + 1, classes));
+    for (int k = 0; k < count; ++k) {
+      std::string id;
+      if (!(in >> id)) throw Error(path, fmt::format("class '{}': {} model ids expected, file ends after {}", name, count, k));
+      add_label(labels, id, name, path);
+    }
+    listed += count;
+  }
+  if (listed != models) throw Error(path, fmt::format("the header says {} models, the classes list {}", models, listed));
+  return labels;
+}
+
+ShapeLabels read_tsv(const std::string& path, const std::string& text) {
+  ShapeLabels labels;
+  std::istringstream in(text);
+  std::string line;
+  for (int number = 1; std::getline(in, line); ++number) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty() || line[0] == '#') continue;
+    const auto tab = line.find('\t');
+    if (tab == std::string::npos || tab == 0 || tab + 1 == line.size() || line.find('\t', tab + 1) != std::string::npos)
+      throw Error(path, fmt::format("line {}: expected 'file<TAB>class'", number));
+    add_label(labels, line.substr(0, tab), line.substr(tab + 1), path);
+  }
+  return labels;
+}
+
+}  // namespace
+
+ShapeLabels read_shape_labels(const std::filesystem::path& path) {
+  const std::string text = io::read_file_bytes(path);
+  const std::string ext = path.extension().string();
+  return ext == ".cla" ? read_cla(path.string(), text) : read_tsv(path.string(), text);
+}
+
+std::string label_of(const ShapeLabels& labels, const std::string& name) {
+  if (auto it = labels.find(name); it != labels.end()) return it->second;
+  const std::string stem = std::filesystem::path(name).stem().string();
+  if (auto it = labels.find(stem); it != labels.end()) return it->second;
+  std::size_t first_digit = stem.size();
+  while (first_digit > 0 && std::isdigit(static_cast<unsigned char>(stem[first_digit - 1]))) --first_digit;
+  if (first_digit < stem.size() && first_digit > 0)
+    if (auto it = labels.find(stem.substr(first_digit)); it != labels.end()) return it->second;
+  return {};
+}
+
+}  // namespace unfold::retrieval

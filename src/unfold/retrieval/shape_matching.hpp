@@ -1,0 +1,58 @@
+#pragma once
+// The two ways the paper compares canonical poses (Sec. 4.2.3): CM-BOF histograms (Table III, IV)
+// and the correspondence cost of Eq. 10 (Table II), behind one interface for query and benchmark.
+#include <Eigen/Core>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "unfold/descriptor/cmbof.hpp"
+#include "unfold/retrieval/correspondence_cost.hpp"
+#include "unfold/retrieval/shape_database.hpp"
+
+namespace unfold::retrieval {
+
+enum class Matcher { cmbof, correspondence };
+
+/// "cmbof" or "corr"; throws unfold::Error otherwise.
+Matcher matcher_from_string(const std::string& name);
+std::string to_string(Matcher matcher);
+
+/// What a matcher needs of one shape: its CM-BOF histograms or its correspondence samples.
+struct MatchingDescriptor {
+  descriptor::ViewHistograms histograms;  ///< Matcher::cmbof
+  Eigen::MatrixXd samples;                ///< Matcher::correspondence: k x 3, see correspondence_samples
+};
+
+/// The columns of a ShapeRecord a matcher reads (histograms, or the geometry).
+Columns matcher_columns(Matcher matcher);
+
+/// The descriptor of a stored shape (record loaded with matcher_columns). Throws
+/// unfold::Error(record name, ...) when the record lacks it (CM-BOF histograms not computed).
+MatchingDescriptor matching_descriptor(const ShapeRecord& record, Matcher matcher);
+
+/// Distance of one descriptor to another (CM-BOF clock-matching distance in [0, 1], or the
+/// correspondence cost).
+double matching_distance(const MatchingDescriptor& a, const MatchingDescriptor& b, Matcher matcher);
+
+/// Distances from the query to every model, in parallel (oneTBB).
+std::vector<double> query_distances(const MatchingDescriptor& query, const std::vector<MatchingDescriptor>& models,
+                                    Matcher matcher);
+
+/// The N x N matrix of matching_distance(i, j), diagonal 0. CM-BOF distances are symmetric and
+/// computed once per pair; correspondence costs likewise (correspondence_cost_matrix). `progress`
+/// gets (pairs done, pairs in all).
+Eigen::MatrixXf distance_matrix(const std::vector<MatchingDescriptor>& shapes, Matcher matcher,
+                                const std::function<void(std::int64_t, std::int64_t)>& progress = {});
+
+/// The successfully indexed shapes of a database, ready to match, in the database's order.
+struct MatchableShapes {
+  std::vector<std::string> names, labels, sources;
+  std::vector<MatchingDescriptor> descriptors;
+  int failed = 0;  ///< shapes recorded as failed, left out
+};
+
+/// Loads and decodes (in parallel) what `matcher` needs of every ok shape of db.
+MatchableShapes load_matchable_shapes(const ShapeDatabase& db, Matcher matcher);
+
+}  // namespace unfold::retrieval

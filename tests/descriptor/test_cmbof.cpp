@@ -1,0 +1,357 @@
+// Tests of SIFT features, the visual vocabulary and the CM-BOF distance
+// (src/unfold/descriptor/{sift_features,visual_vocabulary,cmbof}): determinism, serialization round
+// trips and malformed bytes, exact nearest-word assignment, the view distance, clock matching, and
+// invariance of the distance to rotation, scale and translation of a shape.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <Eigen/Geometry>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <random>
+
+#include "test_helpers.hpp"
+#include "unfold/common/error.hpp"
+#include "unfold/descriptor/cmbof.hpp"
+#include "unfold/example/articulated_shape.hpp"
+#include "unfold/io/mesh_io.hpp"
+
+using namespace unfold::descriptor;
+
+namespace {
+
+/// Torus with radii R > r, (nu x nv) quads split into triangles, outward.
+void torus(double R, double r, int nu, int nv, Eigen::MatrixXd& V, Eigen::MatrixXi& F) {
+  V.resize(nu * nv, 3);
+  F.resize(2 * nu * nv, 3);
+  for (int i = 0; i < nu; ++i)
+    for (int j = 0; j < nv; ++j) {
+      const double u = 2 * M_PI * i / nu, v = 2 * M_PI * j / nv;
+      V.row(i * nv + j) << (R + r * std::cos(v)) * std::cos(u), (R + r * std::cos(v)) * std::sin(u), r * std::sin(v);
+      const int a = i * nv + j, b = ((i + 1) % nu) * nv + j, c = ((i + 1) % nu) * nv + (j + 1) % nv,
+                d = i * nv + (j + 1) % nv;
+      F.row(2 * a) << a, b, c;
+      F.row(2 * a + 1) << a, c, d;
+    }
+}
+
+/// Histograms from dense per-view count vectors (66 views, `words` words).
+ViewHistograms from_dense(int words, const std::vector<std::vector<int>>& dense) {
+  std::vector<std::vector<int>> w(66), c(66);
+  for (int v = 0; v < 66; ++v)
+    for (int k = 0; k < words; ++k)
+      if (dense[v][k] > 0) w[v].push_back(k), c[v].push_back(dense[v][k]);
+  return ViewHistograms(words, w, c);
+}
+
+/// Random histograms: per view about `features` features over `words` words (some views empty).
+ViewHistograms random_histograms(int words, int features, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::vector<std::vector<int>> dense(66, std::vector<int>(words, 0));
+  for (int v = 0; v < 66; ++v) {
+    if (rng() % 20 == 0) continue;
+    for (int f = 0; f < features; ++f) {  // skewed towards low word ids, so words repeat
+      const std::uint64_t x = rng() % words, y = rng() % words;
+      ++dense[v][x * y / words];
+    }
+  }
+  return from_dense(words, dense);
+}
+
+struct Shapes {
+  SiftOptions sift;
+  ViewFeatures human, human_moved, ellipsoid, ring;
+  VisualVocabulary vocabulary;
+};
+
+/// The features of four shapes at 128 x 128 (fast), computed once: an articulated humanoid, the
+/// same rotated / scaled / translated, a bumpy ellipsoid and a torus; a 120-word vocabulary
+/// trained on the three distinct shapes.
+const Shapes& shapes() {
+  static const Shapes s = [] {
+    Shapes out;
+    out.sift.image_size = 128;
+    Eigen::MatrixXd V;
+    Eigen::MatrixXi F;
+    unfold::example::ArticulatedShapeOptions o;
+    o.target_vertices = 3000;
+    unfold::example::articulated_shape(o, V, F);
+    out.human = cmbof_features(V, F, out.sift);
+    const Eigen::Matrix3d R = Eigen::AngleAxisd(2.1, Eigen::Vector3d(-1, 3, 2).normalized()).toRotationMatrix();
+    const Eigen::MatrixXd W = ((0.37 * V * R.transpose()).rowwise() + Eigen::RowVector3d(5, 2, -3)).eval();
+    out.human_moved = cmbof_features(W, F, out.sift);
+    unfold::testing::unit_icosphere(4, V, F);
+    V.col(0) *= 2.0;
+    V.col(1) *= 1.3;
+    V.col(0) += 0.15 * (5.0 * V.col(1).array()).sin().matrix();
+    out.ellipsoid = cmbof_features(V, F, out.sift);
+    torus(1.0, 0.35, 80, 30, V, F);
+    out.ring = cmbof_features(V, F, out.sift);
+    out.vocabulary = VisualVocabulary::train({&out.human, &out.ellipsoid, &out.ring}, 120, 7, 20000, 15);
+    return out;
+  }();
+  return s;
+}
+
+}  // namespace
+
+TEST(Sift, FeaturesPerViewAreSortedAndDeterministic) {
+  const Shapes& s = shapes();
+  const ViewFeatures& f = s.human;
+  ASSERT_GT(f.rows(), 66 * 5);
+  EXPECT_EQ(f.descriptors.rows(), f.rows());
+  for (int i = 1; i < f.rows(); ++i) {
+    ASSERT_LE(f.view[i - 1], f.view[i]);
+    ASSERT_GE(f.view[i], 0);
+    ASSERT_LT(f.view[i], 66);
+  }
+  std::printf("SIFT features per view at 128 px: humanoid %.1f, ellipsoid %.1f, torus %.1f\n", f.rows() / 66.0,
+              s.ellipsoid.rows() / 66.0, s.ring.rows() / 66.0);
+  // Same input, same bytes.
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi F;
+  torus(1.0, 0.35, 80, 30, V, F);
+  EXPECT_EQ(to_bytes(cmbof_features(V, F, s.sift)), to_bytes(s.ring));
+  // max_features_per_view caps every view.
+  SiftOptions capped = s.sift;
+  capped.max_features_per_view = 5;
+  const ViewFeatures c = cmbof_features(V, F, capped);
+  std::vector<int> per_view(66, 0);
+  for (int v : c.view) ++per_view[v];
+  for (int v = 0; v < 66; ++v) EXPECT_LE(per_view[v], 5);
+  EXPECT_GT(c.rows(), 0);
+}
+
+TEST(Sift, SerializationRoundTripAndMalformedBytes) {
+  const ViewFeatures& f = shapes().human;
+  const std::string bytes = to_bytes(f);
+  const ViewFeatures g = view_features_from_bytes(bytes);
+  EXPECT_EQ(g.view, f.view);
+  EXPECT_EQ(g.descriptors, f.descriptors);
+  EXPECT_EQ(to_bytes(g), bytes);
+  EXPECT_EQ(view_features_from_bytes(to_bytes(ViewFeatures{})).rows(), 0);
+  EXPECT_THROW(view_features_from_bytes(""), unfold::Error);
+  EXPECT_THROW(view_features_from_bytes(bytes.substr(0, bytes.size() - 1)), unfold::Error);
+  EXPECT_THROW(view_features_from_bytes(bytes + "x"), unfold::Error);
+  std::string bad = bytes;
+  bad[0] = 'X';
+  EXPECT_THROW(view_features_from_bytes(bad), unfold::Error);
+  bad = bytes;
+  bad[4] = 2;  // version
+  EXPECT_THROW(view_features_from_bytes(bad), unfold::Error);
+  bad = bytes;
+  bad[12] = 5;  // first row's view > second row's
+  bad[16] = 0;
+  EXPECT_THROW(view_features_from_bytes(bad), unfold::Error);
+  ViewFeatures unordered = f;
+  unordered.view[0] = 3;
+  EXPECT_THROW(to_bytes(unordered), unfold::Error);
+}
+
+TEST(Sift, RejectsBadInput) {
+  EXPECT_THROW(sift_features({DepthImage{16, std::vector<float>(10)}}), unfold::Error);
+  SiftOptions o;
+  o.max_features_per_view = -1;
+  EXPECT_THROW(sift_features({}, o), unfold::Error);
+  EXPECT_EQ(sift_features({}).rows(), 0);
+  // A blank image has no features.
+  EXPECT_EQ(sift_features({DepthImage{64, std::vector<float>(64 * 64, 0.0f)}}).rows(), 0);
+}
+
+TEST(Vocabulary, TrainingIsDeterministicForASeed) {
+  const Shapes& s = shapes();
+  const std::vector<const ViewFeatures*> training = {&s.human, &s.ellipsoid};
+  const VisualVocabulary a = VisualVocabulary::train(training, 40, 3, 3000, 5);
+  const VisualVocabulary b = VisualVocabulary::train(training, 40, 3, 3000, 5);
+  const VisualVocabulary c = VisualVocabulary::train(training, 40, 4, 3000, 5);
+  EXPECT_EQ(a.size(), 40);
+  EXPECT_EQ(to_bytes(a), to_bytes(b));
+  EXPECT_NE(to_bytes(a), to_bytes(c));
+  EXPECT_THROW(VisualVocabulary::train(training, s.human.rows() + s.ellipsoid.rows() + 1), unfold::Error);
+  EXPECT_THROW(VisualVocabulary::train({}, 10), unfold::Error);
+  EXPECT_THROW(VisualVocabulary::train({nullptr}, 10), unfold::Error);
+  EXPECT_THROW(VisualVocabulary::train(training, 50, 1, 40), unfold::Error);
+}
+
+TEST(Vocabulary, AssignIsTheNearestWord) {
+  const Shapes& s = shapes();
+  const VisualVocabulary& voc = s.vocabulary;
+  const Eigen::VectorXi word = voc.assign(s.human_moved);
+  ASSERT_EQ(word.size(), s.human_moved.rows());
+  for (int i = 0; i < s.human_moved.rows(); ++i) {
+    const Eigen::RowVectorXd d = s.human_moved.descriptors.row(i).cast<double>();
+    double best = 1e300;
+    for (int w = 0; w < voc.size(); ++w) best = std::min(best, (voc.centers().row(w).cast<double>() - d).squaredNorm());
+    const double got = (voc.centers().row(word(i)).cast<double>() - d).squaredNorm();
+    EXPECT_LE(got, best * (1 + 1e-5) + 1e-2) << i;
+  }
+}
+
+TEST(Vocabulary, SerializationRoundTripAndMalformedBytes) {
+  const VisualVocabulary& voc = shapes().vocabulary;
+  const std::string bytes = to_bytes(voc);
+  const VisualVocabulary back = visual_vocabulary_from_bytes(bytes);
+  EXPECT_EQ(back.centers(), voc.centers());
+  EXPECT_EQ(back.assign(shapes().ring), voc.assign(shapes().ring));
+  EXPECT_THROW(visual_vocabulary_from_bytes(bytes.substr(0, 20)), unfold::Error);
+  EXPECT_THROW(visual_vocabulary_from_bytes("UFVV"), unfold::Error);
+  std::string bad = bytes;
+  bad[12] = 64;  // dimension
+  EXPECT_THROW(visual_vocabulary_from_bytes(bad), unfold::Error);
+  bad = bytes;
+  bad[16] = bad[17] = '\0';
+  bad[18] = static_cast<char>(0xC0);
+  bad[19] = 0x7F;  // NaN
+  EXPECT_THROW(visual_vocabulary_from_bytes(bad), unfold::Error);
+  EXPECT_THROW(VisualVocabulary().assign(shapes().ring), unfold::Error);
+}
+
+TEST(Cmbof, ViewDistance) {
+  std::vector<std::vector<int>> A(66, std::vector<int>(10, 0)), B = A;
+  A[0] = {3, 1, 0, 0, 0, 0, 0, 0, 0, 2};  // 6 features
+  B[0] = {1, 1, 4, 0, 0, 0, 0, 0, 0, 0};  // 6 features; intersection 1 + 1 = 2
+  B[1] = {0, 2, 0, 0, 0, 0, 0, 0, 0, 0};  // A[1] empty
+  A[2] = {5, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+  B[2] = {2, 0, 0, 0, 0, 0, 0, 0, 0, 1};  // intersection 2, max total 5
+  const ViewHistograms a = from_dense(10, A), b = from_dense(10, B);
+  EXPECT_DOUBLE_EQ(cmbof_view_distance(a, 0, b, 0), 1.0 - 2.0 / 6.0);
+  EXPECT_DOUBLE_EQ(cmbof_view_distance(a, 1, b, 1), 1.0);
+  EXPECT_DOUBLE_EQ(cmbof_view_distance(b, 1, a, 1), 1.0);
+  EXPECT_DOUBLE_EQ(cmbof_view_distance(a, 3, b, 3), 0.0);
+  EXPECT_DOUBLE_EQ(cmbof_view_distance(a, 2, b, 2), 1.0 - 2.0 / 5.0);
+  EXPECT_DOUBLE_EQ(cmbof_view_distance(a, 0, a, 0), 0.0);
+  EXPECT_EQ(a.total(0), 6);
+  EXPECT_THROW(cmbof_view_distance(a, 66, b, 0), unfold::Error);
+  const ViewHistograms other = random_histograms(11, 5, 1);
+  EXPECT_THROW(cmbof_view_distance(a, 0, other, 0), unfold::Error);
+  EXPECT_THROW(cmbof_distance(a, other), unfold::Error);
+  EXPECT_THROW(cmbof_distance(a, ViewHistograms{}), unfold::Error);
+  // Invalid histograms.
+  std::vector<std::vector<int>> w(66), c(66);
+  w[0] = {3, 2};
+  c[0] = {1, 1};
+  EXPECT_THROW(ViewHistograms(10, w, c), unfold::Error);
+  w[0] = {2, 3};
+  c[0] = {1, 0};
+  EXPECT_THROW(ViewHistograms(10, w, c), unfold::Error);
+  EXPECT_THROW(ViewHistograms(10, std::vector<std::vector<int>>(65), std::vector<std::vector<int>>(65)), unfold::Error);
+}
+
+TEST(Cmbof, ClockMatchingFindsTheRotation) {
+  // Brute force over large sparse histograms with repeated words (exercises the bit sets and the
+  // excess lists), and a rotated copy matched at distance 0 by the inverse rotation.
+  const ViewHistograms a = random_histograms(1500, 100, 11), b = random_histograms(1500, 100, 12);
+  const auto perms = cmbof_view_permutations();
+  double brute = 1e9;
+  for (const auto& p : perms) {
+    double sum = 0;
+    for (int v = 0; v < 66; ++v) {
+      // Dense reference.
+      std::vector<int> ha(1500, 0), hb(1500, 0);
+      for (std::size_t k = 0; k < a.words(v).size(); ++k) ha[a.words(v)[k]] = a.counts(v)[k];
+      for (std::size_t k = 0; k < b.words(p[v]).size(); ++k) hb[b.words(p[v])[k]] = b.counts(p[v])[k];
+      int inter = 0, sa = 0, sb = 0;
+      for (int w = 0; w < 1500; ++w) inter += std::min(ha[w], hb[w]), sa += ha[w], sb += hb[w];
+      sum += (sa == 0 && sb == 0) ? 0.0 : (sa == 0 || sb == 0) ? 1.0 : 1.0 - double(inter) / std::max(sa, sb);
+    }
+    brute = std::min(brute, sum / 66);
+  }
+  EXPECT_NEAR(cmbof_distance(a, b), brute, 1e-12);
+  EXPECT_NEAR(cmbof_distance(b, a), brute, 1e-12);
+  EXPECT_EQ(cmbof_distance(a, a), 0.0);
+  // b_rot view p[v] = a view v, so matching a against b_rot needs rotation p.
+  const int k = 17;
+  std::vector<std::vector<int>> w(66), c(66);
+  for (int v = 0; v < 66; ++v) {
+    w[perms[k][v]].assign(a.words(v).begin(), a.words(v).end());
+    c[perms[k][v]].assign(a.counts(v).begin(), a.counts(v).end());
+  }
+  const ViewHistograms rotated(1500, w, c);
+  const CmbofMatch m = cmbof_match(a, rotated);
+  EXPECT_EQ(m.distance, 0.0);
+  EXPECT_EQ(m.rotation, k);
+}
+
+TEST(Cmbof, HistogramsSerializationRoundTripAndMalformedBytes) {
+  const Shapes& s = shapes();
+  const ViewHistograms h = cmbof_histograms(s.human, s.vocabulary);
+  EXPECT_EQ(h.views(), 66);
+  EXPECT_EQ(h.vocabulary_size(), s.vocabulary.size());
+  std::vector<int> per_view(66, 0);
+  for (int v : s.human.view) ++per_view[v];
+  for (int v = 0; v < 66; ++v) EXPECT_EQ(h.total(v), per_view[v]);
+  const std::string bytes = to_bytes(h);
+  const ViewHistograms back = view_histograms_from_bytes(bytes);
+  EXPECT_EQ(to_bytes(back), bytes);
+  EXPECT_EQ(cmbof_distance(back, h), 0.0);
+  EXPECT_THROW(view_histograms_from_bytes(bytes.substr(0, bytes.size() - 4)), unfold::Error);
+  EXPECT_THROW(view_histograms_from_bytes("UFVH"), unfold::Error);
+  std::string bad = bytes;
+  bad[12] = 65;  // views
+  EXPECT_THROW(view_histograms_from_bytes(bad), unfold::Error);
+  // An entry's word beyond the vocabulary.
+  bad = bytes;
+  const std::size_t first_entry = 16 + 4 * 66;
+  ASSERT_GT(bytes.size(), first_entry + 8);
+  bad[first_entry + 3] = 0x7F;
+  EXPECT_THROW(view_histograms_from_bytes(bad), unfold::Error);
+  ViewFeatures wrong_view = s.ring;
+  wrong_view.view.back() = 66;
+  EXPECT_THROW(cmbof_histograms(wrong_view, s.vocabulary), unfold::Error);
+}
+
+TEST(Cmbof, DistanceIsInvariantToRotationScaleAndTranslation) {
+  const Shapes& s = shapes();
+  const ViewHistograms human = cmbof_histograms(s.human, s.vocabulary);
+  const ViewHistograms moved = cmbof_histograms(s.human_moved, s.vocabulary);
+  const ViewHistograms ellipsoid = cmbof_histograms(s.ellipsoid, s.vocabulary);
+  const ViewHistograms ring = cmbof_histograms(s.ring, s.vocabulary);
+  const double same = cmbof_distance(human, moved);
+  const double to_ellipsoid = cmbof_distance(human, ellipsoid), to_ring = cmbof_distance(human, ring);
+  std::printf("CM-BOF distances: moved copy %.3f, ellipsoid %.3f, torus %.3f, ellipsoid-torus %.3f\n", same,
+              to_ellipsoid, to_ring, cmbof_distance(ellipsoid, ring));
+  // The cameras follow the octahedral rotations, so the moved copy's images are its images
+  // permuted and turned by quarter turns: nearly the same SIFT features (typically 0.01).
+  EXPECT_LT(same, 0.1);
+  EXPECT_LT(same, 0.2 * std::min(to_ellipsoid, to_ring));
+}
+
+TEST(Cmbof, DistanceIsFast) {
+  const ViewHistograms a = random_histograms(1500, 100, 21), b = random_histograms(1500, 100, 22);
+  const int reps = 2000;
+  double sink = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int r = 0; r < reps; ++r) sink += cmbof_distance(a, b);
+  const double us = 1e6 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / reps;
+  std::printf("cmbof_distance (1500 words, ~100 features per view): %.1f us (sum %.3f)\n", us, sink);
+  EXPECT_LT(us, 200.0);  // typically ~15 us; loose for busy machines
+}
+
+// Timing on a benchmark mesh (not run by default: --gtest_also_run_disabled_tests).
+TEST(Cmbof, DISABLED_TimingOnBenchmarkMesh) {
+  const std::string dir = unfold::testing::shared_data_dir();
+  if (dir.empty()) GTEST_SKIP() << "no shared data";
+  std::filesystem::path path;
+  for (const auto& e : std::filesystem::directory_iterator(std::filesystem::path(dir) / "mcgill_articulated")) {
+    path = e.path();
+    break;
+  }
+  const auto mesh = unfold::io::read_surface(path);
+  auto t0 = std::chrono::steady_clock::now();
+  const ViewFeatures f = cmbof_features(mesh.V, mesh.F);
+  const double features_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  t0 = std::chrono::steady_clock::now();
+  const auto images = render_depth_images(normalize_pose(mesh.V, mesh.F), mesh.F, cmbof_viewpoints(), 256);
+  const double render_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  VisualVocabulary::Centers C = VisualVocabulary::Centers::Random(1500, 128).array().abs() * 100.0f;
+  const VisualVocabulary voc(C);
+  t0 = std::chrono::steady_clock::now();
+  const Eigen::VectorXi words = voc.assign(f);
+  const double assign_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("%s: %lld triangles; cmbof_features %.3f s (render %.3f s), %.1f features per view, assign to 1500 "
+              "words %.4f s\n",
+              path.filename().c_str(), static_cast<long long>(mesh.F.rows()), features_s, render_s, f.rows() / 66.0,
+              assign_s);
+}

@@ -1,0 +1,225 @@
+// Tests of the PSB retrieval statistics and the distance matrix file format
+// (src/unfold/retrieval/retrieval_metrics), against values computed by hand.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iterator>
+#include <map>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "unfold/common/error.hpp"
+#include "unfold/retrieval/retrieval_metrics.hpp"
+
+namespace fs = std::filesystem;
+using unfold::retrieval::evaluate_retrieval;
+using unfold::retrieval::RetrievalOptions;
+
+namespace {
+
+/// D(q, lists[q][k]) = k + 1: the retrieval list of q is exactly lists[q]. Diagonal 0.
+Eigen::MatrixXd matrix_from_lists(const std::vector<std::vector<int>>& lists) {
+  const int n = static_cast<int>(lists.size());
+  Eigen::MatrixXd D = Eigen::MatrixXd::Zero(n, n);
+  for (int q = 0; q < n; ++q)
+    for (std::size_t k = 0; k < lists[q].size(); ++k) D(q, lists[q][k]) = k + 1.0;
+  return D;
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const unfold::Error& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+}  // namespace
+
+TEST(RetrievalMetrics, PerfectMatrixScoresHundredEverywhere) {
+  // Classes of 19, 7 and 2 models, interleaved (model 5i mod 28 gets the i-th label); distance 0
+  // within a class, 1 across.
+  std::vector<std::string> labels(28);
+  for (int i = 0; i < 28; ++i) labels[(5 * i) % 28] = i < 19 ? "big" : (i < 26 ? "seven" : "pair");
+  Eigen::MatrixXd D(28, 28);
+  for (int i = 0; i < 28; ++i)
+    for (int j = 0; j < 28; ++j) D(i, j) = labels[i] == labels[j] ? 0.0 : 1.0;
+  const auto r = evaluate_retrieval(D, labels);
+  EXPECT_EQ(r.queries.size(), 28u);
+  EXPECT_DOUBLE_EQ(r.average.nn, 100);
+  EXPECT_DOUBLE_EQ(r.average.first_tier, 100);
+  EXPECT_DOUBLE_EQ(r.average.second_tier, 100);
+  EXPECT_DOUBLE_EQ(r.average.dcg, 100);
+  ASSERT_EQ(r.recall.size(), 20u);
+  for (int l = 0; l < 20; ++l) {
+    EXPECT_NEAR(r.recall[l], 0.05 * (l + 1), 1e-12);
+    if (l == 0) {  // recall 0.05 < 1/R for every class (the largest has R = 18): no data
+      EXPECT_EQ(r.recall_queries[l], 0);
+      EXPECT_EQ(r.precision[l], 0);
+      continue;
+    }
+    EXPECT_EQ(r.recall_queries[l], l + 1 >= 20 ? 28 : (l + 1) * 6 >= 20 ? 26 : 19) << l;  // R = 18, 6, 1
+    EXPECT_DOUBLE_EQ(r.precision[l], 1.0) << l;
+  }
+  // E-measure of a perfect list is not 1 (it looks at 32 results): for the class of 19,
+  // P = 18/27 (N - 1 = 27 < 32), R = 1.
+  ASSERT_EQ(labels[0], "big");
+  EXPECT_NEAR(r.queries[0].e_measure, 2.0 / (27.0 / 18 + 1), 1e-12);
+}
+
+TEST(RetrievalMetrics, HandComputedCase) {
+  // Models 0 1 2 = class A (C = 3, R = 2), 3 4 = class B (R = 1), 5 = class C (a single model:
+  // not a query, but retrievable and irrelevant to everyone).
+  const std::vector<std::string> labels = {"A", "A", "A", "B", "B", "C"};
+  const Eigen::MatrixXd D = matrix_from_lists({
+      {3, 1, 5, 2, 4},  // q0: gains 0 1 0 1 0
+      {0, 2, 3, 4, 5},  // q1: gains 1 1 0 0 0
+      {4, 5, 3, 0, 1},  // q2: gains 0 0 0 1 1
+      {4, 0, 1, 2, 5},  // q3: gains 1 0 0 0 0
+      {5, 0, 1, 2, 3},  // q4: gains 0 0 0 0 1
+      {},               // q5: all distances 0 -> ties, broken by index
+  });
+  // By hand (N - 1 = 5 retrieved, so the E-measure looks at K = 5):
+  //  q  NN  FT            ST            E                          DCG
+  //  0  0   1/2 (top 2)   2/2 (top 4)   P=2/5 R=1 -> 2/(5/2+1)=4/7  (1/log2 2 + 1/log2 4)/(1+1) = 1.5/2
+  //  1  1   1             1             4/7                        (1 + 1)/2 = 1
+  //  2  0   0             1/2           4/7                        (1/log2 4 + 1/log2 5)/2
+  //  3  1   1             1 (top 2)     P=1/5 R=1 -> 2/(5+1)=1/3    1/1 = 1
+  //  4  0   0             0             1/3                        (1/log2 5)/1
+  // Averages over 5 queries: NN 2/5, FT 2.5/5, ST 3.5/5, E (3*4/7 + 2/3)/5 = 10/21.
+  const auto r = evaluate_retrieval(D, labels);
+  ASSERT_EQ(r.queries.size(), 5u);
+  const double l5 = 1 / std::log2(5.0);
+  const double dcg[5] = {0.75, 1.0, (0.5 + l5) / 2, 1.0, l5};
+  const double nn[5] = {0, 1, 0, 1, 0}, ft[5] = {0.5, 1, 0, 1, 0}, st[5] = {1, 1, 0.5, 1, 0};
+  const double e[5] = {4.0 / 7, 4.0 / 7, 4.0 / 7, 1.0 / 3, 1.0 / 3};
+  for (int q = 0; q < 5; ++q) {
+    EXPECT_EQ(r.queries[q].query, q);
+    EXPECT_DOUBLE_EQ(r.queries[q].nn, nn[q]) << q;
+    EXPECT_DOUBLE_EQ(r.queries[q].first_tier, ft[q]) << q;
+    EXPECT_DOUBLE_EQ(r.queries[q].second_tier, st[q]) << q;
+    EXPECT_NEAR(r.queries[q].e_measure, e[q], 1e-12) << q;
+    EXPECT_NEAR(r.queries[q].dcg, dcg[q], 1e-12) << q;
+  }
+  EXPECT_NEAR(r.average.nn, 40, 1e-9);
+  EXPECT_NEAR(r.average.first_tier, 50, 1e-9);
+  EXPECT_NEAR(r.average.second_tier, 70, 1e-9);
+  EXPECT_NEAR(r.average.e_measure, 100 * 10.0 / 21, 1e-9);
+  EXPECT_NEAR(r.average.dcg, 100 * (0.75 + 1 + (0.5 + l5) / 2 + 1 + l5) / 5, 1e-9);
+
+  // Ranks: the lists as given, query excluded; ties by index.
+  EXPECT_EQ(r.ranks[0], (std::vector<int>{3, 1, 5, 2, 4}));
+  EXPECT_EQ(r.ranks[5], (std::vector<int>{0, 1, 2, 3, 4}));
+
+  // Precision-recall, psbPlot style. Per query p_k = k / rank of the k-th relevant:
+  //  q0 {1/2, 2/4}, q1 {1, 1}, q2 {1/4, 2/5}, q3 {1}, q4 {1/5}.
+  // R = 2 queries enter from recall 1/2, R = 1 queries only at recall 1; x = r R - 1.
+  //  r = 0.50 (x = 0):   (1/2 + 1 + 1/4) / 3 = 0.583333
+  //  r = 0.55 (x = 0.1): (1/2 + 1 + (0.9/4 + 0.1*2/5)) / 3 = 1.765 / 3
+  //  r = 0.75 (x = 0.5): (1/2 + 1 + (1/4 + 2/5)/2) / 3 = 1.825 / 3
+  //  r = 1.00:           (1/2 + 1 + 2/5 + 1 + 1/5) / 5 = 0.62
+  for (int l = 0; l < 9; ++l) {
+    EXPECT_EQ(r.recall_queries[l], 0);
+    EXPECT_EQ(r.precision[l], 0);
+  }
+  EXPECT_EQ(r.recall_queries[9], 3);
+  EXPECT_EQ(r.recall_queries[19], 5);
+  EXPECT_NEAR(r.precision[9], 1.75 / 3, 1e-12);
+  EXPECT_NEAR(r.precision[10], 1.765 / 3, 1e-12);
+  EXPECT_NEAR(r.precision[14], 1.825 / 3, 1e-12);
+  EXPECT_NEAR(r.precision[19], 0.62, 1e-12);
+
+  // psbTable's convention of skipping classes of 2 as well: only q0..q2 remain.
+  RetrievalOptions psb;
+  psb.min_class_size = 3;
+  const auto r3 = evaluate_retrieval(D, labels, psb);
+  ASSERT_EQ(r3.queries.size(), 3u);
+  EXPECT_NEAR(r3.average.nn, 100.0 / 3, 1e-9);
+  EXPECT_NEAR(r3.average.second_tier, 250.0 / 3, 1e-9);
+
+  // A shorter E-measure cutoff: q0 top 2 = {3, 1}: P = 1/2, R = 1/2 -> E = 1/2.
+  RetrievalOptions k2;
+  k2.e_measure_cutoff = 2;
+  EXPECT_NEAR(evaluate_retrieval(D, labels, k2).queries[0].e_measure, 0.5, 1e-12);
+
+  // float matrix: same answer; unclassified models ("") are not queries but stay in the lists.
+  const auto rf = evaluate_retrieval(Eigen::MatrixXf(D.cast<float>()), labels);
+  EXPECT_DOUBLE_EQ(rf.average.dcg, r.average.dcg);
+  std::vector<std::string> unlabelled = labels;
+  unlabelled[5] = "";
+  EXPECT_EQ(evaluate_retrieval(D, unlabelled).queries.size(), 5u);
+}
+
+TEST(RetrievalMetrics, AsymmetricMatrixUsesRows) {
+  // D(0, 1) small, D(1, 0) large: query 0 finds 1 first, query 1 finds 2 first.
+  Eigen::MatrixXd D(3, 3);
+  D << 0, 1, 5,  //
+      9, 0, 2,   //
+      4, 3, 0;
+  const auto r = evaluate_retrieval(D, {"A", "A", "B"});
+  ASSERT_EQ(r.queries.size(), 2u);
+  EXPECT_EQ(r.queries[0].nn, 1);
+  EXPECT_EQ(r.queries[1].nn, 0);
+  EXPECT_EQ(r.ranks[1], (std::vector<int>{2, 0}));
+}
+
+TEST(RetrievalMetrics, BadInputThrows) {
+  const Eigen::MatrixXd D = Eigen::MatrixXd::Ones(3, 3);
+  EXPECT_EQ(error_of([&] { evaluate_retrieval(D, {"A", "B"}); }),
+            "retrieval metrics: the distance matrix is 3 x 3 but there are 2 labels");
+  EXPECT_NE(error_of([&] { evaluate_retrieval(Eigen::MatrixXd(Eigen::MatrixXd::Ones(3, 2)), {"A", "B", "C"}); }).find("expected N x N"),
+            std::string::npos);
+  Eigen::MatrixXd nan = D;
+  nan(1, 2) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(error_of([&] { evaluate_retrieval(nan, {"A", "A", "B"}); }), "retrieval metrics: distance (1, 2) is NaN");
+  nan(1, 2) = 1;
+  nan(1, 1) = std::numeric_limits<double>::quiet_NaN();  // the diagonal is ignored
+  EXPECT_NO_THROW(evaluate_retrieval(nan, {"A", "A", "B"}));
+  EXPECT_NE(error_of([&] { evaluate_retrieval(Eigen::MatrixXd(Eigen::MatrixXd::Ones(1, 1)), {"A"}); }).find("at least 2"),
+            std::string::npos);
+  // No query at all (only singletons): zeros, no error.
+  const auto r = evaluate_retrieval(D, {"A", "B", "C"});
+  EXPECT_TRUE(r.queries.empty());
+  EXPECT_EQ(r.average.nn, 0);
+}
+
+TEST(RetrievalMetrics, DistanceMatrixFileRoundTrip) {
+  const fs::path dir = fs::temp_directory_path() / ("unfold_retrieval_metrics_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  Eigen::MatrixXf D(3, 3);
+  D << 0, 1.5f, std::numeric_limits<float>::infinity(),  //
+      2, -0.0f, 1e-40f,                                  //
+      3.25f, 7, 0;
+  const fs::path file = dir / "m.matrix";
+  unfold::retrieval::write_distance_matrix(file, D);
+  ASSERT_EQ(fs::file_size(file), 36u);
+  std::ifstream in(file, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  // Entry 1 is D(0, 1) = 1.5f = 0x3FC00000, little endian; entry 3 is D(1, 0) = 2 = 0x40000000.
+  EXPECT_EQ(bytes.substr(4, 4), std::string("\x00\x00\xc0\x3f", 4));
+  EXPECT_EQ(bytes.substr(12, 4), std::string("\x00\x00\x00\x40", 4));
+  const Eigen::MatrixXf back = unfold::retrieval::read_distance_matrix(file);
+  ASSERT_EQ(back.rows(), 3);
+  EXPECT_EQ(std::memcmp(back.data(), D.data(), 36), 0);  // bit-exact (-0, denormal, inf)
+  EXPECT_NO_THROW(unfold::retrieval::read_distance_matrix(file, 3));
+  EXPECT_EQ(error_of([&] { unfold::retrieval::read_distance_matrix(file, 4); }),
+            file.string() + ": holds a 3 x 3 distance matrix, expected 4 x 4");
+
+  std::ofstream(dir / "bad.matrix", std::ios::binary) << std::string(20, 'x');
+  EXPECT_EQ(error_of([&] { unfold::retrieval::read_distance_matrix(dir / "bad.matrix"); }),
+            (dir / "bad.matrix").string() + ": size 20 bytes is not 4 N^2 (N x N float32) for any N >= 1");
+  EXPECT_NE(error_of([&] { unfold::retrieval::read_distance_matrix(dir / "missing.matrix"); }).find("missing.matrix"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { unfold::retrieval::write_distance_matrix(dir / "x.matrix", Eigen::MatrixXf(2, 3)); })
+                .find("expected N x N"),
+            std::string::npos);
+  fs::remove_all(dir);
+}
