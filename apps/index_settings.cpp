@@ -43,6 +43,11 @@ nlohmann::json index_settings_json(const IndexSettings& s) {
   } else {
     j["mds_samples"] = s.pose.mds_samples;
   }
+  // Only when used, so databases indexed before the option existed keep their settings text.
+  if (s.pose.virtual_edges > 0) {
+    j["virtual_edges"] = s.pose.virtual_edges;
+    j["noise_seed"] = s.pose.noise_seed;
+  }
   return j;  // nlohmann::json objects keep their keys sorted
 }
 
@@ -66,6 +71,10 @@ IndexSettings index_settings_from_json(const nlohmann::json& j, const std::strin
       o.tet.repair = j.at("repair_self_intersections").get<bool>();
     } else {
       s.pose.mds_samples = j.at("mds_samples").get<int>();
+    }
+    if (j.contains("virtual_edges")) {
+      s.pose.virtual_edges = j.at("virtual_edges").get<int>();
+      s.pose.noise_seed = j.at("noise_seed").get<std::uint64_t>();
     }
   } catch (const nlohmann::json::exception& e) {
     throw Error(context, fmt::format("malformed index settings: {}", e.what()));

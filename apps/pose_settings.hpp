@@ -2,6 +2,7 @@
 // Settings of the canonical-pose pipeline as the CLI exposes them, and its JSON report.
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
+#include <cstdint>
 #include <string>
 
 #include "unfold/io/mesh_io.hpp"
@@ -16,11 +17,16 @@ struct PoseSettings {
   int mds_samples = 0;
   /// --repair: accept open, non-manifold, multi-component or degenerate input and repair it.
   bool repair_topology = false;
+  /// Topological noise (Sec. 4.3): this many virtual edges between random vertex pairs drawn
+  /// with noise_seed (0 = none).
+  int virtual_edges = 0;
+  std::uint64_t noise_seed = 1;
   /// Draw the solver's progress line on a terminal (off when several shapes are solved at once).
   bool solver_progress = true;
 };
 
-/// --alpha, --solver, --max-iterations, --tolerance, --quality, --max-tet-volume, --repair, --no-repair.
+/// --alpha, --solver, --max-iterations, --tolerance, --quality, --max-tet-volume, --repair, --no-repair,
+/// --virtual-edges, --noise-seed.
 void add_pose_options(CLI::App& cmd, PoseSettings& settings);
 
 /// Runs the pipeline with progress display; warns when the solver did not converge.

@@ -7,6 +7,7 @@
 #include <random>
 #include <vector>
 
+#include "unfold/common/error.hpp"
 #include "unfold/energy/tet_volume.hpp"
 
 namespace unfold::testing {
@@ -117,6 +118,15 @@ std::string shared_data_dir() {
   if (std::filesystem::is_directory(UNFOLD_DATA_DIR)) return UNFOLD_DATA_DIR;
 #endif
   return {};
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const unfold::Error& e) {
+    return e.what();
+  }
+  return "(no error)";
 }
 
 }  // namespace unfold::testing

@@ -1,7 +1,8 @@
 #pragma once
-// Small meshes built in code for unit tests.
+// Helpers shared by the unit tests: small meshes built in code, shell commands, error messages.
 #include <Eigen/Core>
 #include <filesystem>
+#include <functional>
 #include <string>
 
 namespace unfold::testing {
@@ -24,5 +25,9 @@ void unit_icosphere(int levels, Eigen::MatrixXd& V, Eigen::MatrixXi& F);
 std::string run_command(const std::string& command, int& status, bool merge_stderr = true);
 /// Path of the shared benchmark data (../shared/data next to the repo), empty if absent.
 std::string shared_data_dir();
+
+/// The what() of the unfold::Error that f throws, or "(no error)" when it throws none (any other
+/// exception propagates).
+std::string error_of(const std::function<void()>& f);
 
 }  // namespace unfold::testing

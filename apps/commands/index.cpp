@@ -230,8 +230,9 @@ void add_index_command(CLI::App& app) {
       if (global_options().threads > 0) argv.push_back(fmt::format("--threads={}", global_options().threads));
       for (const std::string& a : {std::string("index-shape"), t.path, std::string("--part"), part.string(),
                                    std::string("--name"), t.name, std::string("--hash"), t.hash,
-                                   std::string("--label=") + t.label, std::string("--settings"), settings_json})
+                                   std::string("--settings"), settings_json})
         argv.push_back(a);
+      if (!t.label.empty()) argv.insert(argv.end(), {"--label", t.label});
       std::vector<char*> cargv;
       for (auto& a : argv) cargv.push_back(a.data());
       cargv.push_back(nullptr);

@@ -7,6 +7,7 @@
 #include "pose_settings.hpp"
 #include "unfold/common/error.hpp"
 #include "unfold/energy/unfolding_problem.hpp"
+#include "unfold/geodesic/virtual_edges.hpp"
 #include "unfold/io/mesh_io.hpp"
 #include "unfold/mds/mds_canonical_form.hpp"
 #include "unfold/metrics/surface_measures.hpp"
@@ -36,6 +37,12 @@ void add_pose_options(CLI::App& cmd, PoseSettings& s) {
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   add_repair_flags(cmd, s.repair_topology, o.tet);
+  cmd.add_option("--virtual-edges", s.virtual_edges,
+                 "topological noise: join this many random vertex pairs by virtual edges (springs for unfold, "
+                 "geodesic shortcuts for MDS), as in the paper's robustness experiment")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cmd.add_option("--noise-seed", s.noise_seed, "seed of the virtual edges' vertex pairs")->capture_default_str();
 }
 
 solve::CanonicalPoseResult run_canonical_pose(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, PoseSettings& s) {
@@ -105,10 +112,16 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 PoseOutput compute_pose(const std::string& input, const io::SurfaceMesh& mesh, PoseSettings& s) {
   const auto start = std::chrono::steady_clock::now();
   PoseOutput out;
+  const Eigen::MatrixXi virtual_edges =
+      s.virtual_edges > 0
+          ? with_file_context(input, [&] { return geodesic::random_vertex_pairs(static_cast<int>(mesh.V.rows()), s.virtual_edges, s.noise_seed); })
+          : Eigen::MatrixXi(0, 2);
   if (s.method == "unfold") {
+    s.options.virtual_edges = virtual_edges;
     check_input_surface(input, mesh.V, mesh.F, s.repair_topology);
     solve::CanonicalPoseResult r = with_file_context(input, [&] { return run_canonical_pose(mesh.V, mesh.F, s); });
     out.report = pose_report(input, s, mesh.F, r, seconds_since(start));
+    if (s.virtual_edges > 0) out.report["virtual_edges"] = {{"count", s.virtual_edges}, {"seed", s.noise_seed}};
     out.converged = r.solve.converged;
     out.stretch_percent = r.stretch_percent;
     out.V = std::move(r.V);
@@ -123,12 +136,14 @@ PoseOutput compute_pose(const std::string& input, const io::SurfaceMesh& mesh, P
   mds::MdsOptions options;
   const mds::MdsMethod method = mds_method_of(s.method);
   options.samples = s.mds_samples > 0 ? s.mds_samples : (method == mds::MdsMethod::Landmark ? 100 : 1000);
+  options.virtual_edges = virtual_edges;
   out.V = with_file_context(input, [&] { return mds::mds_canonical_form(mesh.V, mesh.F, method, options); });
   out.stretch_percent = metrics::stretch_percent(mesh.V, out.V, mesh.F);
   nlohmann::json& j = out.report;
   j["input"] = input;
   j["method"] = s.method;
   j["mds"] = {{"algorithm", mds::to_string(method)}, {"samples", options.samples}, {"geodesics", "heat"}};
+  if (s.virtual_edges > 0) j["virtual_edges"] = {{"count", s.virtual_edges}, {"seed", s.noise_seed}};
   j["surface"] = {{"vertices", mesh.V.rows()}, {"faces", mesh.F.rows()}};
   j["stretch_percent"] = out.stretch_percent;
   j["seconds"] = {{"total", seconds_since(start)}};

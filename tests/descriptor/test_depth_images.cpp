@@ -29,6 +29,15 @@ void ellipsoid(int level, double a, double b, double c, Eigen::MatrixXd& V, Eige
   V.col(2) *= c;
 }
 
+/// The built-in articulated example with about `vertices` vertices (faces in F), pose-normalized.
+Eigen::MatrixXd normalized_example(int vertices, Eigen::MatrixXi& F) {
+  Eigen::MatrixXd V;
+  unfold::example::ArticulatedShapeOptions o;
+  o.target_vertices = vertices;
+  unfold::example::articulated_shape(o, V, F);
+  return normalize_pose(V, F);
+}
+
 }  // namespace
 
 TEST(DepthImages, SphereMatchesAnalyticDepth) {
@@ -134,12 +143,8 @@ TEST(DepthImages, NormalizePoseIsInvariant) {
 }
 
 TEST(DepthImages, DeterministicWhateverTheThreadCount) {
-  Eigen::MatrixXd V;
   Eigen::MatrixXi F;
-  unfold::example::ArticulatedShapeOptions o;
-  o.target_vertices = 3000;
-  unfold::example::articulated_shape(o, V, F);
-  const Eigen::MatrixXd N = normalize_pose(V, F);
+  const Eigen::MatrixXd N = normalized_example(3000, F);
   const auto many = render_depth_images(N, F, cmbof_viewpoints(), 96);
   std::vector<DepthImage> one;
   {
@@ -169,12 +174,8 @@ TEST(DepthImages, RejectsBadInput) {
 }
 
 TEST(DepthImages, FastOnA25kTriangleMesh) {
-  Eigen::MatrixXd V;
   Eigen::MatrixXi F;
-  unfold::example::ArticulatedShapeOptions o;
-  o.target_vertices = 12500;
-  unfold::example::articulated_shape(o, V, F);
-  const Eigen::MatrixXd N = normalize_pose(V, F);
+  const Eigen::MatrixXd N = normalized_example(12500, F);
   const auto t0 = std::chrono::steady_clock::now();
   const auto images = render_depth_images(N, F, cmbof_viewpoints(), 256);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -185,12 +186,8 @@ TEST(DepthImages, FastOnA25kTriangleMesh) {
 TEST(DepthImages, OctahedralRotationTurnsImagesByQuarterTurns) {
   // The shape turned by R_k, seen by camera perm[k][v], is the shape seen by camera v turned in
   // the picture by a multiple of 90 degrees: pixel for pixel, up to rasterizer rounding.
-  Eigen::MatrixXd V;
   Eigen::MatrixXi F;
-  unfold::example::ArticulatedShapeOptions o;
-  o.target_vertices = 1000;
-  unfold::example::articulated_shape(o, V, F);
-  const Eigen::MatrixXd N = normalize_pose(V, F);
+  const Eigen::MatrixXd N = normalized_example(1000, F);
   const auto cameras = cmbof_cameras();
   const auto R = cmbof_rotations();
   const auto perms = cmbof_view_permutations();

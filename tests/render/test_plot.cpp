@@ -7,16 +7,16 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
-#include <functional>
 #include <set>
 #include <string>
 #include <vector>
 
-#include "unfold/common/error.hpp"
+#include "test_helpers.hpp"
 #include "unfold/render/plot.hpp"
 #include "unfold/render/render.hpp"
 
 namespace fs = std::filesystem;
+using unfold::testing::error_of;
 using unfold::render::Image;
 using unfold::render::PlotOptions;
 using unfold::render::PrCurve;
@@ -46,15 +46,6 @@ bool colour_near(const Image& img, const Eigen::Vector2d& p, const Rgb& c, int r
 
 Rgb at(const Image& img, const Eigen::Vector2d& p) {
   return img.at(static_cast<int>(std::floor(p.x())), static_cast<int>(std::floor(p.y())));
-}
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const unfold::Error& e) {
-    return e.what();
-  }
-  return "(no error)";
 }
 
 }  // namespace

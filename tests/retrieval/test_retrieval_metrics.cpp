@@ -8,17 +8,17 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <functional>
 #include <iterator>
 #include <map>
 #include <limits>
 #include <string>
 #include <vector>
 
-#include "unfold/common/error.hpp"
+#include "test_helpers.hpp"
 #include "unfold/retrieval/retrieval_metrics.hpp"
 
 namespace fs = std::filesystem;
+using unfold::testing::error_of;
 using unfold::retrieval::evaluate_retrieval;
 using unfold::retrieval::RetrievalOptions;
 
@@ -31,15 +31,6 @@ Eigen::MatrixXd matrix_from_lists(const std::vector<std::vector<int>>& lists) {
   for (int q = 0; q < n; ++q)
     for (std::size_t k = 0; k < lists[q].size(); ++k) D(q, lists[q][k]) = k + 1.0;
   return D;
-}
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const unfold::Error& e) {
-    return e.what();
-  }
-  return "(no error)";
 }
 
 }  // namespace

@@ -11,17 +11,17 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
-#include <functional>
 #include <iterator>
 #include <algorithm>
 #include <string>
 #include <thread>
 #include <vector>
 
-#include "unfold/common/error.hpp"
+#include "test_helpers.hpp"
 #include "unfold/retrieval/shape_database.hpp"
 
 namespace fs = std::filesystem;
+using unfold::testing::error_of;
 using unfold::retrieval::Columns;
 using unfold::retrieval::ShapeDatabase;
 using unfold::retrieval::ShapeRecord;
@@ -78,15 +78,6 @@ void expect_same(const ShapeRecord& a, const ShapeRecord& b) {
   EXPECT_EQ(a.features, b.features);
   EXPECT_EQ(a.histograms, b.histograms);
   EXPECT_EQ(a.seconds, b.seconds);
-}
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const unfold::Error& e) {
-    return e.what();
-  }
-  return "(no error)";
 }
 
 /// Runs SQL on the file directly, bypassing ShapeDatabase.

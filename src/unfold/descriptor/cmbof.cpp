@@ -3,11 +3,11 @@
 #include <algorithm>
 #include <array>
 #include <bit>
-#include <cstring>
 #include <map>
 #include <utility>
 
 #include "unfold/common/error.hpp"
+#include "unfold/descriptor/byte_format.hpp"
 
 namespace unfold::descriptor {
 namespace {
@@ -17,14 +17,8 @@ const std::string kDistContext = "cmbof distance";
 constexpr char kMagic[4] = {'U', 'F', 'V', 'H'};
 constexpr std::uint32_t kVersion = 1;
 
-void put_u32(std::string& s, std::uint32_t v) {
-  for (int k = 0; k < 4; ++k) s.push_back(static_cast<char>((v >> (8 * k)) & 0xFF));
-}
-std::uint32_t get_u32(std::string_view s, std::size_t at) {
-  std::uint32_t v = 0;
-  for (int k = 0; k < 4; ++k) v |= static_cast<std::uint32_t>(static_cast<unsigned char>(s[at + k])) << (8 * k);
-  return v;
-}
+using detail::get_u32;
+using detail::put_u32;
 
 /// The distinct (view of a, view of b) pairs that clock matching compares, and per rotation the
 /// 66 pair indices it sums (in view order).
@@ -205,8 +199,7 @@ double cmbof_distance(const ViewHistograms& a, const ViewHistograms& b) { return
 
 std::string to_bytes(const ViewHistograms& h) {
   if (h.views() != kCmbofViews) throw Error(kHistContext, "histograms are not built");
-  std::string s(kMagic, 4);
-  put_u32(s, kVersion);
+  std::string s = detail::blob_header(kMagic, kVersion);
   put_u32(s, static_cast<std::uint32_t>(h.vocabulary_size()));
   put_u32(s, kCmbofViews);
   for (int v = 0; v < kCmbofViews; ++v) put_u32(s, static_cast<std::uint32_t>(h.words(v).size()));
@@ -222,9 +215,7 @@ std::string to_bytes(const ViewHistograms& h) {
 
 ViewHistograms view_histograms_from_bytes(std::string_view bytes) {
   constexpr std::size_t kHeader = 16 + 4 * kCmbofViews;
-  if (bytes.size() < 16 || std::memcmp(bytes.data(), kMagic, 4) != 0) throw Error(kHistContext, "not a histograms blob");
-  const std::uint32_t version = get_u32(bytes, 4);
-  if (version != kVersion) throw Error(kHistContext, "unsupported version " + std::to_string(version));
+  detail::check_blob_header(bytes, 16, kMagic, kVersion, kHistContext, "histograms");
   const std::uint32_t vocabulary_size = get_u32(bytes, 8);
   if (vocabulary_size < 1 || vocabulary_size > (1u << 30)) throw Error(kHistContext, "bad vocabulary size");
   if (get_u32(bytes, 12) != kCmbofViews) throw Error(kHistContext, "the number of views is not 66");
@@ -232,9 +223,7 @@ ViewHistograms view_histograms_from_bytes(std::string_view bytes) {
   std::uint64_t entries = 0;
   std::vector<std::uint32_t> n(kCmbofViews);
   for (int v = 0; v < kCmbofViews; ++v) entries += n[v] = get_u32(bytes, 16 + 4 * v);
-  if (bytes.size() != kHeader + 8 * entries)
-    throw Error(kHistContext, "size " + std::to_string(bytes.size()) + " does not match " + std::to_string(entries) +
-                                  " entries");
+  detail::check_blob_size(bytes, kHeader + 8 * entries, entries, "entries", kHistContext);
   std::vector<std::vector<int>> words(kCmbofViews), counts(kCmbofViews);
   std::size_t at = kHeader;
   for (int v = 0; v < kCmbofViews; ++v)

@@ -17,10 +17,14 @@
 #endif
 
 #include "unfold/common/error.hpp"
+#include "unfold/descriptor/byte_format.hpp"
 #include "unfold/descriptor/view_sphere.hpp"
 
 namespace unfold::descriptor {
 namespace {
+
+using detail::get_u32;
+using detail::put_u32;
 
 using DescriptorRow = std::array<std::uint8_t, 128>;
 
@@ -63,16 +67,6 @@ std::vector<DescriptorRow> image_descriptors(const DepthImage& image, const Sift
   }
   std::sort(rows.begin(), rows.end());
   return rows;
-}
-
-// Little-endian byte helpers.
-void put_u32(std::string& s, std::uint32_t v) {
-  for (int k = 0; k < 4; ++k) s.push_back(static_cast<char>((v >> (8 * k)) & 0xFF));
-}
-std::uint32_t get_u32(std::string_view s, std::size_t at) {
-  std::uint32_t v = 0;
-  for (int k = 0; k < 4; ++k) v |= static_cast<std::uint32_t>(static_cast<unsigned char>(s[at + k])) << (8 * k);
-  return v;
 }
 
 constexpr char kMagic[4] = {'U', 'F', 'V', 'F'};
@@ -128,9 +122,8 @@ std::string to_bytes(const ViewFeatures& features) {
   const std::size_t n = features.view.size();
   if (static_cast<std::size_t>(features.descriptors.rows()) != n)
     throw Error("view features", "descriptors and view have different numbers of rows");
-  std::string s(kMagic, 4);
+  std::string s = detail::blob_header(kMagic, kVersion);
   s.reserve(12 + n * (4 + 128));
-  put_u32(s, kVersion);
   put_u32(s, static_cast<std::uint32_t>(n));
   for (std::size_t i = 0; i < n; ++i) {
     const int v = features.view[i];
@@ -144,12 +137,9 @@ std::string to_bytes(const ViewFeatures& features) {
 
 ViewFeatures view_features_from_bytes(std::string_view bytes) {
   const std::string c = "view features";
-  if (bytes.size() < 12 || std::memcmp(bytes.data(), kMagic, 4) != 0) throw Error(c, "not a view-features blob");
-  const std::uint32_t version = get_u32(bytes, 4);
-  if (version != kVersion) throw Error(c, "unsupported version " + std::to_string(version));
+  detail::check_blob_header(bytes, 12, kMagic, kVersion, c, "view-features");
   const std::uint64_t n = get_u32(bytes, 8);
-  if (bytes.size() != 12 + n * (4 + 128))
-    throw Error(c, "size " + std::to_string(bytes.size()) + " does not match " + std::to_string(n) + " rows");
+  detail::check_blob_size(bytes, 12 + n * (4 + 128), n, "rows", c);
   ViewFeatures out;
   out.view.resize(n);
   for (std::uint64_t i = 0; i < n; ++i) {

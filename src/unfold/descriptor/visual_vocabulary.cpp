@@ -21,6 +21,7 @@
 #include <random>
 
 #include "unfold/common/error.hpp"
+#include "unfold/descriptor/byte_format.hpp"
 
 namespace unfold::descriptor {
 namespace {
@@ -29,14 +30,8 @@ const std::string kContext = "visual vocabulary";
 constexpr char kMagic[4] = {'U', 'F', 'V', 'V'};
 constexpr std::uint32_t kVersion = 1;
 
-void put_u32(std::string& s, std::uint32_t v) {
-  for (int k = 0; k < 4; ++k) s.push_back(static_cast<char>((v >> (8 * k)) & 0xFF));
-}
-std::uint32_t get_u32(std::string_view s, std::size_t at) {
-  std::uint32_t v = 0;
-  for (int k = 0; k < 4; ++k) v |= static_cast<std::uint32_t>(static_cast<unsigned char>(s[at + k])) << (8 * k);
-  return v;
-}
+using detail::get_u32;
+using detail::put_u32;
 
 /// Uniform integer in [0, n) from a 64-bit generator, without modulo bias.
 std::uint64_t uniform_below(std::mt19937_64& rng, std::uint64_t n) {
@@ -130,34 +125,22 @@ Eigen::VectorXi VisualVocabulary::assign(const ViewFeatures& features) const {
 
 std::string to_bytes(const VisualVocabulary& vocabulary) {
   const auto& C = vocabulary.centers();
-  std::string s(kMagic, 4);
-  put_u32(s, kVersion);
+  std::string s = detail::blob_header(kMagic, kVersion);
   put_u32(s, static_cast<std::uint32_t>(C.rows()));
   put_u32(s, 128);
   s.reserve(16 + C.size() * 4);
-  for (Eigen::Index i = 0; i < C.size(); ++i) {
-    std::uint32_t bits;
-    const float f = C.data()[i];
-    std::memcpy(&bits, &f, 4);
-    put_u32(s, bits);
-  }
+  for (Eigen::Index i = 0; i < C.size(); ++i) detail::put_f32(s, C.data()[i]);
   return s;
 }
 
 VisualVocabulary visual_vocabulary_from_bytes(std::string_view bytes) {
-  if (bytes.size() < 16 || std::memcmp(bytes.data(), kMagic, 4) != 0) throw Error(kContext, "not a vocabulary blob");
-  const std::uint32_t version = get_u32(bytes, 4);
-  if (version != kVersion) throw Error(kContext, "unsupported version " + std::to_string(version));
+  detail::check_blob_header(bytes, 16, kMagic, kVersion, kContext, "vocabulary");
   const std::uint64_t words = get_u32(bytes, 8);
   if (get_u32(bytes, 12) != 128) throw Error(kContext, "descriptor dimension is not 128");
   if (words < 1) throw Error(kContext, "no words");
-  if (bytes.size() != 16 + words * 128 * 4)
-    throw Error(kContext, "size " + std::to_string(bytes.size()) + " does not match " + std::to_string(words) + " words");
+  detail::check_blob_size(bytes, 16 + words * 128 * 4, words, "words", kContext);
   VisualVocabulary::Centers C(static_cast<Eigen::Index>(words), 128);
-  for (Eigen::Index i = 0; i < C.size(); ++i) {
-    const std::uint32_t bits = get_u32(bytes, 16 + 4 * static_cast<std::size_t>(i));
-    std::memcpy(C.data() + i, &bits, 4);
-  }
+  for (Eigen::Index i = 0; i < C.size(); ++i) C.data()[i] = detail::get_f32(bytes, 16 + 4 * static_cast<std::size_t>(i));
   if (!C.allFinite()) throw Error(kContext, "non-finite word centre");
   return VisualVocabulary(std::move(C));
 }

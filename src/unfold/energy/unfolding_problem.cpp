@@ -10,7 +10,8 @@
 
 namespace unfold::energy {
 
-UnfoldingProblem::UnfoldingProblem(const Eigen::MatrixXd& V_rest, const Eigen::MatrixXi& T, double alpha)
+UnfoldingProblem::UnfoldingProblem(const Eigen::MatrixXd& V_rest, const Eigen::MatrixXi& T, double alpha,
+                                   const Eigen::MatrixXi& virtual_edges)
     : n_(static_cast<int>(V_rest.rows())), alpha_(alpha), T_(T) {
   if (n_ < 4 || T.rows() == 0) throw Error("unfolding needs a tet mesh with at least one tet");
   if (!(alpha > 0) || !std::isfinite(alpha)) throw Error(fmt::format("alpha must be positive, got {}", alpha));
@@ -64,6 +65,32 @@ UnfoldingProblem::UnfoldingProblem(const Eigen::MatrixXd& V_rest, const Eigen::M
     for (int e = 0; e < 6; ++e) edge_volume[tet_edges_(t, e)] += tet_rest_[t] / 6.0;
   const double V_total = tet_rest_.sum();  // = 1 up to rounding
   edge_weight_ = (kAlphaCalibration * alpha) * edge_volume.array() / (V_total * edge_rest_.array().square());
+
+  if (virtual_edges.size() == 0) return;
+  if (virtual_edges.cols() != 2 || virtual_edges.minCoeff() < 0 || virtual_edges.maxCoeff() >= n_)
+    throw Error("virtual edges must be m x 2 vertex indices in range");
+  std::vector<std::int64_t> added;
+  for (Eigen::Index v = 0; v < virtual_edges.rows(); ++v) {
+    const std::int64_t a = std::min(virtual_edges(v, 0), virtual_edges(v, 1));
+    const std::int64_t b = std::max(virtual_edges(v, 0), virtual_edges(v, 1));
+    const std::int64_t key = a * n_ + b;
+    if (a == b || std::binary_search(edge_keys.begin(), edge_keys.end(), key) ||
+        std::find(added.begin(), added.end(), key) != added.end())
+      continue;
+    added.push_back(key);
+  }
+  virtual_edges_ = static_cast<int>(added.size());
+  edges_.conservativeResize(e_count + virtual_edges_, 2);
+  edge_rest_.conservativeResize(e_count + virtual_edges_);
+  edge_weight_.conservativeResize(e_count + virtual_edges_);
+  for (int v = 0; v < virtual_edges_; ++v) {
+    const Eigen::Index e = e_count + v;
+    edges_(e, 0) = static_cast<int>(added[v] / n_);
+    edges_(e, 1) = static_cast<int>(added[v] % n_);
+    edge_rest_[e] = (x_rest_.segment<3>(3 * edges_(e, 0)) - x_rest_.segment<3>(3 * edges_(e, 1))).norm();
+    // A mean tet edge's strain weight (V_e = V / e) at this rest length.
+    edge_weight_[e] = kAlphaCalibration * alpha / (double(e_count) * edge_rest_[e] * edge_rest_[e]);
+  }
 }
 
 Eigen::MatrixXd UnfoldingProblem::positions(const Eigen::VectorXd& x) const {

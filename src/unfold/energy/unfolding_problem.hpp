@@ -31,15 +31,21 @@ class UnfoldingProblem {
  public:
   /// V_rest: n x 3 rest positions (file units), T: k x 4 positively oriented tets using every
   /// vertex. Throws unfold::Error for inverted/degenerate tets or vertices in no tet.
-  UnfoldingProblem(const Eigen::MatrixXd& V_rest, const Eigen::MatrixXi& T, double alpha = kDefaultAlpha);
+  /// virtual_edges (m x 2 vertex pairs, optional): topological noise as in the paper's Sec. 4.3,
+  /// extra springs between vertices no tet joins, appended to edges() after the tet edges, rest
+  /// length = their rest distance, weight = that of a mean tet edge (edge volume V / e) at that
+  /// length. Pairs that are already tet edges, repeat or join a vertex to itself are skipped.
+  UnfoldingProblem(const Eigen::MatrixXd& V_rest, const Eigen::MatrixXi& T, double alpha = kDefaultAlpha,
+                   const Eigen::MatrixXi& virtual_edges = Eigen::MatrixXi(0, 2));
 
   int num_vertices() const { return n_; }
   int num_tets() const { return static_cast<int>(T_.rows()); }
   int num_edges() const { return static_cast<int>(edges_.rows()); }
+  int num_virtual_edges() const { return virtual_edges_; }
   int num_dofs() const { return 3 * n_; }
   double alpha() const { return alpha_; }
   const Eigen::MatrixXi& tets() const { return T_; }
-  /// e x 2 unique tet-mesh edges (i < j).
+  /// e x 2 unique tet-mesh edges (i < j), then the virtual edges (num_virtual_edges() of them).
   const Eigen::MatrixXi& edges() const { return edges_; }
   /// k x 6 edge index of each tet's edges, in the order (01, 02, 03, 12, 13, 23).
   const Eigen::MatrixXi& tet_edges() const { return tet_edges_; }
@@ -83,6 +89,7 @@ class UnfoldingProblem {
   double alpha_ = 0, L_ = 1, eps_ = 0;
   Eigen::RowVector3d c0_;
   Eigen::MatrixXi T_, edges_, tet_edges_;
+  int virtual_edges_ = 0;
   Eigen::VectorXd x_rest_, tet_rest_, ring_rest_, edge_rest_, edge_weight_;
 };
 

@@ -11,6 +11,7 @@
 #include "unfold/align/rigid_alignment.hpp"
 #include "unfold/common/error.hpp"
 #include "unfold/geodesic/heat_geodesics.hpp"
+#include "unfold/geodesic/virtual_edges.hpp"
 #include "unfold/mds/classical_mds.hpp"
 #include "unfold/mds/farthest_point_samples.hpp"
 #include "unfold/mds/landmark_mds.hpp"
@@ -216,7 +217,9 @@ Eigen::MatrixXd mds_canonical_form(const Eigen::MatrixXd& V, const Eigen::Matrix
 Eigen::MatrixXd mds_canonical_form(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, MdsMethod method,
                                    const MdsOptions& options) {
   const geodesic::HeatGeodesics heat(V, F);
-  return mds_canonical_form(V, F, method, [&heat](int source) { return heat.distances(source); }, options);
+  const SourceDistances geodesics = geodesic::short_circuited(
+      [&heat](int source) { return heat.distances(source); }, V, options.virtual_edges);
+  return mds_canonical_form(V, F, method, geodesics, options);
 }
 
 }  // namespace unfold::mds

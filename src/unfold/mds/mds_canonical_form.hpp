@@ -19,6 +19,9 @@ struct MdsOptions {
   int smacof_iterations = 300;
   double smacof_tolerance = 1e-5;  ///< LeastSquares: relative stress change to stop at (both stages)
   unsigned seed = 0;               ///< start of the farthest-point sampling
+  /// Topological noise for the heat-method overload: m x 2 vertex pairs that geodesics may jump
+  /// along (geodesic::short_circuited, length = their distance in V). Empty = none.
+  Eigen::MatrixXi virtual_edges = Eigen::MatrixXi(0, 2);
 };
 
 /// The MDS canonical form of the surface V (n x 3), F (m x 3): an n x 3 matrix whose row i is input

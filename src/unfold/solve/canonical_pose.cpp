@@ -50,7 +50,15 @@ CanonicalPoseResult canonical_pose(const Eigen::MatrixXd& V, const Eigen::Matrix
   for (Eigen::Index t = 0; t < tets.T.rows(); ++t)
     for (int k = 0; k < 4; ++k) T_used(t, k) = compact[tets.T(t, k)];
 
-  const energy::UnfoldingProblem problem(V_used, T_used, options.alpha);
+  Eigen::MatrixXi virtual_edges(0, 2);
+  for (Eigen::Index e = 0; e < options.virtual_edges.rows(); ++e) {
+    const int a = options.virtual_edges(e, 0), b = options.virtual_edges(e, 1);
+    if (a < 0 || b < 0 || a >= V.rows() || b >= V.rows()) throw Error("virtual edge vertex out of range");
+    if (compact[a] < 0 || compact[b] < 0) continue;  // a vertex in no tet: nothing to pull
+    virtual_edges.conservativeResize(virtual_edges.rows() + 1, 2);
+    virtual_edges.row(virtual_edges.rows() - 1) << compact[a], compact[b];
+  }
+  const energy::UnfoldingProblem problem(V_used, T_used, options.alpha, virtual_edges);
   t0 = std::chrono::steady_clock::now();
   if (options.solver == "newton") out.solve = solve_with_newton(problem, options.solve);
   else out.solve = solve_with_ipopt(problem, options.solve);

@@ -14,6 +14,9 @@ struct CanonicalPoseOptions {
   std::string solver = "ipopt";
   tet::TetrahedralizeOptions tet;
   SolveOptions solve;
+  /// Topological noise (Sec. 4.3): m x 2 pairs of surface vertices joined by extra springs (see
+  /// energy::UnfoldingProblem); empty = none.
+  Eigen::MatrixXi virtual_edges = Eigen::MatrixXi(0, 2);
 };
 
 struct CanonicalPoseResult {

@@ -1,0 +1,73 @@
+#!/usr/bin/env bash
+# Tables II and III: retrieval on the whole database (Watertight 9 classes + McGill + SCAPE = 506
+# models here, 507 in the paper) with the correspondence cost (Eq. 10, Table II) and CM-BOF (Table
+# III), for our canonical pose and the MDS baselines, beside the paper's numbers. Each folder is
+# indexed into its own database under build/retrieval/ (the McGill ones are shared with
+# scripts/retrieval_mcgill.sh), then `unfold merge` combines them (training one vocabulary on all)
+# and `unfold benchmark` runs both matchers. Resumable. SCAPE's 71 poses are one class, "scape".
+# Usage: scripts/retrieval_all.sh [--jobs N] [--methods "unfold lsmds cmds"] [--matchers "corr cmbof"]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+jobs=2
+methods="unfold lsmds cmds"
+matchers="corr cmbof"
+while [ $# -gt 0 ]; do
+  case $1 in
+    --jobs) jobs=$2; shift 2 ;;
+    --methods) methods=$2; shift 2 ;;
+    --matchers) matchers=$2; shift 2 ;;
+    *) echo "usage: $0 [--jobs N] [--methods LIST] [--matchers LIST]" >&2; exit 2 ;;
+  esac
+done
+data=../shared/data
+for d in watertight mcgill_articulated scape; do
+  [ -d "$data/$d" ] || { echo "skip: $data/$d not found"; exit 0; }
+done
+bin=${UNFOLD_BIN:-build/unfold}
+out=build/retrieval
+mkdir -p "$out"
+for f in "$data"/scape/*.off.xz; do n=$(basename "$f" .xz); printf '%s\tscape\n' "$n"; done > "$out/scape-labels.tsv"
+
+index() {  # index NAME LABELS FILES...
+  local name=$1 labels=$2 m=$3
+  shift 3
+  "$bin" index -q "$@" --db "$out/$name-$m.db" --labels "$labels" --method "$m" --jobs "$jobs" --no-vocabulary \
+    --report "$out/$name-$m-index.json"
+}
+for m in $methods; do
+  mapfile -t wt < <(ls "$data"/watertight/*.off.xz | sort -V)
+  mapfile -t mc < <(ls "$data"/mcgill_articulated/*.obj.xz | sort -V)
+  mapfile -t sc < <(ls "$data"/scape/*.off.xz | sort -V)
+  index watertight "$data/watertight/labels.tsv" "$m" "${wt[@]}"
+  index mcgill "$data/mcgill_articulated/labels.tsv" "$m" "${mc[@]}"
+  index scape "$out/scape-labels.tsv" "$m" "${sc[@]}"
+  rm -f "$out/all-$m.db" "$out/all-$m.db-wal" "$out/all-$m.db-shm"
+  "$bin" merge -q "$out/watertight-$m.db" "$out/mcgill-$m.db" "$out/scape-$m.db" --db "$out/all-$m.db"
+  for x in $matchers; do
+    "$bin" benchmark -q --db "$out/all-$m.db" --match "$x" --out "$out/all-$m-$x" --name "$m" --json > /dev/null
+  done
+done
+
+paper() {  # METHOD MATCHER -> NN 1-tier 2-tier (Table II: corr, Table III: cmbof)
+  case "$1 $2" in
+    "unfold corr") echo "99.1 90.2 97.3" ;; "lsmds corr") echo "96.4 82.8 87.5" ;; "cmds corr") echo "91.4 75.8 79.9" ;;
+    "unfold cmbof") echo "99.2 89.9 97.5" ;; "lsmds cmbof") echo "96.1 82.4 87.6" ;; "cmds cmbof") echo "91.2 75.1 79.7" ;;
+    *) echo "- - -" ;;
+  esac
+}
+name() { case $1 in unfold) echo "Our method" ;; lsmds) echo "Least-squares MDS" ;; cmds) echo "Classical MDS" ;; *) echo "$1" ;; esac; }
+for x in $matchers; do
+  [ "$x" = corr ] && t="Table II (506 models, correspondence cost Eq. 10)" || t="Table III (506 models, CM-BOF)"
+  echo "$t: ours vs paper"
+  printf '| %-18s | %6s | %6s | %6s | %6s | %6s | %6s | %8s | %8s | %8s |\n' method models NN 1-tier 2-tier E DCG "paper NN" "paper 1t" "paper 2t"
+  printf '|%s|\n' "--------------------|--------|--------|--------|--------|--------|--------|----------|----------|----------"
+  for m in $methods; do
+    read -r pnn pft pst <<< "$(paper "$m" "$x")"
+    python3 - "$out/all-$m-$x/metrics.json" "$(name "$m")" "$pnn" "$pft" "$pst" <<'PY'
+import json, sys
+m = json.load(open(sys.argv[1]))
+print("| %-18s | %6d | %6.1f | %6.1f | %6.1f | %6.1f | %6.1f | %8s | %8s | %8s |" % (
+    sys.argv[2], m["models"], m["NN"], m["FT"], m["ST"], m["E"], m["DCG"], sys.argv[3], sys.argv[4], sys.argv[5]))
+PY
+  done
+done

@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# Table IV: retrieval on the McGill articulated set with CM-BOF, for our canonical pose and the
+# MDS baselines, beside the paper's numbers. Indexes ../shared/data/mcgill_articulated once per
+# method into build/retrieval/mcgill-METHOD.db (resumable: a re-run skips what is indexed), then
+# runs `unfold benchmark` on each. Usage: scripts/retrieval_mcgill.sh [--jobs N] [--methods "unfold lsmds cmds"]
+# [--match cmbof|corr]. UNFOLD_BIN overrides the executable (default build/unfold).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+jobs=2
+methods="unfold lsmds cmds"
+match=cmbof
+while [ $# -gt 0 ]; do
+  case $1 in
+    --jobs) jobs=$2; shift 2 ;;
+    --methods) methods=$2; shift 2 ;;
+    --match) match=$2; shift 2 ;;
+    *) echo "usage: $0 [--jobs N] [--methods LIST] [--match cmbof|corr]" >&2; exit 2 ;;
+  esac
+done
+data=../shared/data/mcgill_articulated
+[ -d "$data" ] || { echo "skip: $data not found"; exit 0; }
+bin=${UNFOLD_BIN:-build/unfold}
+out=build/retrieval
+mkdir -p "$out"
+# Natural order (b0 b1 ... b254), so shards and logs read like the labels file.
+mapfile -t files < <(ls "$data"/*.obj.xz | sort -V)
+for m in $methods; do
+  "$bin" index -q "${files[@]}" --db "$out/mcgill-$m.db" --labels "$data/labels.tsv" --method "$m" --jobs "$jobs" \
+    --report "$out/mcgill-$m-index.json"
+  "$bin" benchmark -q --db "$out/mcgill-$m.db" --match "$match" --out "$out/mcgill-$m-$match" --name "$m" --json > /dev/null
+done
+
+paper() {  # NN 1-tier 2-tier of Table IV
+  case $1 in
+    unfold) echo "99.7 92.1 98.6" ;; lsmds) echo "98.1 80.9 86.9" ;; cmds) echo "95.2 75.1 80.9" ;; *) echo "- - -" ;;
+  esac
+}
+name() { case $1 in unfold) echo "Our method" ;; lsmds) echo "Least-squares MDS" ;; cmds) echo "Classical MDS" ;; *) echo "$1" ;; esac; }
+echo "Table IV (McGill, $match): ours vs paper"
+printf '| %-18s | %6s | %6s | %6s | %6s | %6s | %8s | %8s | %8s | %6s |\n' method models NN 1-tier 2-tier E DCG "paper NN" "paper 1t" "paper 2t" failed
+printf '|%s|\n' "--------------------|--------|--------|--------|--------|--------|--------|----------|----------|----------|--------"
+for m in $methods; do
+  read -r pnn pft pst <<< "$(paper "$m")"
+  python3 - "$out/mcgill-$m-$match/metrics.json" "$out/mcgill-$m-index.json" "$(name "$m")" "$pnn" "$pft" "$pst" <<'PY'
+import json, sys
+m = json.load(open(sys.argv[1])); idx = json.load(open(sys.argv[2]))
+failed = idx.get("failed", 0)
+print("| %-18s | %6d | %6.1f | %6.1f | %6.1f | %6.1f | %6.1f | %8s | %8s | %8s | %6d |" % (
+    sys.argv[3], m["models"], m["NN"], m["FT"], m["ST"], m["E"], m["DCG"], sys.argv[4], sys.argv[5], sys.argv[6], failed))
+PY
+done

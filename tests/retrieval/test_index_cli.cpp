@@ -1,0 +1,217 @@
+// unfold index / merge / query / benchmark end to end on generated shapes: a run killed midway
+// (SIGKILL) and resumed gives the same database as one clean run; shards merge to the same
+// content; queries find their own class; bad uses fail with one line.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "test_helpers.hpp"
+#include "unfold/common/error.hpp"
+#include "unfold/example/articulated_shape.hpp"
+#include "unfold/io/mesh_io.hpp"
+#include "unfold/retrieval/database_vocabulary.hpp"
+#include "unfold/retrieval/shape_database.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using unfold::retrieval::Columns;
+using unfold::retrieval::ShapeDatabase;
+using unfold::testing::run_command;
+
+const std::string cli = UNFOLD_CLI_PATH;
+
+/// Two classes of generated shapes: humanoids (in three poses) and bumpy ellipsoid "pebbles".
+struct Collection {
+  fs::path dir;
+  std::vector<std::string> files;
+  std::string labels;
+};
+
+Collection make_collection(const std::string& name) {
+  Collection c;
+  c.dir = fs::temp_directory_path() / ("unfold-index-test-" + name + "-" + std::to_string(getpid()));
+  fs::remove_all(c.dir);
+  fs::create_directories(c.dir);
+  std::ofstream labels(c.dir / "labels.tsv");
+  for (int pose = 1; pose <= 3; ++pose) {
+    unfold::example::ArticulatedShapeOptions o;
+    o.target_vertices = 250;
+    o.pose_seed = pose;
+    Eigen::MatrixXd V;
+    Eigen::MatrixXi F;
+    unfold::example::articulated_shape(o, V, F);
+    const fs::path f = c.dir / ("human" + std::to_string(pose) + ".off");
+    unfold::io::write_surface(f, V, F);
+    c.files.push_back(f.string());
+    labels << "human" << pose << ".off\thuman\n";
+  }
+  for (int k = 1; k <= 3; ++k) {
+    Eigen::MatrixXd V;
+    Eigen::MatrixXi F;
+    unfold::testing::unit_icosphere(2, V, F);
+    for (Eigen::Index i = 0; i < V.rows(); ++i) {
+      const double x = V(i, 0), y = V(i, 1), z = V(i, 2);
+      V.row(i) = Eigen::RowVector3d(1.6 * x, (0.9 + 0.05 * k) * y, 0.6 * z) * (1 + 0.08 * std::sin(3 * x + k * y));
+    }
+    const fs::path f = c.dir / ("pebble" + std::to_string(k) + ".off");
+    unfold::io::write_surface(f, V, F);
+    c.files.push_back(f.string());
+    labels << "pebble" << k << ".off\tpebble\n";
+  }
+  c.labels = (c.dir / "labels.tsv").string();
+  return c;
+}
+
+std::string index_command(const Collection& c, const fs::path& db, const std::string& extra = "") {
+  std::string cmd = cli + " -q --threads 1 index";
+  for (const auto& f : c.files) cmd += " " + f;
+  return cmd + " --db " + db.string() + " --labels " + c.labels + " --words 12 -j 1 " + extra;
+}
+
+/// Everything but the timings must agree.
+void expect_same_content(const fs::path& a_path, const fs::path& b_path) {
+  const ShapeDatabase a = ShapeDatabase::open(a_path, ShapeDatabase::Mode::read_only);
+  const ShapeDatabase b = ShapeDatabase::open(b_path, ShapeDatabase::Mode::read_only);
+  const auto ra = a.shapes(Columns::all), rb = b.shapes(Columns::all);
+  ASSERT_EQ(ra.size(), rb.size());
+  for (std::size_t i = 0; i < ra.size(); ++i) {
+    SCOPED_TRACE(ra[i].name);
+    EXPECT_EQ(ra[i].name, rb[i].name);
+    EXPECT_EQ(ra[i].content_hash, rb[i].content_hash);
+    EXPECT_EQ(ra[i].settings, rb[i].settings);
+    EXPECT_EQ(ra[i].label, rb[i].label);
+    EXPECT_EQ(ra[i].ok, rb[i].ok);
+    EXPECT_TRUE(ra[i].ok) << ra[i].error;
+    EXPECT_EQ(ra[i].V, rb[i].V);
+    EXPECT_EQ(ra[i].F, rb[i].F);
+    EXPECT_EQ(ra[i].features, rb[i].features);
+    EXPECT_EQ(ra[i].histograms, rb[i].histograms);
+  }
+  EXPECT_EQ(a.meta(unfold::retrieval::kVocabularyMetaKey), b.meta(unfold::retrieval::kVocabularyMetaKey));
+  EXPECT_EQ(a.integrity_check(), "ok");
+  EXPECT_EQ(b.integrity_check(), "ok");
+}
+
+std::size_t shapes_in(const fs::path& db) {
+  try {
+    return ShapeDatabase::open(db, ShapeDatabase::Mode::read_only).size();
+  } catch (const unfold::Error&) {
+    return 0;  // not created yet
+  }
+}
+
+TEST(IndexCli, KilledAndResumedRunEqualsACleanRun) {
+  const Collection c = make_collection("kill");
+  const fs::path clean = c.dir / "clean.db", killed = c.dir / "killed.db";
+  int status = 0;
+  const std::string out = run_command(index_command(c, clean), status);
+  ASSERT_EQ(status, 0) << out;
+
+  // Start the same run, SIGKILL it once two shapes are committed, then run it again.
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", ("exec " + index_command(c, killed)).c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (shapes_in(killed) < 2 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  kill(pid, SIGKILL);
+  int wstatus = 0;
+  waitpid(pid, &wstatus, 0);
+  ASSERT_TRUE(WIFSIGNALED(wstatus)) << "the indexer finished before it could be killed";
+  const std::size_t before = shapes_in(killed);
+  EXPECT_GE(before, 2u);
+  EXPECT_LT(before, c.files.size());
+
+  const std::string resumed = run_command(index_command(c, killed, "--report " + (c.dir / "resume.json").string()), status);
+  ASSERT_EQ(status, 0) << resumed;
+  std::ifstream report(c.dir / "resume.json");
+  const std::string text((std::istreambuf_iterator<char>(report)), {});
+  EXPECT_NE(text.find("\"skipped\": " + std::to_string(before)), std::string::npos) << text;
+  expect_same_content(clean, killed);
+
+  // A third run has nothing left to do.
+  const std::string again = run_command(index_command(c, killed, "--report " + (c.dir / "again.json").string()), status);
+  ASSERT_EQ(status, 0) << again;
+  std::ifstream again_report(c.dir / "again.json");
+  const std::string again_text((std::istreambuf_iterator<char>(again_report)), {});
+  EXPECT_NE(again_text.find("\"skipped\": 6"), std::string::npos) << again_text;
+
+  // Shards merged give the same database.
+  const fs::path s1 = c.dir / "s1.db", s2 = c.dir / "s2.db", merged = c.dir / "merged.db";
+  ASSERT_EQ((run_command(index_command(c, s1, "--shard 1/2"), status), status), 0);
+  ASSERT_EQ((run_command(index_command(c, s2, "--shard 2/2"), status), status), 0);
+  EXPECT_EQ(shapes_in(s1), 3u);
+  const std::string m = run_command(cli + " -q --threads 1 merge " + s1.string() + " " + s2.string() + " --db " +
+                                        merged.string() + " --words 12",
+                                    status);
+  ASSERT_EQ(status, 0) << m;
+  expect_same_content(clean, merged);
+
+  // Retrieval on the clean database: every shape's nearest neighbour is of its class.
+  const std::string bench = run_command(cli + " -q benchmark --db " + clean.string() + " --out " +
+                                            (c.dir / "bench").string() + " --json",
+                                        status, false);
+  ASSERT_EQ(status, 0) << bench;
+  EXPECT_NE(bench.find("\"NN\": 100.0"), std::string::npos) << bench;
+  for (const char* f : {"distances.matrix", "models.tsv", "ranks.tsv", "metrics.json", "precision_recall.csv",
+                        "precision_recall.png"})
+    EXPECT_TRUE(fs::exists(c.dir / "bench" / f)) << f;
+  EXPECT_EQ(fs::file_size(c.dir / "bench" / "distances.matrix"), 6u * 6u * 4u);
+
+  const std::string q = run_command(cli + " -q query " + c.files[1] + " --db " + clean.string() + " -k 3", status, false);
+  ASSERT_EQ(status, 0) << q;
+  // The query is itself in the database: its own entry comes first, at distance ~0.
+  EXPECT_NE(q.find("1     0.0"), std::string::npos) << q;
+  EXPECT_NE(q.find("human2.off"), std::string::npos) << q;
+  fs::remove_all(c.dir);
+}
+
+TEST(IndexCli, BadUsesFailWithOneLine) {
+  const Collection c = make_collection("bad");
+  int status = 0;
+  // A database indexed with other settings is not mixed with these.
+  const fs::path db = c.dir / "a.db";
+  ASSERT_EQ((run_command(index_command(c, db), status), status), 0);
+  std::string out = run_command(index_command(c, db, "--alpha 100"), status);
+  EXPECT_NE(status, 0);
+  EXPECT_NE(out.find("unfold: error: " + db.string() + ": indexed with other settings"), std::string::npos) << out;
+  // Missing database for query and benchmark.
+  out = run_command(cli + " query " + c.files[0] + " --db " + (c.dir / "none.db").string(), status);
+  EXPECT_NE(status, 0);
+  EXPECT_NE(out.find("unfold: error: " + (c.dir / "none.db").string()), std::string::npos) << out;
+  out = run_command(cli + " benchmark --db " + (c.dir / "none.db").string() + " --out " + (c.dir / "b").string(), status);
+  EXPECT_NE(status, 0);
+  EXPECT_FALSE(fs::exists(c.dir / "b"));
+  // A broken input is recorded as failed, the others are indexed.
+  const fs::path broken = c.dir / "broken.off";
+  std::ofstream(broken) << "OFF\n3 1 0\n0 0 0\n1 0 0\n";
+  const fs::path db2 = c.dir / "b.db";
+  out = run_command(cli + " --threads 1 index " + broken.string() + " " + c.files[0] + " " + c.files[3] + " --db " +
+                        db2.string() + " --words 12",
+                    status);
+  EXPECT_EQ(status, 0) << out;
+  EXPECT_NE(out.find("broken.off"), std::string::npos) << out;
+  const ShapeDatabase b = ShapeDatabase::open(db2, ShapeDatabase::Mode::read_only);
+  const auto failed = b.shape("broken.off", Columns::summary);
+  ASSERT_TRUE(failed.has_value());
+  EXPECT_FALSE(failed->ok);
+  EXPECT_NE(failed->error.find("broken.off"), std::string::npos) << failed->error;
+  EXPECT_TRUE(b.shape("human1.off", Columns::summary)->ok);
+  // Bad shard and duplicate names.
+  out = run_command(index_command(c, c.dir / "c.db", "--shard 3/2"), status);
+  EXPECT_NE(status, 0);
+  EXPECT_NE(out.find("--shard"), std::string::npos) << out;
+  fs::remove_all(c.dir);
+}
+
+}  // namespace
