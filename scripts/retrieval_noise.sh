@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# Topological noise (Sec. 4.3): McGill retrieval with CM-BOF when every model gets K = 10 virtual
+# edges between random vertex pairs (springs for our unfolding, geodesic shortcuts for LS-MDS),
+# beside K = 0 (the databases of scripts/retrieval_mcgill.sh, indexed here if missing).
+# Usage: scripts/retrieval_noise.sh [--jobs N] [--edges K] [--methods "unfold lsmds"]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+jobs=2
+edges=10
+methods="unfold lsmds"
+while [ $# -gt 0 ]; do
+  case $1 in
+    --jobs) jobs=$2; shift 2 ;;
+    --edges) edges=$2; shift 2 ;;
+    --methods) methods=$2; shift 2 ;;
+    *) echo "usage: $0 [--jobs N] [--edges K] [--methods LIST]" >&2; exit 2 ;;
+  esac
+done
+data=../shared/data/mcgill_articulated
+[ -d "$data" ] || { echo "skip: $data not found"; exit 0; }
+bin=${UNFOLD_BIN:-build/unfold}
+out=build/retrieval
+mkdir -p "$out"
+mapfile -t files < <(ls "$data"/*.obj.xz | sort -V)
+for m in $methods; do
+  for k in 0 "$edges"; do
+    if [ "$k" = 0 ]; then db=$out/mcgill-$m.db; noise=(); else db=$out/mcgill-$m-noise$k.db; noise=(--virtual-edges "$k"); fi
+    "$bin" index -q "${files[@]}" --db "$db" --labels "$data/labels.tsv" --method "$m" --jobs "$jobs" "${noise[@]}"
+    "$bin" benchmark -q --db "$db" --match cmbof --out "${db%.db}-cmbof" --name "$m K=$k" --json > /dev/null
+  done
+done
+echo "Topological noise on McGill (CM-BOF): K = 0 vs K = $edges virtual edges per model"
+printf '| %-18s | %3s | %6s | %6s | %6s | %14s |\n' method K NN 1-tier 2-tier "1-tier change"
+printf '|%s|\n' "--------------------|-----|--------|--------|--------|----------------"
+for m in $methods; do
+  python3 - "$out/mcgill-$m-cmbof/metrics.json" "$out/mcgill-$m-noise$edges-cmbof/metrics.json" "$m" "$edges" <<'PY'
+import json, sys
+a = json.load(open(sys.argv[1])); b = json.load(open(sys.argv[2]))
+name = {"unfold": "Our method", "lsmds": "Least-squares MDS", "cmds": "Classical MDS"}.get(sys.argv[3], sys.argv[3])
+print("| %-18s | %3d | %6.1f | %6.1f | %6.1f | %14s |" % (name, 0, a["NN"], a["FT"], a["ST"], ""))
+print("| %-18s | %3s | %6.1f | %6.1f | %6.1f | %+14.1f |" % (name, sys.argv[4], b["NN"], b["FT"], b["ST"], b["FT"] - a["FT"]))
+PY
+done

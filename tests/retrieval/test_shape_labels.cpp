@@ -1,0 +1,52 @@
+// Class labels from TSV and PSB .cla files, and how shape names find them.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "test_helpers.hpp"
+#include "unfold/common/error.hpp"
+#include "unfold/retrieval/shape_labels.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using unfold::retrieval::label_of;
+using unfold::retrieval::read_shape_labels;
+
+fs::path write_temp(const std::string& name, const std::string& text) {
+  const fs::path p = fs::temp_directory_path() / ("unfold-labels-" + std::to_string(getpid()) + "-" + name);
+  std::ofstream(p) << text;
+  return p;
+}
+
+TEST(ShapeLabels, TsvAndClaGiveTheSameClasses) {
+  const fs::path tsv = write_temp("a.tsv", "# comment\nb0.obj\tants\nb1.obj\tants\r\n\nb10.obj\tcrabs\n");
+  const fs::path cla = write_temp("a.cla", "PSB 1\n2 3\n\nants 0 2\n0\n1\n\ncrabs 0 1\n10\n");
+  for (const fs::path& p : {tsv, cla}) {
+    const auto labels = read_shape_labels(p);
+    EXPECT_EQ(label_of(labels, "b0.obj"), "ants") << p;
+    EXPECT_EQ(label_of(labels, "b1.obj"), "ants") << p;
+    EXPECT_EQ(label_of(labels, "b10.obj"), "crabs") << p;
+    EXPECT_EQ(label_of(labels, "b2.obj"), "") << p;
+    fs::remove(p);
+  }
+}
+
+TEST(ShapeLabels, MalformedFilesNameTheProblem) {
+  const auto error = [](const std::string& name, const std::string& text) {
+    const fs::path p = write_temp(name, text);
+    const std::string e = unfold::testing::error_of([&] { read_shape_labels(p); });
+    fs::remove(p);
+    return e;
+  };
+  EXPECT_NE(error("b.tsv", "b0.obj ants\n").find("line 1: expected 'file<TAB>class'"), std::string::npos);
+  EXPECT_NE(error("c.tsv", "b0.obj\tants\nb0.obj\tcrabs\n").find("labelled both"), std::string::npos);
+  EXPECT_NE(error("d.cla", "PSB 1\n1 3\nants 0 2\n0\n1\n").find("the header says 3 models"), std::string::npos);
+  EXPECT_NE(error("e.cla", "PSB 1\n1 2\nants 0 2\n0\n").find("file ends"), std::string::npos);
+  EXPECT_NE(error("f.cla", "hello\n").find("not a PSB classification file"), std::string::npos);
+  EXPECT_THROW(read_shape_labels("/nonexistent/labels.tsv"), unfold::Error);
+}
+
+}  // namespace
