@@ -84,7 +84,7 @@ void add_benchmark_command(CLI::App& app) {
     const auto& a = e.average;
     const nlohmann::json metrics = {{"NN", a.nn},           {"FT", a.first_tier}, {"ST", a.second_tier},
                                     {"E", a.e_measure},     {"DCG", a.dcg},       {"models", n},
-                                    {"queries", e.queries.size()}, {"match", args->match}, {"db", args->db},
+                                    {"queries", e.queries.size()}, {"failed_left_out", shapes.failed}, {"match", args->match}, {"db", args->db},
                                     {"seconds_matching", seconds}};
     write_json((out / "metrics.json").string(), metrics);
     if (args->json) {
