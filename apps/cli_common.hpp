@@ -79,6 +79,7 @@ void add_render_command(CLI::App& app);
 void add_correspond_command(CLI::App& app);
 void add_check_command(CLI::App& app);
 void add_index_command(CLI::App& app);
+void add_simplify_command(CLI::App& app);
 void add_query_command(CLI::App& app);
 void add_benchmark_command(CLI::App& app);
 

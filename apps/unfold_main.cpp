@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   add_correspond_command(app);
   add_check_command(app);
   add_index_command(app);
+  add_simplify_command(app);
   add_query_command(app);
   add_benchmark_command(app);
   try {

@@ -30,21 +30,22 @@ for m in $methods; do
   "$bin" benchmark -q --db "$out/mcgill-$m.db" --match "$match" --out "$out/mcgill-$m-$match" --name "$m" --json > /dev/null
 done
 
-paper() {  # NN 1-tier 2-tier of Table IV
+paper() {  # NN 1-tier 2-tier of Table IV (CM-BOF only: the paper has no McGill table for Eq. 10)
+  [ "$match" = cmbof ] || { echo "- - -"; return; }
   case $1 in
     unfold) echo "99.7 92.1 98.6" ;; lsmds) echo "98.1 80.9 86.9" ;; cmds) echo "95.2 75.1 80.9" ;; *) echo "- - -" ;;
   esac
 }
 name() { case $1 in unfold) echo "Our method" ;; lsmds) echo "Least-squares MDS" ;; cmds) echo "Classical MDS" ;; *) echo "$1" ;; esac; }
 echo "Table IV (McGill, $match): ours vs paper"
-printf '| %-18s | %6s | %6s | %6s | %6s | %6s | %8s | %8s | %8s | %6s |\n' method models NN 1-tier 2-tier E DCG "paper NN" "paper 1t" "paper 2t" failed
+printf '| %-18s | %6s | %6s | %6s | %6s | %6s | %6s | %8s | %8s | %8s | %6s |\n' method models NN 1-tier 2-tier E DCG "paper NN" "paper 1t" "paper 2t" failed
 printf '|%s|\n' "--------------------|--------|--------|--------|--------|--------|--------|----------|----------|----------|--------"
 for m in $methods; do
   read -r pnn pft pst <<< "$(paper "$m")"
   python3 - "$out/mcgill-$m-$match/metrics.json" "$out/mcgill-$m-index.json" "$(name "$m")" "$pnn" "$pft" "$pst" <<'PY'
 import json, sys
 m = json.load(open(sys.argv[1])); idx = json.load(open(sys.argv[2]))
-failed = idx.get("failed", 0)
+failed = m.get("failed_left_out", idx.get("failed", 0))
 print("| %-18s | %6d | %6.1f | %6.1f | %6.1f | %6.1f | %6.1f | %8s | %8s | %8s | %6d |" % (
     sys.argv[3], m["models"], m["NN"], m["FT"], m["ST"], m["E"], m["DCG"], sys.argv[4], sys.argv[5], sys.argv[6], failed))
 PY

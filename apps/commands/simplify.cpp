@@ -1,0 +1,32 @@
+// unfold simplify IN -o OUT --vertices N: the simplification `unfold index` applies to large inputs.
+#include <fmt/format.h>
+
+#include "cli_common.hpp"
+#include "unfold/io/mesh_io.hpp"
+#include "unfold/mesh/simplify_surface.hpp"
+
+namespace unfold::cli {
+
+void add_simplify_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("simplify", "simplify a surface by edge collapse (what `unfold index --simplify` does)");
+  struct Args {
+    std::string input, output;
+    int vertices = 3000;
+  };
+  auto args = std::make_shared<Args>();
+  cmd->add_option("input", args->input, "surface mesh (.off .obj .ply .stl, optionally .gz/.xz)")->required();
+  cmd->add_option("-o,--output", args->output, "simplified surface (a new mesh: vertex order is not kept)")->required();
+  cmd->add_option("--vertices", args->vertices, "target vertex count")->capture_default_str()->check(CLI::Range(4, 100000000));
+  cmd->callback([args] {
+    check_surface_output(args->output);
+    const io::SurfaceMesh mesh = io::read_surface(args->input);
+    io::SurfaceMesh out;
+    const auto stats = with_file_context(
+        args->input, [&] { return mesh::simplify_surface(mesh.V, mesh.F, args->vertices, out.V, out.F); });
+    io::write_surface(args->output, out.V, out.F);
+    info(fmt::format("{}: {} -> {} vertices ({} edges collapsed)", args->input, stats.input_vertices,
+                     stats.output_vertices, stats.collapsed_edges));
+  });
+}
+
+}  // namespace unfold::cli
