@@ -6,18 +6,10 @@
 #include <cmath>
 #include <cstring>
 #include <numeric>
-#if defined(__GNUC__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wdeprecated-enum-enum-conversion"
-#endif
-#include <opencv2/core.hpp>
-#include <opencv2/features2d.hpp>
-#if defined(__GNUC__)
-#pragma GCC diagnostic pop
-#endif
 
 #include "unfold/common/error.hpp"
 #include "unfold/descriptor/byte_format.hpp"
+#include "unfold/descriptor/opencv.hpp"
 #include "unfold/descriptor/view_sphere.hpp"
 
 namespace unfold::descriptor {

@@ -10,18 +10,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#if defined(__GNUC__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wdeprecated-enum-enum-conversion"
-#endif
-#include <opencv2/core.hpp>
-#if defined(__GNUC__)
-#pragma GCC diagnostic pop
-#endif
 #include <random>
 
 #include "unfold/common/error.hpp"
 #include "unfold/descriptor/byte_format.hpp"
+#include "unfold/descriptor/opencv.hpp"
 
 namespace unfold::descriptor {
 namespace {

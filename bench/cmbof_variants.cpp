@@ -1,0 +1,66 @@
+// CM-BOF settings on the canonical poses stored in a shape database: recomputes every shape's
+// SIFT features with the given depth-image size and SIFT contrast threshold, trains a vocabulary
+// of the given size, and prints the retrieval scores. Nothing is written to the database.
+//   cmbof_variants --db build/retrieval/mcgill-unfold.db [--image-size 256] [--words 1500]
+//                  [--contrast 0.04] [--max-training 200000]
+#include <CLI/CLI.hpp>
+#include <tbb/parallel_for.h>
+
+#include <chrono>
+#include <cstdio>
+
+#include "unfold/descriptor/cmbof.hpp"
+#include "unfold/descriptor/sift_features.hpp"
+#include "unfold/descriptor/visual_vocabulary.hpp"
+#include "unfold/retrieval/pairwise_matrix.hpp"
+#include "unfold/retrieval/retrieval_metrics.hpp"
+#include "unfold/retrieval/shape_database.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"CM-BOF variants on stored canonical poses"};
+  std::string db_path;
+  unfold::descriptor::SiftOptions sift;
+  int words = 1500, max_training = 200000;
+  app.add_option("--db", db_path, "shape database")->required();
+  app.add_option("--image-size", sift.image_size, "depth image size (pixels)")->capture_default_str();
+  app.add_option("--contrast", sift.contrast_threshold, "SIFT contrast threshold")->capture_default_str();
+  app.add_option("--words", words, "vocabulary size")->capture_default_str();
+  app.add_option("--max-training", max_training, "k-means training descriptors")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  try {
+    using Clock = std::chrono::steady_clock;
+    const auto t0 = Clock::now();
+    const auto db = unfold::retrieval::ShapeDatabase::open(db_path, unfold::retrieval::ShapeDatabase::Mode::read_only);
+    std::vector<unfold::retrieval::ShapeRecord> shapes;
+    for (auto& r : db.shapes(unfold::retrieval::Columns::geometry))
+      if (r.ok) shapes.push_back(std::move(r));
+    std::vector<unfold::descriptor::ViewFeatures> features(shapes.size());
+    for (std::size_t i = 0; i < shapes.size(); ++i)
+      features[i] = unfold::descriptor::cmbof_features(shapes[i].V, shapes[i].F, sift);
+    std::size_t descriptors = 0;
+    std::vector<const unfold::descriptor::ViewFeatures*> pointers;
+    for (const auto& f : features) {
+      descriptors += f.view.size();
+      pointers.push_back(&f);
+    }
+    const double t_features = std::chrono::duration<double>(Clock::now() - t0).count();
+    const auto vocabulary = unfold::descriptor::VisualVocabulary::train(pointers, words, 1, max_training);
+    std::vector<unfold::descriptor::ViewHistograms> h(shapes.size());
+    tbb::parallel_for(std::size_t(0), shapes.size(),
+                      [&](std::size_t i) { h[i] = unfold::descriptor::cmbof_histograms(features[i], vocabulary); });
+    const Eigen::MatrixXf D = unfold::retrieval::symmetric_pairwise_matrix(
+        static_cast<int>(shapes.size()), [&](int i, int j) { return unfold::descriptor::cmbof_distance(h[i], h[j]); });
+    std::vector<std::string> labels;
+    for (const auto& r : shapes) labels.push_back(r.label);
+    const auto e = unfold::retrieval::evaluate_retrieval(D, labels);
+    std::printf("image %d  contrast %.3f  words %d  features/view %.1f  NN %.1f  FT %.1f  ST %.1f  E %.1f  DCG %.1f  "
+                "(features %.0f s, total %.0f s)\n",
+                sift.image_size, sift.contrast_threshold, words, double(descriptors) / (66.0 * shapes.size()),
+                e.average.nn, e.average.first_tier, e.average.second_tier, e.average.e_measure, e.average.dcg, t_features,
+                std::chrono::duration<double>(Clock::now() - t0).count());
+  } catch (const std::exception& ex) {
+    std::fprintf(stderr, "cmbof_variants: error: %s\n", ex.what());
+    return 1;
+  }
+  return 0;
+}
