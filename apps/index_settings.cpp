@@ -2,12 +2,25 @@
 
 #include <fmt/format.h>
 
+#include "cli_common.hpp"
 #include "unfold/common/error.hpp"
+#include "unfold/mesh/simplify_surface.hpp"
 
 namespace unfold::cli {
 
 // Bumped whenever the descriptor computation changes, so old databases are not mixed with new.
 static constexpr const char* kDescriptorVersion = "cmbof-1: 66 views of 256 x 256 depth, OpenCV SIFT";
+
+io::SurfaceMesh read_indexed_surface(const std::string& input, const IndexSettings& settings, int* input_vertices) {
+  io::SurfaceMesh mesh = io::read_surface(input);
+  if (input_vertices) *input_vertices = static_cast<int>(mesh.V.rows());
+  if (settings.simplify_vertices <= 0) return mesh;
+  io::SurfaceMesh simplified;
+  with_file_context(input, [&] {
+    mesh::simplify_surface(mesh.V, mesh.F, settings.simplify_vertices, simplified.V, simplified.F);
+  });
+  return simplified;
+}
 
 void add_index_settings_options(CLI::App& cmd, IndexSettings& s) {
   s.pose.options.solver = "newton";

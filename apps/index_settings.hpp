@@ -17,6 +17,12 @@ struct IndexSettings {
   int simplify_vertices = 3000;
 };
 
+/// The surface `input` is indexed (or queried) as: read, then simplified to
+/// settings.simplify_vertices when it has more vertices (errors name `input`). The input's vertex
+/// count goes to *input_vertices when given.
+io::SurfaceMesh read_indexed_surface(const std::string& input, const IndexSettings& settings,
+                                     int* input_vertices = nullptr);
+
 /// Meta key of the settings JSON.
 inline constexpr const char* kIndexSettingsMetaKey = "index_settings";
 

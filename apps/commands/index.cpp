@@ -22,7 +22,6 @@
 #include "pose_settings.hpp"
 #include "unfold/descriptor/sift_features.hpp"
 #include "unfold/io/mesh_io.hpp"
-#include "unfold/mesh/simplify_surface.hpp"
 #include "unfold/retrieval/database_vocabulary.hpp"
 #include "unfold/retrieval/shape_database.hpp"
 #include "unfold/retrieval/shape_labels.hpp"
@@ -80,15 +79,8 @@ ShapeRecord index_one_shape(const std::string& path, const std::string& name, co
   r.settings = settings_json;
   r.label = label;
   try {
-    io::SurfaceMesh mesh = io::read_surface(path);
-    const int input_vertices = static_cast<int>(mesh.V.rows());
-    if (settings.simplify_vertices > 0) {
-      io::SurfaceMesh simplified;
-      with_file_context(path, [&] {
-        mesh::simplify_surface(mesh.V, mesh.F, settings.simplify_vertices, simplified.V, simplified.F);
-      });
-      mesh = std::move(simplified);
-    }
+    int input_vertices = 0;
+    io::SurfaceMesh mesh = read_indexed_surface(path, settings, &input_vertices);
     PoseOutput pose = compute_pose(path, mesh, settings.pose);
     pose.report["index"] = {{"input_vertices", input_vertices}, {"indexed_vertices", mesh.V.rows()}};
     const descriptor::ViewFeatures features =

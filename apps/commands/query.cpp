@@ -10,7 +10,6 @@
 #include "index_settings.hpp"
 #include "unfold/descriptor/sift_features.hpp"
 #include "unfold/io/mesh_io.hpp"
-#include "unfold/mesh/simplify_surface.hpp"
 #include "unfold/retrieval/correspondence_cost.hpp"
 #include "unfold/retrieval/database_vocabulary.hpp"
 #include "unfold/retrieval/shape_matching.hpp"
@@ -52,14 +51,7 @@ void add_query_command(CLI::App& app) {
 
     // The query goes through exactly what the indexed shapes went through.
     const auto pose_start = Clock::now();
-    io::SurfaceMesh mesh = io::read_surface(args->input);
-    if (settings.simplify_vertices > 0) {
-      io::SurfaceMesh simplified;
-      with_file_context(args->input, [&] {
-        mesh::simplify_surface(mesh.V, mesh.F, settings.simplify_vertices, simplified.V, simplified.F);
-      });
-      mesh = std::move(simplified);
-    }
+    const io::SurfaceMesh mesh = read_indexed_surface(args->input, settings);
     const PoseOutput pose = compute_pose(args->input, mesh, settings.pose);
     if (!pose.converged) warn(fmt::format("{}: the solver did not converge; matching its last iterate", args->input));
     const double pose_seconds = seconds_since(pose_start);
