@@ -17,13 +17,8 @@ while [ $# -gt 0 ]; do
     *) echo "usage: $0 [--jobs N] [--methods LIST] [--match cmbof|corr]" >&2; exit 2 ;;
   esac
 done
-data=../shared/data/mcgill_articulated
-[ -d "$data" ] || { echo "skip: $data not found"; exit 0; }
-bin=${UNFOLD_BIN:-build/unfold}
-out=build/retrieval
-mkdir -p "$out"
-# Natural order (b0 b1 ... b254), so shards and logs read like the labels file.
-mapfile -t files < <(ls "$data"/*.obj.xz | sort -V)
+source scripts/lib/retrieval.sh
+mcgill_setup
 for m in $methods; do
   "$bin" index -q "${files[@]}" --db "$out/mcgill-$m.db" --labels "$data/labels.tsv" --method "$m" --jobs "$jobs" \
     --report "$out/mcgill-$m-index.json"

@@ -16,12 +16,8 @@ while [ $# -gt 0 ]; do
     *) echo "usage: $0 [--jobs N] [--edges K] [--methods LIST]" >&2; exit 2 ;;
   esac
 done
-data=../shared/data/mcgill_articulated
-[ -d "$data" ] || { echo "skip: $data not found"; exit 0; }
-bin=${UNFOLD_BIN:-build/unfold}
-out=build/retrieval
-mkdir -p "$out"
-mapfile -t files < <(ls "$data"/*.obj.xz | sort -V)
+source scripts/lib/retrieval.sh
+mcgill_setup
 for m in $methods; do
   for k in 0 "$edges"; do
     if [ "$k" = 0 ]; then db=$out/mcgill-$m.db; noise=(); else db=$out/mcgill-$m-noise$k.db; noise=(--virtual-edges "$k"); fi
