@@ -1,6 +1,7 @@
 #pragma once
 // Conventions shared by every command: verbosity, terminal progress, JSON reports, errors.
 #include <CLI/CLI.hpp>
+#include <chrono>
 #include <nlohmann/json.hpp>
 #include <memory>
 #include <string>
@@ -27,6 +28,11 @@ bool show_progress();
 void warn(const std::string& message);
 /// Informational line on stderr with -v.
 void info(const std::string& message);
+
+/// Seconds elapsed since `start` (steady clock), for the timings in reports.
+inline double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
 
 /// Peak resident set size of this process in MiB.
 double peak_rss_mb();

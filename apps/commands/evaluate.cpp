@@ -16,9 +16,6 @@
 namespace unfold::cli {
 namespace {
 
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 nlohmann::json extent_json(const metrics::Extent& e) {
   return {{"min", {e.min[0], e.min[1], e.min[2]}},

@@ -35,7 +35,6 @@ using retrieval::ShapeDatabase;
 using retrieval::ShapeRecord;
 using Clock = std::chrono::steady_clock;
 
-double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 /// "K/N" with 1 <= K <= N.
 std::pair<int, int> parse_shard(const std::string& s) {

@@ -103,9 +103,6 @@ mds::MdsMethod mds_method_of(const std::string& method) {
   return mds::MdsMethod::Landmark;
 }
 
-double seconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 }  // namespace
 

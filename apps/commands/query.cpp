@@ -17,7 +17,6 @@
 namespace unfold::cli {
 namespace {
 using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 }  // namespace
 
 void add_query_command(CLI::App& app) {
