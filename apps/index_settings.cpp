@@ -4,7 +4,6 @@
 
 #include "cli_common.hpp"
 #include "unfold/common/error.hpp"
-#include "unfold/energy/unfolding_problem.hpp"
 #include "unfold/mesh/simplify_surface.hpp"
 
 namespace unfold::cli {
@@ -54,8 +53,6 @@ nlohmann::json index_settings_json(const IndexSettings& s) {
     j["max_tet_volume"] = o.tet.max_volume_fraction;
     j["repair_topology"] = s.pose.repair_topology;
     j["repair_self_intersections"] = o.tet.repair;
-    // Only when not the default, so databases indexed before the option existed keep their text.
-    if (o.charge != energy::ChargeWeighting::vertex) j["charge"] = energy::to_string(o.charge);
   } else {
     j["mds_samples"] = s.pose.mds_samples;
   }
@@ -85,7 +82,6 @@ IndexSettings index_settings_from_json(const nlohmann::json& j, const std::strin
       o.tet.max_volume_fraction = j.at("max_tet_volume").get<double>();
       s.pose.repair_topology = j.at("repair_topology").get<bool>();
       o.tet.repair = j.at("repair_self_intersections").get<bool>();
-      if (j.contains("charge")) o.charge = energy::charge_weighting_from_string(j.at("charge").get<std::string>());
     } else {
       s.pose.mds_samples = j.at("mds_samples").get<int>();
     }

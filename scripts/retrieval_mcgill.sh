@@ -3,32 +3,26 @@
 # MDS baselines, beside the paper's numbers. Indexes ../shared/data/mcgill_articulated once per
 # method into build/retrieval/mcgill-METHOD.db (resumable: a re-run skips what is indexed), then
 # runs `unfold benchmark` on each. Usage: scripts/retrieval_mcgill.sh [--jobs N] [--methods "unfold lsmds cmds"]
-# [--match cmbof|corr] [--charge vertex|volume]. --charge volume poses ours with volume charges
-# (`unfold pose --charge volume`) into mcgill-unfold-volume.db. UNFOLD_BIN overrides the executable
-# (default build/unfold).
+# [--match cmbof|corr]. UNFOLD_BIN overrides the executable (default build/unfold).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=2
 methods="unfold lsmds cmds"
 match=cmbof
-charge=vertex
 while [ $# -gt 0 ]; do
   case $1 in
     --jobs) jobs=$2; shift 2 ;;
     --methods) methods=$2; shift 2 ;;
     --match) match=$2; shift 2 ;;
-    --charge) charge=$2; shift 2 ;;
-    *) echo "usage: $0 [--jobs N] [--methods LIST] [--match cmbof|corr] [--charge vertex|volume]" >&2; exit 2 ;;
+    *) echo "usage: $0 [--jobs N] [--methods LIST] [--match cmbof|corr]" >&2; exit 2 ;;
   esac
 done
 source scripts/lib/retrieval.sh
 mcgill_setup
-key() { if [ "$1" = unfold ] && [ "$charge" != vertex ]; then echo "unfold-$charge"; else echo "$1"; fi; }
 for m in $methods; do
-  k=$(key "$m"); extra=(); [ "$k" != "$m" ] && extra=(--charge "$charge")
-  "$bin" index -q "${files[@]}" --db "$out/mcgill-$k.db" --labels "$data/labels.tsv" --method "$m" --jobs "$jobs" \
-    "${extra[@]}" --report "$out/mcgill-$k-index.json"
-  "$bin" benchmark -q --db "$out/mcgill-$k.db" --match "$match" --out "$out/mcgill-$k-$match" --name "$k" --json > /dev/null
+  "$bin" index -q "${files[@]}" --db "$out/mcgill-$m.db" --labels "$data/labels.tsv" --method "$m" --jobs "$jobs" \
+    --report "$out/mcgill-$m-index.json"
+  "$bin" benchmark -q --db "$out/mcgill-$m.db" --match "$match" --out "$out/mcgill-$m-$match" --name "$m" --json > /dev/null
 done
 
 paper() {  # NN 1-tier 2-tier of Table IV (CM-BOF only: the paper has no McGill table for Eq. 10)
@@ -37,14 +31,13 @@ paper() {  # NN 1-tier 2-tier of Table IV (CM-BOF only: the paper has no McGill 
     unfold) echo "99.7 92.1 98.6" ;; lsmds) echo "98.1 80.9 86.9" ;; cmds) echo "95.2 75.1 80.9" ;; *) echo "- - -" ;;
   esac
 }
-name() { case $1 in unfold) [ "$charge" = vertex ] && echo "Our method" || echo "Ours, $charge charge" ;; lsmds) echo "Least-squares MDS" ;; cmds) echo "Classical MDS" ;; *) echo "$1" ;; esac; }
+name() { case $1 in unfold) echo "Our method" ;; lsmds) echo "Least-squares MDS" ;; cmds) echo "Classical MDS" ;; *) echo "$1" ;; esac; }
 echo "Table IV (McGill, $match): ours vs paper"
 printf '| %-18s | %6s | %6s | %6s | %6s | %6s | %6s | %8s | %8s | %8s | %6s |\n' method models NN 1-tier 2-tier E DCG "paper NN" "paper 1t" "paper 2t" failed
 printf '|%s|\n' "--------------------|--------|--------|--------|--------|--------|--------|----------|----------|----------|--------"
 for m in $methods; do
   read -r pnn pft pst <<< "$(paper "$m")"
-  k=$(key "$m")
-  python3 - "$out/mcgill-$k-$match/metrics.json" "$out/mcgill-$k-index.json" "$(name "$m")" "$pnn" "$pft" "$pst" <<'PY'
+  python3 - "$out/mcgill-$m-$match/metrics.json" "$out/mcgill-$m-index.json" "$(name "$m")" "$pnn" "$pft" "$pst" <<'PY'
 import json, sys
 m = json.load(open(sys.argv[1])); idx = json.load(open(sys.argv[2]))
 failed = m.get("failed_left_out", idx.get("failed", 0))

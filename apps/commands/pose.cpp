@@ -19,12 +19,6 @@ void add_pose_options(CLI::App& cmd, PoseSettings& s) {
   cmd.add_option("--alpha", o.alpha, "edge-spring weight of Eq. 4 (larger keeps details stiffer, stretches less)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  cmd.add_option_function<std::string>(
-         "--charge", [&o](const std::string& v) { o.charge = energy::charge_weighting_from_string(v); },
-         "how Eq. 4's charge is spread: vertex (each vertex the same, the paper's k_ij = 1) or volume (each vertex "
-         "its share of the volume, so thin parts with many vertices do not overstretch)")
-      ->default_str("vertex")
-      ->check(CLI::IsMember({"vertex", "volume"}));
   cmd.add_option("--solver", o.solver,
                  "solver: newton (primal-dual interior-point Newton written for this problem) or ipopt (general-purpose interior point, the reference)")
       ->capture_default_str()
@@ -76,8 +70,7 @@ nlohmann::json pose_report(const std::string& input, const PoseSettings& s, cons
   j["method"] = s.method;
   j["solver"] = s.options.solver;
   j["alpha"] = s.options.alpha;
-  j["alpha_calibration"] = energy::alpha_calibration(s.options.charge);
-  j["charge"] = energy::to_string(s.options.charge);
+  j["alpha_calibration"] = energy::kAlphaCalibration;
   j["surface"] = {{"vertices", r.V.rows()}, {"faces", F.rows()}};
   j["volume"] = {{"vertices", r.V_tets.rows()},
                  {"tets", r.T.rows()},

@@ -10,13 +10,11 @@
 namespace unfold::testing {
 
 template <class Solve>
-void expect_cube_unfolds(Solve solve, double volume_tolerance, double centroid_tolerance,
-                         energy::ChargeWeighting charge = energy::ChargeWeighting::vertex) {
-  SCOPED_TRACE(energy::to_string(charge));
+void expect_cube_unfolds(Solve solve, double volume_tolerance, double centroid_tolerance) {
   Eigen::MatrixXd V;
   Eigen::MatrixXi T;
   cube_tet_mesh(3, 0.2, V, T);
-  const energy::UnfoldingProblem p(V, T, 50, Eigen::MatrixXi(0, 2), charge);
+  const energy::UnfoldingProblem p(V, T, 50);
   solve::SolveOptions o;
   o.max_iterations = 500;
   const solve::SolveResult r = solve(p, o);
@@ -27,8 +25,8 @@ void expect_cube_unfolds(Solve solve, double volume_tolerance, double centroid_t
   EXPECT_EQ(c.inverted_tets, 0);
   EXPECT_GE(c.min_tet_volume_over_eps, 1.0 - 1e-6);
   EXPECT_LT(c.centroid_offset, centroid_tolerance);
-  // The charge term pushes vertices apart: the (charge-weighted) spread grows.
-  EXPECT_LT(p.charge_energy(r.x), p.charge_energy(p.rest_dofs()) * 1.0001);
+  // The charge term pushes vertices apart: the spread grows.
+  EXPECT_GT(r.x.squaredNorm(), p.rest_dofs().squaredNorm() * 1.0001);
 }
 
 }  // namespace unfold::testing

@@ -27,8 +27,6 @@ TEST(SymmetricIndefiniteSolver, SolvesAQuasiDefiniteSystemAndCountsItsNegativeEi
 
 TEST(NewtonSolver, UnfoldsACubeKeepingVolumesAndCentroid) {
   unfold::testing::expect_cube_unfolds(unfold::solve::solve_with_newton, 1e-6, 1e-12);
-  unfold::testing::expect_cube_unfolds(unfold::solve::solve_with_newton, 1e-6, 1e-12,
-                                       unfold::energy::ChargeWeighting::volume);
 }
 
 // Same problem, same stopping rule: the two solvers reach the same energy (issue 9's quality bar:
@@ -40,19 +38,15 @@ TEST(NewtonSolver, ReachesTheInteriorPointReferenceEnergyOnAnArticulatedShape) {
   o.target_vertices = 700;
   o.pose_seed = 4;
   unfold::example::articulated_shape(o, V, F);
-  for (const auto charge : {unfold::energy::ChargeWeighting::vertex, unfold::energy::ChargeWeighting::volume}) {
-    SCOPED_TRACE(unfold::energy::to_string(charge));
-    unfold::solve::CanonicalPoseOptions options;
-    options.charge = charge;
-    options.solver = "newton";
-    const auto newton = unfold::solve::canonical_pose(V, F, options);
-    options.solver = "ipopt";
-    const auto ipopt = unfold::solve::canonical_pose(V, F, options);
-    ASSERT_TRUE(newton.solve.converged) << newton.solve.status;
-    ASSERT_TRUE(ipopt.solve.converged) << ipopt.solve.status;
-    EXPECT_LE(newton.solve.energy_final, ipopt.solve.energy_final + 1e-3 * std::abs(ipopt.solve.energy_final));
-    EXPECT_LE(newton.max_relative_volume_error, 1e-6);
-    EXPECT_EQ(newton.inverted_tets, 0);
-    EXPECT_GE(newton.min_tet_volume_over_eps, 1.0 - 1e-6);
-  }
+  unfold::solve::CanonicalPoseOptions options;
+  options.solver = "newton";
+  const auto newton = unfold::solve::canonical_pose(V, F, options);
+  options.solver = "ipopt";
+  const auto ipopt = unfold::solve::canonical_pose(V, F, options);
+  ASSERT_TRUE(newton.solve.converged) << newton.solve.status;
+  ASSERT_TRUE(ipopt.solve.converged) << ipopt.solve.status;
+  EXPECT_LE(newton.solve.energy_final, ipopt.solve.energy_final + 1e-3 * std::abs(ipopt.solve.energy_final));
+  EXPECT_LE(newton.max_relative_volume_error, 1e-6);
+  EXPECT_EQ(newton.inverted_tets, 0);
+  EXPECT_GE(newton.min_tet_volume_over_eps, 1.0 - 1e-6);
 }

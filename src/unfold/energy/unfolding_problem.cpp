@@ -10,17 +10,9 @@
 
 namespace unfold::energy {
 
-const char* to_string(ChargeWeighting w) { return w == ChargeWeighting::volume ? "volume" : "vertex"; }
-
-ChargeWeighting charge_weighting_from_string(const std::string& s) {
-  if (s == "vertex") return ChargeWeighting::vertex;
-  if (s == "volume") return ChargeWeighting::volume;
-  throw Error(fmt::format("unknown charge weighting '{}' (expected vertex or volume)", s));
-}
-
 UnfoldingProblem::UnfoldingProblem(const Eigen::MatrixXd& V_rest, const Eigen::MatrixXi& T, double alpha,
-                                   const Eigen::MatrixXi& virtual_edges, ChargeWeighting charge)
-    : n_(static_cast<int>(V_rest.rows())), alpha_(alpha), T_(T), charge_weighting_(charge) {
+                                   const Eigen::MatrixXi& virtual_edges)
+    : n_(static_cast<int>(V_rest.rows())), alpha_(alpha), T_(T) {
   if (n_ < 4 || T.rows() == 0) throw Error("unfolding needs a tet mesh with at least one tet");
   if (!(alpha > 0) || !std::isfinite(alpha)) throw Error(fmt::format("alpha must be positive, got {}", alpha));
   if (T.cols() != 4 || T.minCoeff() < 0 || T.maxCoeff() >= n_) throw Error("tet indices out of range");
@@ -37,10 +29,7 @@ UnfoldingProblem::UnfoldingProblem(const Eigen::MatrixXd& V_rest, const Eigen::M
   const auto unused = std::count(used.begin(), used.end(), 0);
   if (unused > 0) throw Error(fmt::format("{} vertices belong to no tet", unused));
 
-  // Each tet's volume goes a quarter to each of its vertices, so the volume charges sum to 1.
-  charge_ = charge == ChargeWeighting::volume ? Eigen::VectorXd(sum_over_one_rings(T, vol, n_) / (4.0 * total_volume))
-                                              : Eigen::VectorXd::Constant(n_, 1.0 / n_);
-  c0_ = charge_.transpose() * V_rest;
+  c0_ = V_rest.colwise().mean();
   L_ = std::cbrt(total_volume);
   x_rest_ = dofs(V_rest);
   const double L3 = L_ * L_ * L_;
@@ -75,8 +64,7 @@ UnfoldingProblem::UnfoldingProblem(const Eigen::MatrixXd& V_rest, const Eigen::M
   for (Eigen::Index t = 0; t < k; ++t)
     for (int e = 0; e < 6; ++e) edge_volume[tet_edges_(t, e)] += tet_rest_[t] / 6.0;
   const double V_total = tet_rest_.sum();  // = 1 up to rounding
-  const double kappa_alpha = alpha_calibration(charge) * alpha;
-  edge_weight_ = kappa_alpha * edge_volume.array() / (V_total * edge_rest_.array().square());
+  edge_weight_ = (kAlphaCalibration * alpha) * edge_volume.array() / (V_total * edge_rest_.array().square());
 
   if (virtual_edges.size() == 0) return;
   if (virtual_edges.cols() != 2 || virtual_edges.minCoeff() < 0 || virtual_edges.maxCoeff() >= n_)
@@ -101,7 +89,7 @@ UnfoldingProblem::UnfoldingProblem(const Eigen::MatrixXd& V_rest, const Eigen::M
     edges_(e, 1) = static_cast<int>(added[v] % n_);
     edge_rest_[e] = (x_rest_.segment<3>(3 * edges_(e, 0)) - x_rest_.segment<3>(3 * edges_(e, 1))).norm();
     // A mean tet edge's strain weight (V_e = V / e) at this rest length.
-    edge_weight_[e] = kappa_alpha / (double(e_count) * edge_rest_[e] * edge_rest_[e]);
+    edge_weight_[e] = kAlphaCalibration * alpha / (double(e_count) * edge_rest_[e] * edge_rest_[e]);
   }
 }
 
@@ -118,9 +106,7 @@ Eigen::VectorXd UnfoldingProblem::dofs(const Eigen::MatrixXd& V) const {
 }
 
 double UnfoldingProblem::charge_energy(const Eigen::VectorXd& x) const {
-  double E = 0;
-  for (int i = 0; i < n_; ++i) E += charge_[i] * x.segment<3>(3 * i).squaredNorm();
-  return -0.5 * E;
+  return -0.5 / n_ * x.squaredNorm();
 }
 
 double UnfoldingProblem::spring_energy(const Eigen::VectorXd& x) const {
@@ -135,7 +121,7 @@ double UnfoldingProblem::spring_energy(const Eigen::VectorXd& x) const {
 double UnfoldingProblem::energy(const Eigen::VectorXd& x) const { return charge_energy(x) + spring_energy(x); }
 
 void UnfoldingProblem::add_energy_gradient(const Eigen::VectorXd& x, double scale, Eigen::VectorXd& g) const {
-  for (int i = 0; i < n_; ++i) g.segment<3>(3 * i) -= (scale * charge_[i]) * x.segment<3>(3 * i);
+  g.noalias() += (-scale / n_) * x;
   for (Eigen::Index e = 0; e < edges_.rows(); ++e) {
     const int i = edges_(e, 0), j = edges_(e, 1);
     const Eigen::Vector3d d = x.segment<3>(3 * i) - x.segment<3>(3 * j);
@@ -167,8 +153,8 @@ UnfoldingProblem::ConstraintReport UnfoldingProblem::check_constraints(const Eig
   r.min_tet_volume_over_eps = vol.minCoeff() / eps_;
   r.inverted_tets = static_cast<int>((vol.array() <= 0).count());
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (int i = 0; i < n_; ++i) mean += charge_[i] * x.segment<3>(3 * i);
-  r.centroid_offset = mean.norm();
+  for (int i = 0; i < n_; ++i) mean += x.segment<3>(3 * i);
+  r.centroid_offset = (mean / n_).norm();
   return r;
 }
 

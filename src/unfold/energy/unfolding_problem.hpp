@@ -3,22 +3,17 @@
 //
 // Normalization (so that alpha means the same at any scale and resolution):
 //   coordinates are x_i = (v_i - c0) / L with c0 the rest centroid and L^3 the total rest volume;
-//   charge term   E_c = -(1 / 2) sum_{i<j} m_i m_j ||x_i - x_j||^2 = -(1 / 2) sum_i m_i ||x_i||^2
-//                 (exact while the m-weighted centroid stays at 0, which 3 linear equalities
-//                 enforce), with charges m_i summing to 1: m_i = 1 / n (ChargeWeighting::vertex,
-//                 the paper's k_ij = 1 for every pair) or m_i = a quarter of vertex i's rest
-//                 one-ring volume / V (ChargeWeighting::volume: the second moment of the volume,
-//                 independent of how the tet mesh samples it; see README "Charge weighting");
+//   charge term   E_c = -(1 / (2 n^2)) sum_{i<j} ||x_i - x_j||^2 = -(1 / (2 n)) sum_i ||x_i||^2
+//                 (exact while the centroid stays at 0, which the 3 linear equalities enforce);
 //   edge springs  E_s = (kappa alpha / 2) sum_e (V_e / V) ((l_e - r_e) / r_e)^2,
 //                 V_e a sixth of the rest volume of the tets around edge e, so sum_e V_e = V and
 //                 E_s is a volume-weighted mean squared strain;
 //   constraints   ring_i(x) / l_i = 1 (Eq. 5) and vol_t(x) / vol0_t >= eps / vol0_t (Eq. 6), with
 //                 eps = min_t vol0_t / 100: every constraint is relative to its rest value.
 // Scaling the input by s therefore scales the solution by exactly s, and refining the tet mesh
-// leaves both terms' magnitudes unchanged. kappa (alpha_calibration()) is fixed once per charge
-// weighting so that the paper's default alpha = 5000 stretches SCAPE mesh000 by about Table I's 14 %.
+// leaves both terms' magnitudes unchanged. kappa (kAlphaCalibration) is fixed once so that the
+// paper's default alpha = 5000 stretches SCAPE mesh000 by about Table I's 14 %.
 #include <Eigen/Core>
-#include <string>
 #include <vector>
 
 namespace unfold::energy {
@@ -26,28 +21,11 @@ namespace unfold::energy {
 /// The 6 edges of a tet as pairs of its local vertex slots, in the order of tet_edges().
 inline constexpr int kTetEdgeVertices[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
 
-/// Multiplies alpha with vertex charges; see the header comment and README ("Calibration of alpha").
+/// Multiplies alpha; see the header comment and README ("Calibration of alpha").
 inline constexpr double kAlphaCalibration = 0.08;
-/// The same with volume charges (they pull less on the many surface vertices of thin parts, so
-/// the springs need less weight for the same stretch of SCAPE mesh000).
-inline constexpr double kAlphaCalibrationVolume = 0.025;
 
 /// The paper's default edge-spring weight (Sec. 4.2.2).
 inline constexpr double kDefaultAlpha = 5000.0;
-
-/// How the charge of Eq. 4 is spread over the vertices (see the header comment).
-/// vertex: every vertex the same charge, as in the paper. A thin part with many surface vertices
-/// but little volume is then pulled harder than its volume-weighted springs can hold, so it
-/// overstretches (spectacle temples, tentacles, ropes). volume: each vertex carries its share of
-/// the volume, so the pull on a part is proportional to its volume, like its springs' stiffness.
-enum class ChargeWeighting { vertex, volume };
-const char* to_string(ChargeWeighting w);
-/// kappa of the header comment for a charge weighting.
-inline constexpr double alpha_calibration(ChargeWeighting w) {
-  return w == ChargeWeighting::volume ? kAlphaCalibrationVolume : kAlphaCalibration;
-}
-/// Parses "vertex" or "volume"; throws unfold::Error otherwise.
-ChargeWeighting charge_weighting_from_string(const std::string& s);
 
 class UnfoldingProblem {
  public:
@@ -57,10 +35,8 @@ class UnfoldingProblem {
   /// extra springs between vertices no tet joins, appended to edges() after the tet edges, rest
   /// length = their rest distance, weight = that of a mean tet edge (edge volume V / e) at that
   /// length. Pairs that are already tet edges, repeat or join a vertex to itself are skipped.
-  /// charge: how the charge is spread over the vertices (ChargeWeighting).
   UnfoldingProblem(const Eigen::MatrixXd& V_rest, const Eigen::MatrixXi& T, double alpha = kDefaultAlpha,
-                   const Eigen::MatrixXi& virtual_edges = Eigen::MatrixXi(0, 2),
-                   ChargeWeighting charge = ChargeWeighting::vertex);
+                   const Eigen::MatrixXi& virtual_edges = Eigen::MatrixXi(0, 2));
 
   int num_vertices() const { return n_; }
   int num_tets() const { return static_cast<int>(T_.rows()); }
@@ -68,10 +44,6 @@ class UnfoldingProblem {
   int num_virtual_edges() const { return virtual_edges_; }
   int num_dofs() const { return 3 * n_; }
   double alpha() const { return alpha_; }
-  ChargeWeighting charge_weighting() const { return charge_weighting_; }
-  /// Charges m_i (n, summing to 1). The charge term is -(1/2) sum_i m_i ||x_i - c||^2 with c the
-  /// m-weighted centroid, which the solvers keep at 0.
-  const Eigen::VectorXd& charges() const { return charge_; }
   const Eigen::MatrixXi& tets() const { return T_; }
   /// e x 2 unique tet-mesh edges (i < j), then the virtual edges (num_virtual_edges() of them).
   const Eigen::MatrixXi& edges() const { return edges_; }
@@ -84,7 +56,7 @@ class UnfoldingProblem {
   Eigen::MatrixXd positions(const Eigen::VectorXd& x) const;
   Eigen::VectorXd dofs(const Eigen::MatrixXd& V) const;
 
-  /// Eq. 4 in normalized form (dimensionless), for x with its m-weighted centroid at 0.
+  /// Eq. 4 in normalized form (dimensionless).
   double energy(const Eigen::VectorXd& x) const;
   /// Adds the gradient of energy() times `scale` into g (size 3n).
   void add_energy_gradient(const Eigen::VectorXd& x, double scale, Eigen::VectorXd& g) const;
@@ -108,7 +80,7 @@ class UnfoldingProblem {
     double max_relative_volume_error = 0;  ///< max_i |ring_i / l_i - 1|
     double min_tet_volume_over_eps = 0;    ///< min_t vol_t / eps
     int inverted_tets = 0;                 ///< tets with vol_t <= 0
-    double centroid_offset = 0;            ///< ||sum_i m_i x_i|| (normalized units)
+    double centroid_offset = 0;            ///< ||mean x_i|| (normalized units)
   };
   ConstraintReport check_constraints(const Eigen::VectorXd& x) const;
 
@@ -118,8 +90,7 @@ class UnfoldingProblem {
   Eigen::RowVector3d c0_;
   Eigen::MatrixXi T_, edges_, tet_edges_;
   int virtual_edges_ = 0;
-  ChargeWeighting charge_weighting_ = ChargeWeighting::vertex;
-  Eigen::VectorXd charge_, x_rest_, tet_rest_, ring_rest_, edge_rest_, edge_weight_;
+  Eigen::VectorXd x_rest_, tet_rest_, ring_rest_, edge_rest_, edge_weight_;
 };
 
 }  // namespace unfold::energy

@@ -4,7 +4,6 @@
 #include <Eigen/Core>
 #include <string>
 
-#include "unfold/energy/unfolding_problem.hpp"
 #include "unfold/solve/solve_options.hpp"
 #include "unfold/tet/tetrahedralize.hpp"
 
@@ -12,8 +11,6 @@ namespace unfold::solve {
 
 struct CanonicalPoseOptions {
   double alpha = 5000.0;  ///< edge-spring weight of Eq. 4 (the paper's default)
-  /// How the charge is spread over the vertices (energy::ChargeWeighting).
-  energy::ChargeWeighting charge = energy::ChargeWeighting::vertex;
   std::string solver = "ipopt";
   tet::TetrahedralizeOptions tet;
   SolveOptions solve;

@@ -79,9 +79,9 @@ class UnfoldingTnlp final : public Ipopt::TNLP {
 
   bool eval_g(Index n, const Number* x, bool, Index m, Number* g) override {
     const Eigen::Map<const Eigen::VectorXd> X(x, n);
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero();  // the charge-weighted centroid
-    for (int i = 0; i < n_; ++i) mean += p_.charges()[i] * X.segment<3>(3 * i);
-    for (int c = 0; c < 3; ++c) g[c] = mean[c];
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (int i = 0; i < n_; ++i) mean += X.segment<3>(3 * i);
+    for (int c = 0; c < 3; ++c) g[c] = mean[c] / n_;
     const Eigen::VectorXd vol = p_.tet_volumes_of(X);
     const Eigen::VectorXd ring = energy::sum_over_one_rings(p_.tets(), vol, n_);
     const Eigen::VectorXd& l = p_.rest_one_ring_volumes();
@@ -113,7 +113,7 @@ class UnfoldingTnlp final : public Ipopt::TNLP {
     const Eigen::Map<const Eigen::VectorXd> X(x, n);
     Eigen::Map<Eigen::VectorXd> J(values, nele);
     J.setZero();
-    for (int i = 0; i < n_; ++i) J.segment<3>(3 * i).setConstant(p_.charges()[i]);
+    J.head(3 * n_).setConstant(1.0 / n_);
     const Eigen::VectorXd& l = p_.rest_one_ring_volumes();
     const Eigen::VectorXd& vol0 = p_.rest_tet_volumes();
     const Eigen::MatrixXi& TE = p_.tet_edges();
@@ -157,9 +157,9 @@ class UnfoldingTnlp final : public Ipopt::TNLP {
     const Eigen::Map<const Eigen::VectorXd> X(x, n);
     Eigen::Map<Eigen::VectorXd> H(values, nele);
     H.setZero();
-    // Charge: -(obj_factor m_i) I.
+    // Charge: -(obj_factor / n) I.
     for (int i = 0; i < n_; ++i)
-      for (int a = 0; a < 3; ++a) H[6 * i + a * (a + 1) / 2 + a] = -obj_factor * p_.charges()[i];
+      for (int a = 0; a < 3; ++a) H[6 * i + a * (a + 1) / 2 + a] = -obj_factor / n_;
     // Edge springs: K on both diagonal blocks, -K off the diagonal.
     const Eigen::VectorXd& w = p_.edge_weights();
     const Eigen::VectorXd& r = p_.edge_rest_lengths();

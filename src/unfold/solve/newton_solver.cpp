@@ -268,7 +268,7 @@ class NewtonSolver {
   Eigen::VectorXd centered(const Eigen::VectorXd& x) const {
     Eigen::VectorXd out = x;
     Eigen::Map<Eigen::Matrix<double, 3, Eigen::Dynamic>> m(out.data(), 3, n_);
-    m.colwise() -= m * p_.charges();  // the charge-weighted centroid
+    m.colwise() -= m.rowwise().mean();
     return out;
   }
 
@@ -290,11 +290,9 @@ class NewtonSolver {
   // Gradient of f (= n * Eq. 4 with the pairwise charge).
   Eigen::VectorXd objective_gradient(const Point& pt) const {
     Eigen::VectorXd g = Eigen::VectorXd::Zero(3 * n_);
-    p_.add_energy_gradient(pt.x, n_, g);  // charge part uses x, corrected next
-    const Eigen::Map<const Eigen::Matrix<double, 3, Eigen::Dynamic>> X(pt.x.data(), 3, n_);
-    const Eigen::Vector3d c = X * p_.charges();
-    const Eigen::VectorXd& m = p_.charges();
-    for (int i = 0; i < n_; ++i) g.segment<3>(3 * i) += (n_ * m[i]) * c;  // -m_i x_i -> -m_i (x_i - c)
+    const Eigen::VectorXd xc = centered(pt.x);
+    p_.add_energy_gradient(pt.x, n_, g);  // charge part uses x, replaced next
+    g += pt.x - xc;                       // -x_i  ->  -(x_i - mean)
     return g;
   }
 
@@ -399,7 +397,7 @@ class NewtonSolver {
   void assemble(const Point& pt, const Eigen::VectorXd& y, const Eigen::VectorXd& z, double shift) {
     std::fill(values_.begin(), values_.end(), 0.0);
     for (int i = 0; i < n_; ++i)
-      for (int a = 0; a < 3; ++a) values_[diag_slot(i, a, a)] += shift - n_ * p_.charges()[i];  // charge: -n m_i I
+      for (int a = 0; a < 3; ++a) values_[diag_slot(i, a, a)] += shift - 1.0;  // charge: -I
     const Eigen::VectorXd& w = p_.edge_weights();
     const Eigen::VectorXd& r = p_.edge_rest_lengths();
     for (int e = 0; e < E_.rows(); ++e) {
@@ -455,15 +453,15 @@ class NewtonSolver {
     for (int s : pinned_diagonal_slots_) values_[s] = 1.0;
   }
 
-  // The charge's Hessian (of f = n E) is -n (diag(m) - m m^T) per coordinate; the factorized
-  // matrix K has only the sparse -n diag(m), so the exact matrix is K + U U^T with U the 3
-  // columns sqrt(n) m on the free dofs of each coordinate (1 / sqrt(n) for vertex charges). Solves use Sherman-Morrison-Woodbury, the inertia Haynsworth's
+  // The charge's Hessian is -(I - 1 1^T / n) per coordinate; the factorized matrix K has only
+  // the sparse -I, so the exact matrix is K + U U^T with U the 3 columns 1 / sqrt(n) on the free
+  // dofs of each coordinate. Solves use Sherman-Morrison-Woodbury, the inertia Haynsworth's
   // formula: neg(K + U U^T) = neg(K) + neg(-(I + U^T K^-1 U)) - 3.
   void prepare_low_rank() {
     low_rank_U_ = Eigen::MatrixXd::Zero(4 * n_, 3);
     for (int i = 0; i < n_; ++i)
       for (int c = 0; c < 3; ++c)
-        if (!pinned_[3 * i + c]) low_rank_U_(4 * i + c, c) = std::sqrt(static_cast<double>(n_)) * p_.charges()[i];
+        if (!pinned_[3 * i + c]) low_rank_U_(4 * i + c, c) = 1.0 / std::sqrt(static_cast<double>(n_));
     low_rank_Z_.resize(4 * n_, 3);
     for (int c = 0; c < 3; ++c) low_rank_Z_.col(c) = kkt_->solve(low_rank_U_.col(c));
     low_rank_S_ = Eigen::Matrix3d::Identity() + low_rank_U_.transpose() * low_rank_Z_;
