@@ -2,7 +2,11 @@
 
 #include "solve/cube_unfolding_case.hpp"
 #include "test_helpers.hpp"
+#include <filesystem>
+
 #include "unfold/energy/unfolding_problem.hpp"
+#include "unfold/io/mesh_io.hpp"
+#include "unfold/mesh/simplify_surface.hpp"
 #include "unfold/example/articulated_shape.hpp"
 #include "unfold/solve/canonical_pose.hpp"
 #include "unfold/solve/ipopt_solver.hpp"
@@ -49,4 +53,24 @@ TEST(NewtonSolver, ReachesTheInteriorPointReferenceEnergyOnAnArticulatedShape) {
   EXPECT_LE(newton.max_relative_volume_error, 1e-6);
   EXPECT_EQ(newton.inverted_tets, 0);
   EXPECT_GE(newton.min_tet_volume_over_eps, 1.0 - 1e-6);
+}
+
+// Spectacles fold at two hinges whose swing costs almost no spring energy: the Newton step along
+// them is huge, and with the smallest inertia-correcting shift the line search cut every step to
+// alpha = 2^-9 (McGill b181 at 1500 vertices: not converged after 400 iterations). The short-step
+// shift (NewtonSolver, kShortStep) converges in about 165.
+TEST(NewtonSolver, ConvergesOnSpectaclesWithNearlyFlatHinges) {
+  const std::string dir = unfold::testing::shared_data_dir();
+  if (dir.empty()) GTEST_SKIP() << "shared data absent";
+  const auto mesh = unfold::io::read_surface(std::filesystem::path(dir) / "mcgill_articulated" / "b181.obj.xz");
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi F;
+  unfold::mesh::simplify_surface(mesh.V, mesh.F, 1500, V, F);
+  unfold::solve::CanonicalPoseOptions options;
+  options.solver = "newton";
+  options.solve.max_iterations = 400;
+  const auto r = unfold::solve::canonical_pose(V, F, options);
+  EXPECT_TRUE(r.solve.converged) << r.solve.status << " after " << r.solve.iterations << " iterations";
+  EXPECT_LE(r.max_relative_volume_error, 1e-6);
+  EXPECT_EQ(r.inverted_tets, 0);
 }

@@ -211,6 +211,13 @@ class NewtonSolver {
         break;
       }
       pt = std::move(trial);
+      // A step cut below kShortStep means the quadratic model was poor well before the full step:
+      // a nearly flat direction (a limb swinging at a joint, a coil unwinding) made the step huge.
+      // Raise the next iteration's shift, as Levenberg-Marquardt does, so the step shrinks toward
+      // the gradient in those directions; the usual decay brings it back once full steps pass.
+      // (Ipopt keeps the shift at the smallest that gives the right inertia; on McGill snakes and
+      // spectacles that meant hundreds of steps of alpha = 2^-9.)
+      if (alpha < kShortStep) shift_last = std::max(10.0 * shift_last, kShortStepShift);
       y += alpha * dy;
       z += alpha_z * dz;
       // Keep the bound multipliers within a factor 1e10 of their primal-dual estimate (Ipopt).
@@ -233,6 +240,9 @@ class NewtonSolver {
   static constexpr double kMultiplierRegularization = 1e-8;
   static constexpr int kMaxCorrections = 4;  // Ipopt's max_soc
   static constexpr double kShiftDecrease = 3.0;  // Ipopt's kappa_w^-
+  static constexpr double kShortStep = 0.1;
+  // The charge's curvature per dof in these units (f = n E): a shift of this size cancels it.
+  static constexpr double kShortStepShift = 1.0;
 
   struct Errors {
     double dual = 0, primal = 0, complementarity = 0, total = 0;
