@@ -222,3 +222,43 @@ TEST(SurfaceCheck, CountsEachDefect) {
   T.row(0) << 0, 1, 2;  // flipped
   EXPECT_EQ(unfold::io::check_surface(W, T).misoriented_edges, 3);
 }
+
+// Every command that reads a surface, not only pose and tetrahedralize, turns each unreadable
+// input into one error line naming it, a non-zero exit code (no crash: a signal would show as a
+// status above 128) and no output file.
+TEST_F(BadInputs, EveryReadingCommandRejectsUnreadableInputs) {
+  const std::string good = off("good.off", 4, 4, kTetrahedron, kTetrahedronFaces);
+  fs::create_directories(dir_ / "folder.off");
+  std::vector<std::string> bad = {
+      (dir_ / "missing.off").string(),
+      (dir_ / "folder.off").string(),
+      write("empty.off", ""),
+      write("obj_inside.off", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"),
+      off("nan.off", 4, 4, "0 0 0\n1 0 nan\n0 1 0\n0 0 1\n", kTetrahedronFaces),
+      off("index.off", 4, 4, kTetrahedron, "3 0 2 1\n3 0 1 3\n3 0 3 9\n3 1 2 3\n"),
+      write("nofaces.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n"),
+      write("garbage.off.gz", "this is not gzip data at all"),
+  };
+  const fs::path out = dir_ / "out";
+  // {command line with BAD where the bad input goes, output path it would write}
+  const std::vector<std::pair<std::string, std::string>> commands = {
+      {"render BAD -o " + out.string() + ".png", out.string() + ".png"},
+      {"simplify BAD --vertices 100 -o " + out.string() + ".off", out.string() + ".off"},
+      {"evaluate BAD " + good + " --report " + out.string() + ".json", out.string() + ".json"},
+      {"evaluate " + good + " BAD --report " + out.string() + ".json", out.string() + ".json"},
+      {"correspond BAD " + good + " -o " + out.string() + ".map", out.string() + ".map"},
+      {"correspond " + good + " BAD -o " + out.string() + ".map", out.string() + ".map"},
+      {"check BAD", ""},
+  };
+  for (const auto& input : bad)
+    for (const auto& [pattern, output] : commands) {
+      std::string args = pattern;
+      args.replace(args.find("BAD"), 3, input);
+      int status = 0;
+      const std::string err = run(args, status);
+      EXPECT_TRUE(status > 0 && status < 128) << args << ": status " << status;
+      EXPECT_EQ(err.rfind("unfold: error: " + input + ": ", 0), 0u) << args << ": " << err;
+      EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << args << ": " << err;
+      if (!output.empty()) EXPECT_FALSE(fs::exists(output)) << "partial output left by " << args;
+    }
+}
