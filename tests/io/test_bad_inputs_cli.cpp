@@ -229,7 +229,7 @@ TEST(SurfaceCheck, CountsEachDefect) {
 TEST_F(BadInputs, EveryReadingCommandRejectsUnreadableInputs) {
   const std::string good = off("good.off", 4, 4, kTetrahedron, kTetrahedronFaces);
   fs::create_directories(dir_ / "folder.off");
-  std::vector<std::string> bad = {
+  const std::vector<std::string> bad = {
       (dir_ / "missing.off").string(),
       (dir_ / "folder.off").string(),
       write("empty.off", ""),

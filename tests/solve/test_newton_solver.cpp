@@ -1,13 +1,13 @@
 #include <gtest/gtest.h>
 
-#include "solve/cube_unfolding_case.hpp"
-#include "test_helpers.hpp"
 #include <filesystem>
 
+#include "solve/cube_unfolding_case.hpp"
+#include "test_helpers.hpp"
 #include "unfold/energy/unfolding_problem.hpp"
+#include "unfold/example/articulated_shape.hpp"
 #include "unfold/io/mesh_io.hpp"
 #include "unfold/mesh/simplify_surface.hpp"
-#include "unfold/example/articulated_shape.hpp"
 #include "unfold/solve/canonical_pose.hpp"
 #include "unfold/solve/ipopt_solver.hpp"
 #include "unfold/solve/newton_solver.hpp"
