@@ -91,7 +91,6 @@ std::string map_text(const Eigen::VectorXi& map) {
   return out;
 }
 
-
 }  // namespace
 
 void add_correspond_command(CLI::App& app) {

@@ -16,7 +16,6 @@
 namespace unfold::cli {
 namespace {
 
-
 nlohmann::json extent_json(const metrics::Extent& e) {
   return {{"min", {e.min[0], e.min[1], e.min[2]}},
           {"max", {e.max[0], e.max[1], e.max[2]}},

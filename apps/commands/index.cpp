@@ -35,7 +35,6 @@ using retrieval::ShapeDatabase;
 using retrieval::ShapeRecord;
 using Clock = std::chrono::steady_clock;
 
-
 /// "K/N" with 1 <= K <= N.
 std::pair<int, int> parse_shard(const std::string& s) {
   int k = 0, n = 0;

@@ -103,7 +103,6 @@ mds::MdsMethod mds_method_of(const std::string& method) {
   return mds::MdsMethod::Landmark;
 }
 
-
 }  // namespace
 
 PoseOutput compute_pose(const std::string& input, const io::SurfaceMesh& mesh, PoseSettings& s) {
