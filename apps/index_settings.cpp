@@ -56,7 +56,9 @@ nlohmann::json index_settings_json(const IndexSettings& s) {
   } else {
     j["mds_samples"] = s.pose.mds_samples;
   }
-  // Only when used, so databases indexed before the option existed keep their settings text.
+  // Only when used, so databases indexed before the options existed keep their settings text.
+  if (s.pose.method == "unfold" && o.charge != energy::ChargeForm::linear)
+    j["charge"] = energy::charge_form_name(o.charge);
   if (s.pose.virtual_edges > 0) {
     j["virtual_edges"] = s.pose.virtual_edges;
     j["noise_seed"] = s.pose.noise_seed;
@@ -84,6 +86,11 @@ IndexSettings index_settings_from_json(const nlohmann::json& j, const std::strin
       o.tet.repair = j.at("repair_self_intersections").get<bool>();
     } else {
       s.pose.mds_samples = j.at("mds_samples").get<int>();
+    }
+    if (j.contains("charge")) {
+      const std::string charge = j.at("charge").get<std::string>();
+      if (charge != "log") throw Error(context, fmt::format("unknown charge form '{}'", charge));
+      o.charge = energy::ChargeForm::log;
     }
     if (j.contains("virtual_edges")) {
       s.pose.virtual_edges = j.at("virtual_edges").get<int>();

@@ -2,6 +2,7 @@
 #include <fmt/format.h>
 
 #include <chrono>
+#include <map>
 
 #include "cli_common.hpp"
 #include "pose_settings.hpp"
@@ -19,6 +20,12 @@ void add_pose_options(CLI::App& cmd, PoseSettings& s) {
   cmd.add_option("--alpha", o.alpha, "edge-spring weight of Eq. 4 (larger keeps details stiffer, stretches less)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  cmd.add_option("--charge", o.charge,
+                 "charge term of Eq. 4: linear (the paper's springs, normalized by the rest volume) or log "
+                 "(normalized by the pose's own size, so thin and coiled shapes stretch like compact ones)")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, energy::ChargeForm>{
+          {"linear", energy::ChargeForm::linear}, {"log", energy::ChargeForm::log}}))
+      ->capture_default_str();
   cmd.add_option("--solver", o.solver,
                  "solver: newton (primal-dual interior-point Newton written for this problem) or ipopt (general-purpose interior point, the reference)")
       ->capture_default_str()
@@ -70,7 +77,8 @@ nlohmann::json pose_report(const std::string& input, const PoseSettings& s, cons
   j["method"] = s.method;
   j["solver"] = s.options.solver;
   j["alpha"] = s.options.alpha;
-  j["alpha_calibration"] = energy::kAlphaCalibration;
+  j["charge"] = energy::charge_form_name(s.options.charge);
+  j["alpha_calibration"] = energy::alpha_calibration(s.options.charge);
   j["surface"] = {{"vertices", r.V.rows()}, {"faces", F.rows()}};
   j["volume"] = {{"vertices", r.V_tets.rows()},
                  {"tets", r.T.rows()},

@@ -5,6 +5,7 @@
 #include "unfold/energy/tet_volume.hpp"
 #include "unfold/energy/unfolding_problem.hpp"
 
+using unfold::energy::ChargeForm;
 using unfold::energy::UnfoldingProblem;
 
 TEST(UnfoldingProblem, RestStateSatisfiesConstraintsAndHasZeroSpringEnergy) {
@@ -25,17 +26,36 @@ TEST(UnfoldingProblem, GradientMatchesFiniteDifferences) {
   Eigen::MatrixXd V;
   Eigen::MatrixXi T;
   unfold::testing::cube_tet_mesh(2, 0.3, V, T);
-  UnfoldingProblem p(V, T, 50);
-  Eigen::VectorXd x = p.rest_dofs();
-  for (Eigen::Index i = 0; i < x.size(); ++i) x[i] += 0.03 * std::sin(1.7 * i);  // off the rest state
-  Eigen::VectorXd g = Eigen::VectorXd::Zero(x.size());
-  p.add_energy_gradient(x, 1.0, g);
-  const double h = 1e-6;
-  for (Eigen::Index i = 0; i < x.size(); ++i) {
-    Eigen::VectorXd xp = x, xm = x;
-    xp[i] += h;
-    xm[i] -= h;
-    EXPECT_NEAR(g[i], (p.energy(xp) - p.energy(xm)) / (2 * h), 1e-6 * (1 + std::abs(g[i]))) << "dof " << i;
+  for (ChargeForm form : {ChargeForm::linear, ChargeForm::log}) {
+    UnfoldingProblem p(V, T, 50, Eigen::MatrixXi(0, 2), form);
+    Eigen::VectorXd x = p.rest_dofs();
+    for (Eigen::Index i = 0; i < x.size(); ++i) x[i] += 0.03 * std::sin(1.7 * i);  // off the rest state
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(x.size());
+    p.add_energy_gradient(x, 1.0, g);
+    const double h = 1e-6;
+    for (Eigen::Index i = 0; i < x.size(); ++i) {
+      Eigen::VectorXd xp = x, xm = x;
+      xp[i] += h;
+      xm[i] -= h;
+      EXPECT_NEAR(g[i], (p.energy(xp) - p.energy(xm)) / (2 * h), 1e-6 * (1 + std::abs(g[i])))
+          << unfold::energy::charge_form_name(form) << " dof " << i;
+    }
+  }
+}
+
+// phi's derivatives, from which the solvers build their Hessians, against finite differences.
+TEST(UnfoldingProblem, ChargeDerivativesMatchFiniteDifferences) {
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi T;
+  unfold::testing::cube_tet_mesh(1, 0.0, V, T);
+  for (ChargeForm form : {ChargeForm::linear, ChargeForm::log}) {
+    UnfoldingProblem p(V, T, 50, Eigen::MatrixXi(0, 2), form);
+    for (double I : {0.3, 1.0, 4.5}) {
+      const double h = 1e-5;
+      const auto d = p.charge_derivatives(I), dp = p.charge_derivatives(I + h), dm = p.charge_derivatives(I - h);
+      EXPECT_NEAR(d.d1, (dp.value - dm.value) / (2 * h), 1e-8);
+      EXPECT_NEAR(d.d2, (dp.d1 - dm.d1) / (2 * h), 1e-8);
+    }
   }
 }
 

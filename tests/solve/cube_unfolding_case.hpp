@@ -10,11 +10,13 @@
 namespace unfold::testing {
 
 template <class Solve>
-void expect_cube_unfolds(Solve solve, double volume_tolerance, double centroid_tolerance) {
+void expect_cube_unfolds(Solve solve, double volume_tolerance, double centroid_tolerance,
+                         energy::ChargeForm charge = energy::ChargeForm::linear) {
+  SCOPED_TRACE(energy::charge_form_name(charge));
   Eigen::MatrixXd V;
   Eigen::MatrixXi T;
   cube_tet_mesh(3, 0.2, V, T);
-  const energy::UnfoldingProblem p(V, T, 50);
+  const energy::UnfoldingProblem p(V, T, 50, Eigen::MatrixXi(0, 2), charge);
   solve::SolveOptions o;
   o.max_iterations = 500;
   const solve::SolveResult r = solve(p, o);

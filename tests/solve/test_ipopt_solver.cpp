@@ -5,6 +5,7 @@
 #include "unfold/energy/unfolding_problem.hpp"
 #include "unfold/solve/ipopt_solver.hpp"
 
+using unfold::energy::ChargeForm;
 using unfold::energy::UnfoldingProblem;
 using unfold::solve::detail::ipopt_derivatives_dense;
 
@@ -14,74 +15,91 @@ struct Fixture {
   Eigen::MatrixXi T;
   Fixture() { unfold::testing::cube_tet_mesh(2, 0.3, V, T); }
 };
+// Ipopt's variables off the rest state: the dofs, and for the log charge its moment variable t.
 Eigen::VectorXd perturbed(const UnfoldingProblem& p) {
-  Eigen::VectorXd x = p.rest_dofs();
-  for (Eigen::Index i = 0; i < x.size(); ++i) x[i] += 0.02 * std::cos(2.3 * i);
+  const Eigen::Index n = p.rest_dofs().size();
+  const bool log = p.charge_form() == ChargeForm::log;
+  Eigen::VectorXd x(n + log);
+  x.head(n) = p.rest_dofs();
+  for (Eigen::Index i = 0; i < n; ++i) x[i] += 0.02 * std::cos(2.3 * i);
+  if (log) x[n] = 1.05 * x.head(n).squaredNorm() / p.num_vertices();
   return x;
 }
+// Centroid rows, one-ring rows, tet rows, and the log charge's moment row.
+int constraint_count(const UnfoldingProblem& p) {
+  return 3 + p.num_vertices() + p.num_tets() + (p.charge_form() == ChargeForm::log);
+}
+const ChargeForm kForms[] = {ChargeForm::linear, ChargeForm::log};
 }  // namespace
 
 TEST(IpoptSolver, ObjectiveGradientMatchesFiniteDifferences) {
   Fixture f;
-  UnfoldingProblem p(f.V, f.T, 20);
-  const Eigen::VectorXd x = perturbed(p);
-  const int m = 3 + p.num_vertices() + p.num_tets();
-  const auto d = ipopt_derivatives_dense(p, x, 1.0, Eigen::VectorXd::Zero(m));
-  const double h = 1e-6;
-  for (Eigen::Index i = 0; i < x.size(); ++i) {
-    Eigen::VectorXd xp = x, xm = x;
-    xp[i] += h;
-    xm[i] -= h;
-    const double fd = (ipopt_derivatives_dense(p, xp, 1, Eigen::VectorXd::Zero(m)).objective -
-                       ipopt_derivatives_dense(p, xm, 1, Eigen::VectorXd::Zero(m)).objective) / (2 * h);
-    EXPECT_NEAR(d.gradient[i], fd, 1e-6 * (1 + std::abs(fd)));
+  for (ChargeForm form : kForms) {
+    UnfoldingProblem p(f.V, f.T, 20, Eigen::MatrixXi(0, 2), form);
+    const Eigen::VectorXd x = perturbed(p);
+    const int m = constraint_count(p);
+    const auto d = ipopt_derivatives_dense(p, x, 1.0, Eigen::VectorXd::Zero(m));
+    const double h = 1e-6;
+    for (Eigen::Index i = 0; i < x.size(); ++i) {
+      Eigen::VectorXd xp = x, xm = x;
+      xp[i] += h;
+      xm[i] -= h;
+      const double fd = (ipopt_derivatives_dense(p, xp, 1, Eigen::VectorXd::Zero(m)).objective -
+                         ipopt_derivatives_dense(p, xm, 1, Eigen::VectorXd::Zero(m)).objective) / (2 * h);
+      EXPECT_NEAR(d.gradient[i], fd, 1e-6 * (1 + std::abs(fd)));
+    }
   }
 }
 
 TEST(IpoptSolver, ConstraintJacobianMatchesFiniteDifferences) {
   Fixture f;
-  UnfoldingProblem p(f.V, f.T, 20);
-  const Eigen::VectorXd x = perturbed(p);
-  const int m = 3 + p.num_vertices() + p.num_tets();
-  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(m);
-  const auto d = ipopt_derivatives_dense(p, x, 1.0, zero);
-  const double h = 1e-6;
-  Eigen::MatrixXd fd(m, x.size());
-  for (Eigen::Index j = 0; j < x.size(); ++j) {
-    Eigen::VectorXd xp = x, xm = x;
-    xp[j] += h;
-    xm[j] -= h;
-    fd.col(j) = (ipopt_derivatives_dense(p, xp, 1, zero).constraints -
-                 ipopt_derivatives_dense(p, xm, 1, zero).constraints) / (2 * h);
+  for (ChargeForm form : kForms) {
+    UnfoldingProblem p(f.V, f.T, 20, Eigen::MatrixXi(0, 2), form);
+    const Eigen::VectorXd x = perturbed(p);
+    const int m = constraint_count(p);
+    const Eigen::VectorXd zero = Eigen::VectorXd::Zero(m);
+    const auto d = ipopt_derivatives_dense(p, x, 1.0, zero);
+    const double h = 1e-6;
+    Eigen::MatrixXd fd(m, x.size());
+    for (Eigen::Index j = 0; j < x.size(); ++j) {
+      Eigen::VectorXd xp = x, xm = x;
+      xp[j] += h;
+      xm[j] -= h;
+      fd.col(j) = (ipopt_derivatives_dense(p, xp, 1, zero).constraints -
+                   ipopt_derivatives_dense(p, xm, 1, zero).constraints) / (2 * h);
+    }
+    EXPECT_LT((d.jacobian - fd).cwiseAbs().maxCoeff(), 1e-6 * (1 + fd.cwiseAbs().maxCoeff()));
   }
-  EXPECT_LT((d.jacobian - fd).cwiseAbs().maxCoeff(), 1e-6 * (1 + fd.cwiseAbs().maxCoeff()));
 }
 
 TEST(IpoptSolver, LagrangianHessianMatchesFiniteDifferences) {
   Fixture f;
-  UnfoldingProblem p(f.V, f.T, 20);
-  const Eigen::VectorXd x = perturbed(p);
-  const int m = 3 + p.num_vertices() + p.num_tets();
-  Eigen::VectorXd lambda(m);
-  for (int c = 0; c < m; ++c) lambda[c] = 0.3 * std::sin(0.7 * c + 0.1);
-  const double sigma = 0.8;
-  const auto d = ipopt_derivatives_dense(p, x, sigma, lambda);
-  // Gradient of the Lagrangian sigma * grad E + J^T lambda, differentiated numerically.
-  auto lagrangian_gradient = [&](const Eigen::VectorXd& y) {
-    const auto dy = ipopt_derivatives_dense(p, y, 1.0, lambda);
-    return Eigen::VectorXd(sigma * dy.gradient + dy.jacobian.transpose() * lambda);
-  };
-  const double h = 1e-6;
-  Eigen::MatrixXd fd(x.size(), x.size());
-  for (Eigen::Index j = 0; j < x.size(); ++j) {
-    Eigen::VectorXd xp = x, xm = x;
-    xp[j] += h;
-    xm[j] -= h;
-    fd.col(j) = (lagrangian_gradient(xp) - lagrangian_gradient(xm)) / (2 * h);
+  for (ChargeForm form : kForms) {
+    UnfoldingProblem p(f.V, f.T, 20, Eigen::MatrixXi(0, 2), form);
+    const Eigen::VectorXd x = perturbed(p);
+    const int m = constraint_count(p);
+    Eigen::VectorXd lambda(m);
+    for (int c = 0; c < m; ++c) lambda[c] = 0.3 * std::sin(0.7 * c + 0.1);
+    const double sigma = 0.8;
+    const auto d = ipopt_derivatives_dense(p, x, sigma, lambda);
+    // Gradient of the Lagrangian sigma * grad E + J^T lambda, differentiated numerically.
+    auto lagrangian_gradient = [&](const Eigen::VectorXd& y) {
+      const auto dy = ipopt_derivatives_dense(p, y, 1.0, lambda);
+      return Eigen::VectorXd(sigma * dy.gradient + dy.jacobian.transpose() * lambda);
+    };
+    const double h = 1e-6;
+    Eigen::MatrixXd fd(x.size(), x.size());
+    for (Eigen::Index j = 0; j < x.size(); ++j) {
+      Eigen::VectorXd xp = x, xm = x;
+      xp[j] += h;
+      xm[j] -= h;
+      fd.col(j) = (lagrangian_gradient(xp) - lagrangian_gradient(xm)) / (2 * h);
+    }
+    EXPECT_LT((d.hessian - fd).cwiseAbs().maxCoeff(), 1e-5 * (1 + fd.cwiseAbs().maxCoeff()));
   }
-  EXPECT_LT((d.hessian - fd).cwiseAbs().maxCoeff(), 1e-5 * (1 + fd.cwiseAbs().maxCoeff()));
 }
 
 TEST(IpoptSolver, UnfoldsACubeKeepingVolumesAndCentroid) {
-  unfold::testing::expect_cube_unfolds(unfold::solve::solve_with_ipopt, 1e-5, 1e-6);
+  for (ChargeForm form : kForms)
+    unfold::testing::expect_cube_unfolds(unfold::solve::solve_with_ipopt, 1e-5, 1e-6, form);
 }

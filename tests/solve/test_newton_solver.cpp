@@ -30,11 +30,13 @@ TEST(SymmetricIndefiniteSolver, SolvesAQuasiDefiniteSystemAndCountsItsNegativeEi
 }
 
 TEST(NewtonSolver, UnfoldsACubeKeepingVolumesAndCentroid) {
-  unfold::testing::expect_cube_unfolds(unfold::solve::solve_with_newton, 1e-6, 1e-12);
+  for (auto form : {unfold::energy::ChargeForm::linear, unfold::energy::ChargeForm::log})
+    unfold::testing::expect_cube_unfolds(unfold::solve::solve_with_newton, 1e-6, 1e-12, form);
 }
 
 // Same problem, same stopping rule: the two solvers reach the same energy (issue 9's quality bar:
-// no higher than the reference's plus 0.1 % of its magnitude) on an articulated shape.
+// no higher than the reference's plus 0.1 % of its magnitude) on an articulated shape, with
+// either charge form.
 TEST(NewtonSolver, ReachesTheInteriorPointReferenceEnergyOnAnArticulatedShape) {
   Eigen::MatrixXd V;
   Eigen::MatrixXi F;
@@ -42,17 +44,21 @@ TEST(NewtonSolver, ReachesTheInteriorPointReferenceEnergyOnAnArticulatedShape) {
   o.target_vertices = 700;
   o.pose_seed = 4;
   unfold::example::articulated_shape(o, V, F);
-  unfold::solve::CanonicalPoseOptions options;
-  options.solver = "newton";
-  const auto newton = unfold::solve::canonical_pose(V, F, options);
-  options.solver = "ipopt";
-  const auto ipopt = unfold::solve::canonical_pose(V, F, options);
-  ASSERT_TRUE(newton.solve.converged) << newton.solve.status;
-  ASSERT_TRUE(ipopt.solve.converged) << ipopt.solve.status;
-  EXPECT_LE(newton.solve.energy_final, ipopt.solve.energy_final + 1e-3 * std::abs(ipopt.solve.energy_final));
-  EXPECT_LE(newton.max_relative_volume_error, 1e-6);
-  EXPECT_EQ(newton.inverted_tets, 0);
-  EXPECT_GE(newton.min_tet_volume_over_eps, 1.0 - 1e-6);
+  for (auto form : {unfold::energy::ChargeForm::linear, unfold::energy::ChargeForm::log}) {
+    SCOPED_TRACE(unfold::energy::charge_form_name(form));
+    unfold::solve::CanonicalPoseOptions options;
+    options.charge = form;
+    options.solver = "newton";
+    const auto newton = unfold::solve::canonical_pose(V, F, options);
+    options.solver = "ipopt";
+    const auto ipopt = unfold::solve::canonical_pose(V, F, options);
+    ASSERT_TRUE(newton.solve.converged) << newton.solve.status;
+    ASSERT_TRUE(ipopt.solve.converged) << ipopt.solve.status;
+    EXPECT_LE(newton.solve.energy_final, ipopt.solve.energy_final + 1e-3 * std::abs(ipopt.solve.energy_final));
+    EXPECT_LE(newton.max_relative_volume_error, 1e-6);
+    EXPECT_EQ(newton.inverted_tets, 0);
+    EXPECT_GE(newton.min_tet_volume_over_eps, 1.0 - 1e-6);
+  }
 }
 
 // Spectacles fold at two hinges whose swing costs almost no spring energy: the Newton step along

@@ -10,9 +10,15 @@
 
 namespace unfold::energy {
 
+const char* charge_form_name(ChargeForm form) { return form == ChargeForm::log ? "log" : "linear"; }
+
+double alpha_calibration(ChargeForm form) {
+  return form == ChargeForm::log ? kAlphaCalibrationLog : kAlphaCalibration;
+}
+
 UnfoldingProblem::UnfoldingProblem(const Eigen::MatrixXd& V_rest, const Eigen::MatrixXi& T, double alpha,
-                                   const Eigen::MatrixXi& virtual_edges)
-    : n_(static_cast<int>(V_rest.rows())), alpha_(alpha), T_(T) {
+                                   const Eigen::MatrixXi& virtual_edges, ChargeForm charge)
+    : n_(static_cast<int>(V_rest.rows())), alpha_(alpha), charge_(charge), T_(T) {
   if (n_ < 4 || T.rows() == 0) throw Error("unfolding needs a tet mesh with at least one tet");
   if (!(alpha > 0) || !std::isfinite(alpha)) throw Error(fmt::format("alpha must be positive, got {}", alpha));
   if (T.cols() != 4 || T.minCoeff() < 0 || T.maxCoeff() >= n_) throw Error("tet indices out of range");
@@ -64,7 +70,7 @@ UnfoldingProblem::UnfoldingProblem(const Eigen::MatrixXd& V_rest, const Eigen::M
   for (Eigen::Index t = 0; t < k; ++t)
     for (int e = 0; e < 6; ++e) edge_volume[tet_edges_(t, e)] += tet_rest_[t] / 6.0;
   const double V_total = tet_rest_.sum();  // = 1 up to rounding
-  edge_weight_ = (kAlphaCalibration * alpha) * edge_volume.array() / (V_total * edge_rest_.array().square());
+  edge_weight_ = (alpha_calibration(charge) * alpha) * edge_volume.array() / (V_total * edge_rest_.array().square());
 
   if (virtual_edges.size() == 0) return;
   if (virtual_edges.cols() != 2 || virtual_edges.minCoeff() < 0 || virtual_edges.maxCoeff() >= n_)
@@ -89,7 +95,7 @@ UnfoldingProblem::UnfoldingProblem(const Eigen::MatrixXd& V_rest, const Eigen::M
     edges_(e, 1) = static_cast<int>(added[v] % n_);
     edge_rest_[e] = (x_rest_.segment<3>(3 * edges_(e, 0)) - x_rest_.segment<3>(3 * edges_(e, 1))).norm();
     // A mean tet edge's strain weight (V_e = V / e) at this rest length.
-    edge_weight_[e] = kAlphaCalibration * alpha / (double(e_count) * edge_rest_[e] * edge_rest_[e]);
+    edge_weight_[e] = alpha_calibration(charge) * alpha / (double(e_count) * edge_rest_[e] * edge_rest_[e]);
   }
 }
 
@@ -105,8 +111,13 @@ Eigen::VectorXd UnfoldingProblem::dofs(const Eigen::MatrixXd& V) const {
   return x;
 }
 
+ChargeDerivatives UnfoldingProblem::charge_derivatives(double I) const {
+  if (charge_ == ChargeForm::log) return {-0.5 * std::log(I), -0.5 / I, 0.5 / (I * I)};
+  return {-0.5 * I, -0.5, 0.0};
+}
+
 double UnfoldingProblem::charge_energy(const Eigen::VectorXd& x) const {
-  return -0.5 / n_ * x.squaredNorm();
+  return charge_derivatives(x.squaredNorm() / n_).value;
 }
 
 double UnfoldingProblem::spring_energy(const Eigen::VectorXd& x) const {
@@ -121,7 +132,11 @@ double UnfoldingProblem::spring_energy(const Eigen::VectorXd& x) const {
 double UnfoldingProblem::energy(const Eigen::VectorXd& x) const { return charge_energy(x) + spring_energy(x); }
 
 void UnfoldingProblem::add_energy_gradient(const Eigen::VectorXd& x, double scale, Eigen::VectorXd& g) const {
-  g.noalias() += (-scale / n_) * x;
+  g.noalias() += (2.0 * scale * charge_derivatives(x.squaredNorm() / n_).d1 / n_) * x;
+  add_spring_gradient(x, scale, g);
+}
+
+void UnfoldingProblem::add_spring_gradient(const Eigen::VectorXd& x, double scale, Eigen::VectorXd& g) const {
   for (Eigen::Index e = 0; e < edges_.rows(); ++e) {
     const int i = edges_(e, 0), j = edges_(e, 1);
     const Eigen::Vector3d d = x.segment<3>(3 * i) - x.segment<3>(3 * j);

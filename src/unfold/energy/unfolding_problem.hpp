@@ -3,8 +3,16 @@
 //
 // Normalization (so that alpha means the same at any scale and resolution):
 //   coordinates are x_i = (v_i - c0) / L with c0 the rest centroid and L^3 the total rest volume;
-//   charge term   E_c = -(1 / (2 n^2)) sum_{i<j} ||x_i - x_j||^2 = -(1 / (2 n)) sum_i ||x_i||^2
-//                 (exact while the centroid stays at 0, which the 3 linear equalities enforce);
+//   charge term   E_c = phi(I), I = (1 / n^2) sum_{i<j} ||x_i - x_j||^2 = (1 / n) sum_i ||x_i||^2
+//                 (the mean squared distance to the centroid; the sum form is exact while the
+//                 centroid stays at 0, which the solvers enforce), with phi one of two forms:
+//                   linear: phi(I) = -I / 2, the paper's Eq. 4 charge springs with k = 1 / n^2;
+//                   log:    phi(I) = -log(I) / 2. Its gradient is the linear one divided by I, so
+//                           a stationary point is one of Eq. 4 with charge constant k = 1 / (n^2 I)
+//                           at the solution: the charges are normalized by the canonical pose's
+//                           own size instead of the rest volume, which makes the stretch that
+//                           balances them depend far less on the shape's aspect (a thin rope or
+//                           coil stretches like a compact body instead of tens of times more);
 //   edge springs  E_s = (kappa alpha / 2) sum_e (V_e / V) ((l_e - r_e) / r_e)^2,
 //                 V_e a sixth of the rest volume of the tets around edge e, so sum_e V_e = V and
 //                 E_s is a volume-weighted mean squared strain;
@@ -21,8 +29,24 @@ namespace unfold::energy {
 /// The 6 edges of a tet as pairs of its local vertex slots, in the order of tet_edges().
 inline constexpr int kTetEdgeVertices[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
 
-/// Multiplies alpha; see the header comment and README ("Calibration of alpha").
+/// Multiplies alpha with the linear charge; see the header comment and README ("Calibration of alpha").
 inline constexpr double kAlphaCalibration = 0.08;
+/// Multiplies alpha with the log charge: kAlphaCalibration / I* with I* = 2.4217 the moment of
+/// SCAPE mesh000's canonical pose under the linear charge, so that this pose is a stationary point
+/// of both forms (the log gradient is the linear one over I) and the calibration carries over.
+inline constexpr double kAlphaCalibrationLog = 0.08 / 2.4217;
+
+/// The form phi of the charge term (header comment).
+enum class ChargeForm { linear, log };
+/// "linear" or "log".
+const char* charge_form_name(ChargeForm form);
+/// kAlphaCalibration or kAlphaCalibrationLog.
+double alpha_calibration(ChargeForm form);
+
+/// phi(I) and its first two derivatives.
+struct ChargeDerivatives {
+  double value = 0, d1 = 0, d2 = 0;
+};
 
 /// The paper's default edge-spring weight (Sec. 4.2.2).
 inline constexpr double kDefaultAlpha = 5000.0;
@@ -36,7 +60,8 @@ class UnfoldingProblem {
   /// length = their rest distance, weight = that of a mean tet edge (edge volume V / e) at that
   /// length. Pairs that are already tet edges, repeat or join a vertex to itself are skipped.
   UnfoldingProblem(const Eigen::MatrixXd& V_rest, const Eigen::MatrixXi& T, double alpha = kDefaultAlpha,
-                   const Eigen::MatrixXi& virtual_edges = Eigen::MatrixXi(0, 2));
+                   const Eigen::MatrixXi& virtual_edges = Eigen::MatrixXi(0, 2),
+                   ChargeForm charge = ChargeForm::linear);
 
   int num_vertices() const { return n_; }
   int num_tets() const { return static_cast<int>(T_.rows()); }
@@ -44,6 +69,7 @@ class UnfoldingProblem {
   int num_virtual_edges() const { return virtual_edges_; }
   int num_dofs() const { return 3 * n_; }
   double alpha() const { return alpha_; }
+  ChargeForm charge_form() const { return charge_; }
   const Eigen::MatrixXi& tets() const { return T_; }
   /// e x 2 unique tet-mesh edges (i < j), then the virtual edges (num_virtual_edges() of them).
   const Eigen::MatrixXi& edges() const { return edges_; }
@@ -56,11 +82,16 @@ class UnfoldingProblem {
   Eigen::MatrixXd positions(const Eigen::VectorXd& x) const;
   Eigen::VectorXd dofs(const Eigen::MatrixXd& V) const;
 
-  /// Eq. 4 in normalized form (dimensionless).
+  /// Eq. 4 in normalized form (dimensionless). The charge term takes x as centered (I = |x|^2 / n).
   double energy(const Eigen::VectorXd& x) const;
-  /// Adds the gradient of energy() times `scale` into g (size 3n).
+  /// Adds the gradient of energy() times `scale` into g (size 3n), the charge's as that of
+  /// phi(|x|^2 / n).
   void add_energy_gradient(const Eigen::VectorXd& x, double scale, Eigen::VectorXd& g) const;
   double charge_energy(const Eigen::VectorXd& x) const;
+  /// Adds the gradient of spring_energy() times `scale` into g (size 3n).
+  void add_spring_gradient(const Eigen::VectorXd& x, double scale, Eigen::VectorXd& g) const;
+  /// phi and its derivatives at the moment I (> 0).
+  ChargeDerivatives charge_derivatives(double I) const;
   double spring_energy(const Eigen::VectorXd& x) const;
 
   /// Normalized rest volumes vol0_t (k), rest one-ring volumes l_i (n) and eps.
@@ -87,6 +118,7 @@ class UnfoldingProblem {
  private:
   int n_ = 0;
   double alpha_ = 0, L_ = 1, eps_ = 0;
+  ChargeForm charge_ = ChargeForm::linear;
   Eigen::RowVector3d c0_;
   Eigen::MatrixXi T_, edges_, tet_edges_;
   int virtual_edges_ = 0;

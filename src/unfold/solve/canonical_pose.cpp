@@ -58,7 +58,7 @@ CanonicalPoseResult canonical_pose(const Eigen::MatrixXd& V, const Eigen::Matrix
     virtual_edges.conservativeResize(virtual_edges.rows() + 1, 2);
     virtual_edges.row(virtual_edges.rows() - 1) << compact[a], compact[b];
   }
-  const energy::UnfoldingProblem problem(V_used, T_used, options.alpha, virtual_edges);
+  const energy::UnfoldingProblem problem(V_used, T_used, options.alpha, virtual_edges, options.charge);
   t0 = std::chrono::steady_clock::now();
   if (options.solver == "newton") out.solve = solve_with_newton(problem, options.solve);
   else out.solve = solve_with_ipopt(problem, options.solve);

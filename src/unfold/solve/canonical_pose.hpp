@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 #include <string>
 
+#include "unfold/energy/unfolding_problem.hpp"
 #include "unfold/solve/solve_options.hpp"
 #include "unfold/tet/tetrahedralize.hpp"
 
@@ -11,6 +12,7 @@ namespace unfold::solve {
 
 struct CanonicalPoseOptions {
   double alpha = 5000.0;  ///< edge-spring weight of Eq. 4 (the paper's default)
+  energy::ChargeForm charge = energy::ChargeForm::linear;  ///< form of the charge term
   std::string solver = "ipopt";
   tet::TetrahedralizeOptions tet;
   SolveOptions solve;

@@ -24,22 +24,27 @@ using Ipopt::Number;
 //  as the full 3x3 block (rows of j, columns of i) at 6n + 9e.
 //  Jacobian: centroid rows at 0 (3n), one-ring self blocks at 3n + 3i, one-ring neighbour blocks at
 //  6n + 6e (+0: row i, columns of j; +3: row j, columns of i), tet rows at 6n + 6E + 12t.
+// The log charge phi(I) has a dense Hessian (phi'' x x^T), so it gets an extra variable t = I
+// (the last one, index 3n) with the equality t - |x|^2 / n = 0 (the last row, its 3n + 1 Jacobian
+// entries after the tet rows) and objective phi(t): every Hessian entry stays sparse, plus one at
+// (t, t) after the edge blocks.
 class UnfoldingTnlp final : public Ipopt::TNLP {
  public:
   UnfoldingTnlp(const energy::UnfoldingProblem& p, const SolveOptions& o) : p_(p), o_(o) {
     n_ = p.num_vertices();
     e_ = p.num_edges();
     k_ = p.num_tets();
+    moment_ = p.charge_form() == energy::ChargeForm::log;
     start_ = std::chrono::steady_clock::now();
   }
 
   SolveResult result;
 
   bool get_nlp_info(Index& n, Index& m, Index& nnz_jac, Index& nnz_h, IndexStyleEnum& style) override {
-    n = 3 * n_;
-    m = 3 + n_ + k_;
-    nnz_jac = 6 * n_ + 6 * e_ + 12 * k_;
-    nnz_h = 6 * n_ + 9 * e_;
+    n = 3 * n_ + moment_;
+    m = 3 + n_ + k_ + moment_;
+    nnz_jac = 6 * n_ + 6 * e_ + 12 * k_ + (moment_ ? 3 * n_ + 1 : 0);
+    nnz_h = 6 * n_ + 9 * e_ + moment_;
     style = C_STYLE;
     return true;
   }
@@ -55,30 +60,40 @@ class UnfoldingTnlp final : public Ipopt::TNLP {
       g_l[3 + n_ + t] = p_.epsilon() / vol0[t];
       g_u[3 + n_ + t] = 2e19;
     }
+    if (moment_) g_l[m - 1] = g_u[m - 1] = 0.0;
     return true;
   }
 
   bool get_starting_point(Index n, bool init_x, Number* x, bool init_z, Number*, Number*, Index, bool init_lambda,
                           Number*) override {
     if (init_z || init_lambda) return false;
-    Eigen::Map<Eigen::VectorXd>(x, n) = p_.rest_dofs();
+    Eigen::Map<Eigen::VectorXd>(x, 3 * n_) = p_.rest_dofs();
+    if (moment_) x[3 * n_] = p_.rest_dofs().squaredNorm() / n_;
     return true;
   }
 
   bool eval_f(Index n, const Number* x, bool, Number& obj) override {
-    obj = p_.energy(Eigen::Map<const Eigen::VectorXd>(x, n));
+    const Eigen::Map<const Eigen::VectorXd> X(x, 3 * n_);
+    if (moment_ && !(x[3 * n_] > 0)) return false;
+    obj = moment_ ? p_.charge_derivatives(x[3 * n_]).value + p_.spring_energy(X) : p_.energy(X);
     return std::isfinite(obj);
   }
 
   bool eval_grad_f(Index n, const Number* x, bool, Number* grad) override {
-    Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
-    p_.add_energy_gradient(Eigen::Map<const Eigen::VectorXd>(x, n), 1.0, g);
-    Eigen::Map<Eigen::VectorXd>(grad, n) = g;
-    return true;
+    const Eigen::Map<const Eigen::VectorXd> X(x, 3 * n_);
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(3 * n_);
+    if (moment_) {
+      p_.add_spring_gradient(X, 1.0, g);
+      grad[3 * n_] = p_.charge_derivatives(x[3 * n_]).d1;
+    } else {
+      p_.add_energy_gradient(X, 1.0, g);
+    }
+    Eigen::Map<Eigen::VectorXd>(grad, 3 * n_) = g;
+    return g.allFinite();
   }
 
-  bool eval_g(Index n, const Number* x, bool, Index m, Number* g) override {
-    const Eigen::Map<const Eigen::VectorXd> X(x, n);
+  bool eval_g(Index, const Number* x, bool, Index m, Number* g) override {
+    const Eigen::Map<const Eigen::VectorXd> X(x, 3 * n_);
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
     for (int i = 0; i < n_; ++i) mean += X.segment<3>(3 * i);
     for (int c = 0; c < 3; ++c) g[c] = mean[c] / n_;
@@ -88,10 +103,11 @@ class UnfoldingTnlp final : public Ipopt::TNLP {
     const Eigen::VectorXd& vol0 = p_.rest_tet_volumes();
     for (int i = 0; i < n_; ++i) g[3 + i] = ring[i] / l[i] - 1.0;
     for (int t = 0; t < k_; ++t) g[3 + n_ + t] = vol[t] / vol0[t];
+    if (moment_) g[m - 1] = x[3 * n_] - X.squaredNorm() / n_;
     return vol.allFinite();
   }
 
-  bool eval_jac_g(Index n, const Number* x, bool, Index, Index nele, Index* iRow, Index* jCol, Number* values) override {
+  bool eval_jac_g(Index, const Number* x, bool, Index m, Index nele, Index* iRow, Index* jCol, Number* values) override {
     const Eigen::MatrixXi& T = p_.tets();
     const Eigen::MatrixXi& E = p_.edges();
     if (values == nullptr) {
@@ -108,9 +124,11 @@ class UnfoldingTnlp final : public Ipopt::TNLP {
       for (int t = 0; t < k_; ++t)
         for (int q = 0; q < 4; ++q)
           for (int c = 0; c < 3; ++c, ++s) iRow[s] = 3 + n_ + t, jCol[s] = 3 * T(t, q) + c;
+      if (moment_)
+        for (int d = 0; d <= 3 * n_; ++d, ++s) iRow[s] = m - 1, jCol[s] = d;
       return s == nele;
     }
-    const Eigen::Map<const Eigen::VectorXd> X(x, n);
+    const Eigen::Map<const Eigen::VectorXd> X(x, 3 * n_);
     Eigen::Map<Eigen::VectorXd> J(values, nele);
     J.setZero();
     J.head(3 * n_).setConstant(1.0 / n_);
@@ -137,10 +155,15 @@ class UnfoldingTnlp final : public Ipopt::TNLP {
         J.segment<3>(base + 3) += g.segment<3>(3 * small) / l[T(t, large)];
       }
     }
+    if (moment_) {
+      const Index moment_offset = tet_offset + 12 * k_;
+      J.segment(moment_offset, 3 * n_) = (-2.0 / n_) * X;
+      J[moment_offset + 3 * n_] = 1.0;
+    }
     return J.allFinite();
   }
 
-  bool eval_h(Index n, const Number* x, bool, Number obj_factor, Index, const Number* lambda, bool, Index nele,
+  bool eval_h(Index, const Number* x, bool, Number obj_factor, Index m, const Number* lambda, bool, Index nele,
               Index* iRow, Index* jCol, Number* values) override {
     const Eigen::MatrixXi& T = p_.tets();
     const Eigen::MatrixXi& E = p_.edges();
@@ -152,14 +175,18 @@ class UnfoldingTnlp final : public Ipopt::TNLP {
       for (int e = 0; e < e_; ++e)
         for (int a = 0; a < 3; ++a)
           for (int b = 0; b < 3; ++b, ++s) iRow[s] = 3 * E(e, 1) + a, jCol[s] = 3 * E(e, 0) + b;
+      if (moment_) iRow[s] = jCol[s] = 3 * n_, ++s;
       return s == nele;
     }
-    const Eigen::Map<const Eigen::VectorXd> X(x, n);
+    const Eigen::Map<const Eigen::VectorXd> X(x, 3 * n_);
     Eigen::Map<Eigen::VectorXd> H(values, nele);
     H.setZero();
-    // Charge: -(obj_factor / n) I.
+    // Charge: -(obj_factor / n) I; for the log charge phi''(t) at (t, t) and the moment
+    // equality's curvature -(2 lambda / n) I instead.
+    const double charge_diagonal = moment_ ? -2.0 * lambda[m - 1] / n_ : -obj_factor / n_;
     for (int i = 0; i < n_; ++i)
-      for (int a = 0; a < 3; ++a) H[6 * i + a * (a + 1) / 2 + a] = -obj_factor / n_;
+      for (int a = 0; a < 3; ++a) H[6 * i + a * (a + 1) / 2 + a] = charge_diagonal;
+    if (moment_) H[nele - 1] = obj_factor * p_.charge_derivatives(x[3 * n_]).d2;
     // Edge springs: K on both diagonal blocks, -K off the diagonal.
     const Eigen::VectorXd& w = p_.edge_weights();
     const Eigen::VectorXd& r = p_.edge_rest_lengths();
@@ -208,10 +235,10 @@ class UnfoldingTnlp final : public Ipopt::TNLP {
     return o_.on_iteration ? o_.on_iteration(info) : true;
   }
 
-  void finalize_solution(Ipopt::SolverReturn status, Index n, const Number* x, const Number*, const Number*, Index,
+  void finalize_solution(Ipopt::SolverReturn status, Index, const Number* x, const Number*, const Number*, Index,
                          const Number*, const Number*, Number obj, const Ipopt::IpoptData*,
                          Ipopt::IpoptCalculatedQuantities*) override {
-    result.x = Eigen::Map<const Eigen::VectorXd>(x, n);
+    result.x = Eigen::Map<const Eigen::VectorXd>(x, 3 * n_);
     result.energy_final = obj;
     result.converged = status == Ipopt::SUCCESS;
     result.status = status_name(status);
@@ -248,6 +275,7 @@ class UnfoldingTnlp final : public Ipopt::TNLP {
   const energy::UnfoldingProblem& p_;
   const SolveOptions& o_;
   int n_, e_, k_;
+  bool moment_ = false;  // the log charge's extra variable and row
   std::chrono::steady_clock::time_point start_;
 };
 

@@ -32,6 +32,8 @@ struct Point {
   Eigen::VectorXd vol;  // k tet volumes
   Eigen::VectorXd s;    // k slacks vol_t / vol0_t - eps / vol0_t (Ipopt's g - g_L)
   Eigen::VectorXd c;    // n one-ring residuals ring_i / l_i - 1
+  Eigen::VectorXd xc;   // x with its centroid moved to 0
+  energy::ChargeDerivatives charge;  // phi at I = |xc|^2 / n
   double f = 0;         // n * Eq. 4, charge in its pairwise (translation-free) form
   bool interior = false;
 };
@@ -217,7 +219,7 @@ class NewtonSolver {
       // the gradient in those directions; the usual decay brings it back once full steps pass.
       // (Ipopt keeps the shift at the smallest that gives the right inertia; on McGill snakes and
       // spectacles that meant hundreds of steps of alpha = 2^-9.)
-      if (alpha < kShortStep) shift_last = std::max(10.0 * shift_last, kShortStepShift);
+      if (alpha < kShortStep) shift_last = std::max(10.0 * shift_last, charge_curvature(pt));
       y += alpha * dy;
       z += alpha_z * dz;
       // Keep the bound multipliers within a factor 1e10 of their primal-dual estimate (Ipopt).
@@ -241,8 +243,10 @@ class NewtonSolver {
   static constexpr int kMaxCorrections = 4;  // Ipopt's max_soc
   static constexpr double kShiftDecrease = 3.0;  // Ipopt's kappa_w^-
   static constexpr double kShortStep = 0.1;
-  // The charge's curvature per dof in these units (f = n E): a shift of this size cancels it.
-  static constexpr double kShortStepShift = 1.0;
+
+  // The charge's (negative) curvature per dof in these units (f = n E), -2 phi'(I): a shift of
+  // this size cancels it.
+  static double charge_curvature(const Point& pt) { return -2.0 * pt.charge.d1; }
 
   struct Errors {
     double dual = 0, primal = 0, complementarity = 0, total = 0;
@@ -289,7 +293,9 @@ class NewtonSolver {
     pt.s = pt.vol.cwiseQuotient(vol0_) - lower_;
     pt.interior = (pt.s.array() > 0).all();
     pt.c = energy::sum_over_one_rings(T_, pt.vol, n_).cwiseQuotient(ring0_).array() - 1.0;
-    pt.f = n_ * (p_.charge_energy(centered(x)) + p_.spring_energy(x));
+    pt.xc = centered(x);
+    pt.charge = p_.charge_derivatives(pt.xc.squaredNorm() / n_);
+    pt.f = n_ * (pt.charge.value + p_.spring_energy(x));
     return pt;
   }
 
@@ -299,10 +305,10 @@ class NewtonSolver {
 
   // Gradient of f (= n * Eq. 4 with the pairwise charge).
   Eigen::VectorXd objective_gradient(const Point& pt) const {
+    // The springs do not see translations, so the centered state gives both their gradient and
+    // the pairwise charge's, 2 phi'(I) (x_i - mean).
     Eigen::VectorXd g = Eigen::VectorXd::Zero(3 * n_);
-    const Eigen::VectorXd xc = centered(pt.x);
-    p_.add_energy_gradient(pt.x, n_, g);  // charge part uses x, replaced next
-    g += pt.x - xc;                       // -x_i  ->  -(x_i - mean)
+    p_.add_energy_gradient(pt.xc, n_, g);
     return g;
   }
 
@@ -406,8 +412,10 @@ class NewtonSolver {
   // W + shift I in the dof rows, J in the multiplier rows, pinned dofs decoupled.
   void assemble(const Point& pt, const Eigen::VectorXd& y, const Eigen::VectorXd& z, double shift) {
     std::fill(values_.begin(), values_.end(), 0.0);
+    const double charge_diagonal = -charge_curvature(pt);  // charge: 2 phi'(I) I
     for (int i = 0; i < n_; ++i)
-      for (int a = 0; a < 3; ++a) values_[diag_slot(i, a, a)] += shift - 1.0;  // charge: -I
+      for (int a = 0; a < 3; ++a) values_[diag_slot(i, a, a)] += shift + charge_diagonal;
+    set_low_rank(pt);
     const Eigen::VectorXd& w = p_.edge_weights();
     const Eigen::VectorXd& r = p_.edge_rest_lengths();
     for (int e = 0; e < E_.rows(); ++e) {
@@ -463,24 +471,36 @@ class NewtonSolver {
     for (int s : pinned_diagonal_slots_) values_[s] = 1.0;
   }
 
-  // The charge's Hessian is -(I - 1 1^T / n) per coordinate; the factorized matrix K has only
-  // the sparse -I, so the exact matrix is K + U U^T with U the 3 columns 1 / sqrt(n) on the free
-  // dofs of each coordinate. Solves use Sherman-Morrison-Woodbury, the inertia Haynsworth's
-  // formula: neg(K + U U^T) = neg(K) + neg(-(I + U^T K^-1 U)) - 3.
-  void prepare_low_rank() {
-    low_rank_U_ = Eigen::MatrixXd::Zero(4 * n_, 3);
+  // The pairwise charge's Hessian (f units) is 2 phi' (I - 1 1^T / n) per coordinate plus
+  // (4 phi'' / n) xc xc^T; the factorized matrix K has only the sparse 2 phi' I, so the exact
+  // matrix is K + U U^T with U the 3 columns sqrt(-2 phi' / n) on the free dofs of each coordinate
+  // and, for the log charge (phi'' > 0), the column sqrt(4 phi'' / n) xc. Solves use
+  // Sherman-Morrison-Woodbury, the inertia Haynsworth's formula:
+  // neg(K + U U^T) = neg(K) + neg(-(I + U^T K^-1 U)) - rank(U).
+  void set_low_rank(const Point& pt) {
+    const int rank = pt.charge.d2 > 0 ? 4 : 3;
+    low_rank_U_ = Eigen::MatrixXd::Zero(4 * n_, rank);
+    const double per_coordinate = std::sqrt(charge_curvature(pt) / n_);
+    const double along_x = rank == 4 ? std::sqrt(4.0 * pt.charge.d2 / n_) : 0.0;
     for (int i = 0; i < n_; ++i)
       for (int c = 0; c < 3; ++c)
-        if (!pinned_[3 * i + c]) low_rank_U_(4 * i + c, c) = 1.0 / std::sqrt(static_cast<double>(n_));
-    low_rank_Z_.resize(4 * n_, 3);
-    for (int c = 0; c < 3; ++c) low_rank_Z_.col(c) = kkt_->solve(low_rank_U_.col(c));
-    low_rank_S_ = Eigen::Matrix3d::Identity() + low_rank_U_.transpose() * low_rank_Z_;
+        if (!pinned_[3 * i + c]) {
+          low_rank_U_(4 * i + c, c) = per_coordinate;
+          if (rank == 4) low_rank_U_(4 * i + c, 3) = along_x * pt.xc[3 * i + c];
+        }
+  }
+  void prepare_low_rank() {
+    const Eigen::Index rank = low_rank_U_.cols();
+    low_rank_Z_.resize(4 * n_, rank);
+    for (Eigen::Index c = 0; c < rank; ++c) low_rank_Z_.col(c) = kkt_->solve(low_rank_U_.col(c));
+    low_rank_S_ = Eigen::MatrixXd::Identity(rank, rank) + low_rank_U_.transpose() * low_rank_Z_;
   }
   // Also prepares the low-rank correction used by solve_kkt for this factorization.
   int negative_eigenvalues() {
     prepare_low_rank();
-    const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(low_rank_S_).eigenvalues();
-    return kkt_->negative_eigenvalues() + static_cast<int>((ev.array() > 0).count()) - 3;
+    const Eigen::VectorXd ev = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(low_rank_S_).eigenvalues();
+    return kkt_->negative_eigenvalues() + static_cast<int>((ev.array() > 0).count()) -
+           static_cast<int>(low_rank_U_.cols());
   }
   Eigen::VectorXd kkt_times(const Eigen::VectorXd& u) const {
     Eigen::VectorXd out = low_rank_U_ * (low_rank_U_.transpose() * u);
@@ -512,8 +532,7 @@ class NewtonSolver {
   std::vector<double> values_;
   std::vector<int> rows_, cols_;
   std::unique_ptr<SymmetricIndefiniteSolver> kkt_;
-  Eigen::MatrixXd low_rank_U_, low_rank_Z_;
-  Eigen::Matrix3d low_rank_S_;
+  Eigen::MatrixXd low_rank_U_, low_rank_Z_, low_rank_S_;
 };
 
 }  // namespace
