@@ -8,6 +8,8 @@
 # Usage: scripts/table1.sh [--jobs J] [--samples N (A's farthest-point samples, default 1000)]
 #                          [--cached-only (no new unfolding: models without a pose are counted missing)]
 #                          [--solver ipopt|newton (for poses not cached yet; the default is unfold's)]
+#                          [--charge log (the log charge term; poses cached in build/table1-log/ and
+#                           build/scape-poses-log/)]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/lib/canonical_poses.sh
@@ -18,23 +20,28 @@ jobs=2
 samples=1000
 cached_only=0
 solver_options=()
+root=build/table1
+scape_dir=build/scape-poses
 while [ $# -gt 0 ]; do
   case "$1" in
     --jobs) jobs=$2; shift 2 ;;
     --samples) samples=$2; shift 2 ;;
     --cached-only) cached_only=1; shift ;;
-    --solver) solver_options=(--solver "$2"); shift 2 ;;
-    *) echo "usage: $0 [--jobs J] [--samples N] [--cached-only] [--solver ipopt|newton]" >&2; exit 2 ;;
+    --solver) solver_options+=(--solver "$2"); shift 2 ;;
+    --charge)
+      [ "$2" = log ] || { echo "$0: --charge takes log (linear is the default)" >&2; exit 2; }
+      solver_options+=(--charge log); root=build/table1-log; scape_dir=build/scape-poses-log; shift 2 ;;
+    *) echo "usage: $0 [--jobs J] [--samples N] [--cached-only] [--solver ipopt|newton] [--charge log]" >&2; exit 2 ;;
   esac
 done
-list=build/table1/models.tsv
-mkdir -p build/table1/watertight build/table1/glasses-alpha20000 build/table1/mcgill
+list=$root/models.tsv
+mkdir -p $root/watertight $root/glasses-alpha20000 $root/mcgill
 : > "$list"
 first5() { awk -F'\t' -v c="$2" '$2 == c { print $1 }' "$1" | head -5; }
 wt=(); gl=(); mc=(); sc=()
 for class in glasses ant chair octopus table fish spring armadillo fourleg; do
   column=$class; [ "$class" = spring ] && column=rope
-  dir=build/table1/watertight; [ "$class" = glasses ] && dir=build/table1/glasses-alpha20000
+  dir=$root/watertight; [ "$class" = glasses ] && dir=$root/glasses-alpha20000
   for f in $(first5 "$data/watertight/labels.tsv" "$class"); do
     if [ "$class" = glasses ]; then gl+=("$data/watertight/$f.xz"); else wt+=("$data/watertight/$f.xz"); fi
     printf '%s\t%s\t%s\n' "$column" "$data/watertight/$f.xz" "$dir/${f%.*}.off" >> "$list"
@@ -42,19 +49,19 @@ for class in glasses ant chair octopus table fish spring armadillo fourleg; do
 done
 for p in 000 001 002 003 004; do
   sc+=("$data/scape/mesh$p.off.xz")
-  printf 'SCAPE\t%s\t%s\n' "$data/scape/mesh$p.off.xz" "build/scape-poses/mesh$p.off" >> "$list"
+  printf 'SCAPE\t%s\t%s\n' "$data/scape/mesh$p.off.xz" "$scape_dir/mesh$p.off" >> "$list"
 done
 for f in $(first5 "$data/mcgill_articulated/labels.tsv" hands); do
   mc+=("$data/mcgill_articulated/$f.xz")
-  printf 'hand\t%s\t%s\n' "$data/mcgill_articulated/$f.xz" "build/table1/mcgill/${f%.*}.off" >> "$list"
+  printf 'hand\t%s\t%s\n' "$data/mcgill_articulated/$f.xz" "$root/mcgill/${f%.*}.off" >> "$list"
 done
 if [ "$cached_only" = 0 ]; then
 POSE_OPTIONS=("${solver_options[@]}")
-make_canonical_poses unfold "$jobs" build/table1/watertight "${wt[@]}"
+make_canonical_poses unfold "$jobs" $root/watertight "${wt[@]}"
 POSE_OPTIONS=("${solver_options[@]}" --alpha 20000)
-make_canonical_poses unfold "$jobs" build/table1/glasses-alpha20000 "${gl[@]}"
+make_canonical_poses unfold "$jobs" $root/glasses-alpha20000 "${gl[@]}"
 POSE_OPTIONS=("${solver_options[@]}")
-make_canonical_poses unfold "$jobs" build/scape-poses "${sc[@]}"
-make_canonical_poses unfold "$jobs" build/table1/mcgill "${mc[@]}"
+make_canonical_poses unfold "$jobs" $scape_dir "${sc[@]}"
+make_canonical_poses unfold "$jobs" $root/mcgill "${mc[@]}"
 fi
 build/paper_table1 --models "$list" --samples "$samples"
