@@ -59,7 +59,6 @@ nlohmann::json index_settings_json(const IndexSettings& s) {
   // Only when used, so databases indexed before the options existed keep their settings text.
   if (s.pose.method == "unfold" && o.charge != energy::ChargeForm::linear)
     j["charge"] = energy::charge_form_name(o.charge);
-  if (s.pose.method == "unfold" && o.continuation > 0) j["continuation"] = o.continuation;
   if (s.pose.virtual_edges > 0) {
     j["virtual_edges"] = s.pose.virtual_edges;
     j["noise_seed"] = s.pose.noise_seed;
@@ -93,7 +92,6 @@ IndexSettings index_settings_from_json(const nlohmann::json& j, const std::strin
       if (charge != "log") throw Error(context, fmt::format("unknown charge form '{}'", charge));
       o.charge = energy::ChargeForm::log;
     }
-    if (j.contains("continuation")) o.continuation = j.at("continuation").get<double>();
     if (j.contains("virtual_edges")) {
       s.pose.virtual_edges = j.at("virtual_edges").get<int>();
       s.pose.noise_seed = j.at("noise_seed").get<std::uint64_t>();

@@ -25,7 +25,7 @@ struct PoseSettings {
   bool solver_progress = true;
 };
 
-/// --alpha, --charge, --continuation, --solver, --max-iterations, --tolerance, --quality, --max-tet-volume, --repair, --no-repair,
+/// --alpha, --charge, --solver, --max-iterations, --tolerance, --quality, --max-tet-volume, --repair, --no-repair,
 /// --virtual-edges, --noise-seed.
 void add_pose_options(CLI::App& cmd, PoseSettings& settings);
 

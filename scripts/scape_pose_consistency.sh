@@ -2,7 +2,7 @@
 # Pose consistency (Sec. 4.2): canonical poses of SCAPE mesh000..mesh009 (or the poses given as
 # NNN arguments), per pair the aligned RMS distance / sqrt(area) of the original poses and of
 # their canonical poses, and the means. Canonical poses are cached in build/scape-poses[-METHOD]/
-# and computed only when missing.
+# (with extra pose options: build/scape-poses-OPTIONS/) and computed only when missing.
 # Usage: scripts/scape_pose_consistency.sh [--jobs J] [--method unfold|cmds|lsmds|lmds] [NNN ...]
 #                                          [-- extra unfold pose options]
 set -euo pipefail
@@ -24,6 +24,10 @@ while [ $# -gt 0 ]; do
 done
 [ ${#poses[@]} -gt 0 ] || poses=(000 001 002 003 004 005 006 007 008 009)
 out=$(canonical_poses_dir "$method")
+# Extra pose options get their own cache: build/scape-poses-OPTIONS (e.g. -solver-newton-continuation-0.5).
+if [ ${#POSE_OPTIONS[@]} -gt 0 ]; then
+  out="$out$(printf '%s' "${POSE_OPTIONS[*]}" | tr -s ' ' '-' | tr -cd 'A-Za-z0-9._-' | sed 's/^-*/-/; s/--*/-/g')"
+fi
 orig=(); canon=()
 for p in "${poses[@]}"; do orig+=("$data/mesh$p.off.xz"); canon+=("$out/mesh$p.off"); done
 make_canonical_poses "$method" "$jobs" "$out" "${orig[@]}"

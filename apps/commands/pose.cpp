@@ -26,11 +26,6 @@ void add_pose_options(CLI::App& cmd, PoseSettings& s) {
       ->transform(CLI::CheckedTransformer(std::map<std::string, energy::ChargeForm>{
           {"linear", energy::ChargeForm::linear}, {"log", energy::ChargeForm::log}}))
       ->capture_default_str();
-  cmd.add_option("--continuation", o.continuation,
-                 "continuation in alpha: solve first with alpha times this (softer springs, limbs unfold further), "
-                 "then at alpha from there (0 = off)")
-      ->capture_default_str()
-      ->check(CLI::Range(0.0, 0.99));
   cmd.add_option("--solver", o.solver,
                  "solver: newton (primal-dual interior-point Newton written for this problem) or ipopt (general-purpose interior point, the reference)")
       ->capture_default_str()
@@ -96,11 +91,6 @@ nlohmann::json pose_report(const std::string& input, const PoseSettings& s, cons
   j["iterations"] = r.solve.iterations;
   if (r.solve.factorizations > 0) j["factorizations"] = r.solve.factorizations;
   j["converged"] = r.solve.converged;
-  if (s.options.continuation > 0)
-    j["continuation"] = {{"alpha", s.options.alpha * s.options.continuation},
-                         {"iterations", r.continuation.iterations},
-                         {"converged", r.continuation.converged},
-                         {"energy", r.continuation.energy_final}};
   j["status"] = r.solve.status;
   j["tolerances"] = {{"optimality", s.options.solve.optimality_tolerance},
                      {"constraint", s.options.solve.constraint_tolerance}};

@@ -58,27 +58,10 @@ CanonicalPoseResult canonical_pose(const Eigen::MatrixXd& V, const Eigen::Matrix
     virtual_edges.conservativeResize(virtual_edges.rows() + 1, 2);
     virtual_edges.row(virtual_edges.rows() - 1) << compact[a], compact[b];
   }
-  if (options.continuation < 0 || options.continuation >= 1)
-    throw Error(fmt::format("continuation must be in [0, 1), got {}", options.continuation));
-  auto solve = [&](const energy::UnfoldingProblem& problem, const SolveOptions& o) {
-    return options.solver == "newton" ? solve_with_newton(problem, o) : solve_with_ipopt(problem, o);
-  };
   const energy::UnfoldingProblem problem(V_used, T_used, options.alpha, virtual_edges, options.charge);
   t0 = std::chrono::steady_clock::now();
-  if (options.continuation > 0) {
-    const energy::UnfoldingProblem soft(V_used, T_used, options.alpha * options.continuation, virtual_edges,
-                                        options.charge);
-    out.continuation = solve(soft, options.solve);
-    SolveOptions from_soft = options.solve;
-    from_soft.initial = out.continuation.x;
-    out.solve = solve(problem, from_soft);
-    out.solve.energy_initial = problem.energy(problem.rest_dofs());
-    out.solve.iterations += out.continuation.iterations;
-    out.solve.factorizations += out.continuation.factorizations;
-    out.solve.seconds += out.continuation.seconds;
-  } else {
-    out.solve = solve(problem, options.solve);
-  }
+  if (options.solver == "newton") out.solve = solve_with_newton(problem, options.solve);
+  else out.solve = solve_with_ipopt(problem, options.solve);
   out.seconds_solve = seconds_since(t0);
   const auto report = problem.check_constraints(out.solve.x);
   out.max_relative_volume_error = report.max_relative_volume_error;

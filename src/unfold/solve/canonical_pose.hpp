@@ -13,10 +13,6 @@ namespace unfold::solve {
 struct CanonicalPoseOptions {
   double alpha = 5000.0;  ///< edge-spring weight of Eq. 4 (the paper's default)
   energy::ChargeForm charge = energy::ChargeForm::linear;  ///< form of the charge term
-  /// Continuation in alpha (0 = off): first solve with alpha * continuation (softer springs,
-  /// limbs unfold further), then solve the actual problem from that state. The result is still a
-  /// solution of the problem at alpha; only the path to it differs.
-  double continuation = 0;
   std::string solver = "ipopt";
   tet::TetrahedralizeOptions tet;
   SolveOptions solve;
@@ -33,9 +29,7 @@ struct CanonicalPoseResult {
   double max_repair_displacement = 0;
   int repaired_vertices = 0;
   int vertices_outside_tets = 0;  ///< surface vertices in no tet: left where they were
-  SolveResult solve;        ///< the solve at alpha (iterations, factorizations and seconds of both
-                            ///< stages with continuation)
-  SolveResult continuation;  ///< the first stage (empty x without continuation)
+  SolveResult solve;
   double max_relative_volume_error = 0, min_tet_volume_over_eps = 0;
   int inverted_tets = 0;
   double stretch_percent = 0;  ///< Eq. 7 with edge-graph geodesics

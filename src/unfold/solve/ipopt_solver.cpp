@@ -67,9 +67,8 @@ class UnfoldingTnlp final : public Ipopt::TNLP {
   bool get_starting_point(Index n, bool init_x, Number* x, bool init_z, Number*, Number*, Index, bool init_lambda,
                           Number*) override {
     if (init_z || init_lambda) return false;
-    const Eigen::VectorXd& start = o_.initial.size() > 0 ? o_.initial : p_.rest_dofs();
-    Eigen::Map<Eigen::VectorXd>(x, 3 * n_) = start;
-    if (moment_) x[3 * n_] = start.squaredNorm() / n_;
+    Eigen::Map<Eigen::VectorXd>(x, 3 * n_) = p_.rest_dofs();
+    if (moment_) x[3 * n_] = p_.rest_dofs().squaredNorm() / n_;
     return true;
   }
 
@@ -301,7 +300,7 @@ SolveResult solve_with_ipopt(const energy::UnfoldingProblem& problem, const Solv
   app->Options()->SetStringValue("mu_strategy", "adaptive");
   if (app->Initialize() != Ipopt::Solve_Succeeded) throw Error("ipopt failed to initialize");
   const auto start = std::chrono::steady_clock::now();
-  tnlp->result.energy_initial = problem.energy(options.initial.size() > 0 ? options.initial : problem.rest_dofs());
+  tnlp->result.energy_initial = problem.energy(problem.rest_dofs());
   const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(tnlp);
   SolveResult result = tnlp->result;
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -57,9 +57,9 @@ class NewtonSolver {
   SolveResult run() {
     const auto start = Clock::now();
     SolveResult result;
-    Point pt = evaluate(centered(o_.initial.size() > 0 ? o_.initial : p_.rest_dofs()));
+    Point pt = evaluate(centered(p_.rest_dofs()));
     result.energy_initial = p_.energy(pt.x);
-    if (!pt.interior) throw Error("the starting state violates Eq. 6");
+    if (!pt.interior) throw Error("the rest state violates Eq. 6");
     Eigen::VectorXd y = Eigen::VectorXd::Zero(n_);
     double mu = kInitialBarrier;
     Eigen::VectorXd z = mu * pt.s.cwiseInverse();

@@ -24,8 +24,6 @@ struct SolveOptions {
   int verbosity = 0;
   /// Called after every iteration; return false to stop.
   std::function<bool(const IterationInfo&)> on_iteration;
-  /// Starting state (normalized dofs, 3n) satisfying Eqs. 5 and 6; empty = the rest state.
-  Eigen::VectorXd initial;
 };
 
 struct SolveResult {
