@@ -3,26 +3,34 @@
 # MDS baselines, beside the paper's numbers. Indexes ../shared/data/mcgill_articulated once per
 # method into build/retrieval/mcgill-METHOD.db (resumable: a re-run skips what is indexed), then
 # runs `unfold benchmark` on each. Usage: scripts/retrieval_mcgill.sh [--jobs N] [--methods "unfold lsmds cmds"]
-# [--match cmbof|corr]. UNFOLD_BIN overrides the executable (default build/unfold).
+# [--match cmbof|corr] [--charge log (our method with the log charge term: build/retrieval/mcgill-unfold-log.db)].
+# UNFOLD_BIN overrides the executable (default build/unfold).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=2
 methods="unfold lsmds cmds"
 match=cmbof
+charge=linear
 while [ $# -gt 0 ]; do
   case $1 in
     --jobs) jobs=$2; shift 2 ;;
     --methods) methods=$2; shift 2 ;;
     --match) match=$2; shift 2 ;;
-    *) echo "usage: $0 [--jobs N] [--methods LIST] [--match cmbof|corr]" >&2; exit 2 ;;
+    --charge) charge=$2; shift 2 ;;
+    *) echo "usage: $0 [--jobs N] [--methods LIST] [--match cmbof|corr] [--charge log]" >&2; exit 2 ;;
   esac
 done
+[ "$charge" = linear ] || [ "$charge" = log ] || { echo "$0: --charge takes linear or log" >&2; exit 2; }
 source scripts/lib/retrieval.sh
 mcgill_setup
+# db: the database stem of a method (our method with the log charge has its own).
+db() { if [ "$1" = unfold ] && [ "$charge" = log ]; then echo unfold-log; else echo "$1"; fi; }
 for m in $methods; do
-  "$bin" index -q "${files[@]}" --db "$out/mcgill-$m.db" --labels "$data/labels.tsv" --method "$m" --jobs "$jobs" \
-    --report "$out/mcgill-$m-index.json"
-  "$bin" benchmark -q --db "$out/mcgill-$m.db" --match "$match" --out "$out/mcgill-$m-$match" --name "$m" --json > /dev/null
+  extra=(); [ "$m" = unfold ] && extra=(--charge "$charge")
+  "$bin" index -q "${files[@]}" --db "$out/mcgill-$(db "$m").db" --labels "$data/labels.tsv" --method "$m" \
+    --jobs "$jobs" --report "$out/mcgill-$(db "$m")-index.json" "${extra[@]}"
+  "$bin" benchmark -q --db "$out/mcgill-$(db "$m").db" --match "$match" --out "$out/mcgill-$(db "$m")-$match" \
+    --name "$m" --json > /dev/null
 done
 
 paper() {  # NN 1-tier 2-tier of Table IV (CM-BOF only: the paper has no McGill table for Eq. 10)
@@ -31,13 +39,13 @@ paper() {  # NN 1-tier 2-tier of Table IV (CM-BOF only: the paper has no McGill 
     unfold) echo "99.7 92.1 98.6" ;; lsmds) echo "98.1 80.9 86.9" ;; cmds) echo "95.2 75.1 80.9" ;; *) echo "- - -" ;;
   esac
 }
-name() { case $1 in unfold) echo "Our method" ;; lsmds) echo "Least-squares MDS" ;; cmds) echo "Classical MDS" ;; *) echo "$1" ;; esac; }
+name() { case $1 in unfold) [ "$charge" = log ] && echo "Ours (log charge)" || echo "Our method" ;; lsmds) echo "Least-squares MDS" ;; cmds) echo "Classical MDS" ;; *) echo "$1" ;; esac; }
 echo "Table IV (McGill, $match): ours vs paper"
 printf '| %-18s | %6s | %6s | %6s | %6s | %6s | %6s | %8s | %8s | %8s | %6s |\n' method models NN 1-tier 2-tier E DCG "paper NN" "paper 1t" "paper 2t" failed
 printf '|%s|\n' "--------------------|--------|--------|--------|--------|--------|--------|----------|----------|----------|--------"
 for m in $methods; do
   read -r pnn pft pst <<< "$(paper "$m")"
-  python3 - "$out/mcgill-$m-$match/metrics.json" "$out/mcgill-$m-index.json" "$(name "$m")" "$pnn" "$pft" "$pst" <<'PY'
+  python3 - "$out/mcgill-$(db "$m")-$match/metrics.json" "$out/mcgill-$(db "$m")-index.json" "$(name "$m")" "$pnn" "$pft" "$pst" <<'PY'
 import json, sys
 m = json.load(open(sys.argv[1])); idx = json.load(open(sys.argv[2]))
 failed = m.get("failed_left_out", idx.get("failed", 0))
