@@ -10,6 +10,9 @@ namespace unfold::cli {
 
 // Bumped whenever the descriptor computation changes, so old databases are not mixed with new.
 static constexpr const char* kDescriptorVersion = "cmbof-1: 66 views of 256 x 256 depth, OpenCV SIFT";
+// Bumped whenever a solver change moves the canonical poses it returns (another iterate, another
+// minimum), for the same reason: a database's poses come from one solver revision.
+static constexpr const char* kSolverRevision = "2: newton short-step shift, log charge option";
 
 io::SurfaceMesh read_indexed_surface(const std::string& input, const IndexSettings& settings, int* input_vertices) {
   io::SurfaceMesh mesh = io::read_surface(input);
@@ -47,6 +50,7 @@ nlohmann::json index_settings_json(const IndexSettings& s) {
   if (s.pose.method == "unfold") {
     j["alpha"] = o.alpha;
     j["solver"] = o.solver;
+    j["solver_revision"] = kSolverRevision;
     j["max_iterations"] = o.solve.max_iterations;
     j["tolerance"] = o.solve.optimality_tolerance;
     j["quality"] = o.tet.quality;
@@ -76,6 +80,11 @@ IndexSettings index_settings_from_json(const nlohmann::json& j, const std::strin
                                        j.at("descriptor").get<std::string>(), kDescriptorVersion));
     auto& o = s.pose.options;
     if (s.pose.method == "unfold") {
+      const std::string revision = j.contains("solver_revision") ? j.at("solver_revision").get<std::string>()
+                                                                 : "1 (not recorded)";
+      if (revision != kSolverRevision)
+        throw Error(context, fmt::format("canonical poses from solver revision '{}', this unfold has '{}'; re-index",
+                                         revision, kSolverRevision));
       o.alpha = j.at("alpha").get<double>();
       o.solver = j.at("solver").get<std::string>();
       o.solve.max_iterations = j.at("max_iterations").get<int>();

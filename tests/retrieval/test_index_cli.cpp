@@ -11,6 +11,8 @@
 #include <fstream>
 #include <thread>
 
+#include <nlohmann/json.hpp>
+
 #include "test_helpers.hpp"
 #include "unfold/common/error.hpp"
 #include "unfold/example/articulated_shape.hpp"
@@ -185,6 +187,19 @@ TEST(IndexCli, BadUsesFailWithOneLine) {
   std::string out = run_command(index_command(c, db, "--alpha 100"), status);
   EXPECT_NE(status, 0);
   EXPECT_NE(out.find("unfold: error: " + db.string() + ": indexed with other settings"), std::string::npos) << out;
+  // Poses from an older solver revision (here: one from before revisions were recorded) are not
+  // matched against queries posed by this one.
+  {
+    ShapeDatabase d = ShapeDatabase::open(db, ShapeDatabase::Mode::read_write_create);
+    nlohmann::json settings = nlohmann::json::parse(*d.meta("index_settings"));
+    ASSERT_EQ(settings.erase("solver_revision"), 1u) << settings.dump();
+    d.set_meta("index_settings", settings.dump());
+  }
+  out = run_command(cli + " query " + c.files[0] + " --db " + db.string(), status);
+  EXPECT_NE(status, 0);
+  EXPECT_NE(out.find("unfold: error: " + db.string() + ": canonical poses from solver revision '1 (not recorded)'"),
+            std::string::npos)
+      << out;
   // Missing database for query and benchmark.
   out = run_command(cli + " query " + c.files[0] + " --db " + (c.dir / "none.db").string(), status);
   EXPECT_NE(status, 0);
