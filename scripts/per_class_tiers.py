@@ -1,0 +1,45 @@
+#!/usr/bin/env python3
+"""First tier per class of `unfold benchmark` outputs, side by side.
+
+Usage: scripts/per_class_tiers.py DIR_A [DIR_B ...]
+Each DIR is an `unfold benchmark --out` folder (models.tsv, distances.matrix: N x N little-endian
+float32). Prints one row per class (sorted by the first folder's value) with the first tier in
+percent (the query itself excluded, as the benchmark does) for every folder, and the change from
+the first folder to the last.
+"""
+import struct
+import sys
+
+
+def first_tier_per_class(folder):
+    with open(folder + "/models.tsv") as f:
+        classes = [line.rstrip("\n").split("\t")[2] for line in f][1:]
+    n = len(classes)
+    with open(folder + "/distances.matrix", "rb") as f:
+        d = struct.unpack("<%df" % (n * n), f.read())
+    tiers = {}
+    for i in range(n):
+        ranked = sorted((d[i * n + j], j) for j in range(n) if j != i)
+        k = classes.count(classes[i]) - 1
+        if k == 0:
+            continue
+        hits = sum(1 for _, j in ranked[:k] if classes[j] == classes[i])
+        tiers.setdefault(classes[i], []).append(hits / k)
+    return {c: 100.0 * sum(v) / len(v) for c, v in tiers.items()}
+
+
+def main():
+    if len(sys.argv) < 2:
+        sys.exit(__doc__)
+    tables = [first_tier_per_class(folder) for folder in sys.argv[1:]]
+    print("%-12s" % "class" + "".join(" %8s" % ("run %d" % (i + 1)) for i in range(len(tables))) +
+          ("   change" if len(tables) > 1 else ""))
+    for c in sorted(tables[0], key=lambda c: -tables[0][c]):
+        row = "%-12s" % c + "".join(" %8.1f" % t.get(c, float("nan")) for t in tables)
+        if len(tables) > 1:
+            row += " %+8.1f" % (tables[-1].get(c, float("nan")) - tables[0][c])
+        print(row)
+
+
+if __name__ == "__main__":
+    main()
