@@ -2,7 +2,6 @@
 #include <fmt/format.h>
 
 #include <chrono>
-#include <map>
 
 #include "cli_common.hpp"
 #include "pose_settings.hpp"
@@ -20,12 +19,16 @@ void add_pose_options(CLI::App& cmd, PoseSettings& s) {
   cmd.add_option("--alpha", o.alpha, "edge-spring weight of Eq. 4 (larger keeps details stiffer, stretches less)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  cmd.add_option("--charge", o.charge,
-                 "charge term of Eq. 4: linear (the paper's springs, normalized by the rest volume) or log "
-                 "(normalized by the pose's own size, so thin and coiled shapes stretch like compact ones)")
-      ->transform(CLI::CheckedTransformer(std::map<std::string, energy::ChargeForm>{
-          {"linear", energy::ChargeForm::linear}, {"log", energy::ChargeForm::log}}))
-      ->capture_default_str();
+  cmd.add_option_function<std::string>(
+         "--charge",
+         [&o](const std::string& name) {
+           o.charge = name == "log" ? energy::ChargeForm::log : energy::ChargeForm::linear;
+         },
+         "charge term of Eq. 4: linear (the paper's springs, normalized by the rest volume) or log "
+                 "(normalized by the pose's own size, so how much a shape stretches depends far less on how thin it "
+                 "is)")
+      ->check(CLI::IsMember({"linear", "log"}))
+      ->default_str("linear");
   cmd.add_option("--solver", o.solver,
                  "solver: newton (primal-dual interior-point Newton written for this problem) or ipopt (general-purpose interior point, the reference)")
       ->capture_default_str()
