@@ -98,8 +98,9 @@ IndexSettings index_settings_from_json(const nlohmann::json& j, const std::strin
     }
     if (j.contains("charge")) {
       const std::string charge = j.at("charge").get<std::string>();
-      if (charge != "log") throw Error(context, fmt::format("unknown charge form '{}'", charge));
-      o.charge = energy::ChargeForm::log;
+      const auto form = energy::charge_form_from_name(charge);
+      if (!form) throw Error(context, fmt::format("unknown charge form '{}'", charge));
+      o.charge = *form;
     }
     if (j.contains("virtual_edges")) {
       s.pose.virtual_edges = j.at("virtual_edges").get<int>();

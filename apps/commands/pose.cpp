@@ -20,14 +20,10 @@ void add_pose_options(CLI::App& cmd, PoseSettings& s) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   cmd.add_option_function<std::string>(
-         "--charge",
-         [&o](const std::string& name) {
-           o.charge = name == "log" ? energy::ChargeForm::log : energy::ChargeForm::linear;
-         },
-         "charge term of Eq. 4: linear (the paper's springs, normalized by the rest volume) or log "
-                 "(normalized by the pose's own size, so how much a shape stretches depends far less on how thin it "
-                 "is)")
-      ->check(CLI::IsMember({"linear", "log"}))
+         "--charge", [&o](const std::string& name) { o.charge = *energy::charge_form_from_name(name); },
+         "charge term of Eq. 4: linear (the paper's springs, normalized by the rest volume) or log (normalized "
+         "by the pose's own size, so how much a shape stretches depends far less on how thin it is)")
+      ->check(CLI::IsMember({"linear", "log"}))  // checked before the function runs
       ->default_str("linear");
   cmd.add_option("--solver", o.solver,
                  "solver: newton (primal-dual interior-point Newton written for this problem) or ipopt (general-purpose interior point, the reference)")

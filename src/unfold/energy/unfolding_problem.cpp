@@ -12,6 +12,12 @@ namespace unfold::energy {
 
 const char* charge_form_name(ChargeForm form) { return form == ChargeForm::log ? "log" : "linear"; }
 
+std::optional<ChargeForm> charge_form_from_name(std::string_view name) {
+  for (ChargeForm form : {ChargeForm::linear, ChargeForm::log})
+    if (name == charge_form_name(form)) return form;
+  return std::nullopt;
+}
+
 double alpha_calibration(ChargeForm form) {
   return form == ChargeForm::log ? kAlphaCalibrationLog : kAlphaCalibration;
 }

@@ -22,6 +22,8 @@
 // leaves both terms' magnitudes unchanged. kappa (kAlphaCalibration) is fixed once so that the
 // paper's default alpha = 5000 stretches SCAPE mesh000 by about Table I's 14 %.
 #include <Eigen/Core>
+#include <optional>
+#include <string_view>
 #include <vector>
 
 namespace unfold::energy {
@@ -40,6 +42,8 @@ inline constexpr double kAlphaCalibrationLog = 0.08 / 2.4217;
 enum class ChargeForm { linear, log };
 /// "linear" or "log".
 const char* charge_form_name(ChargeForm form);
+/// The form named "linear" or "log"; nullopt for any other name.
+std::optional<ChargeForm> charge_form_from_name(std::string_view name);
 /// kAlphaCalibration or kAlphaCalibrationLog.
 double alpha_calibration(ChargeForm form);
 

@@ -104,6 +104,7 @@ class NewtonSolver {
       Eigen::VectorXd dx, dy;
       double shift = 0;
       bool step_ok = false;
+      set_low_rank(pt);  // the charge's dense part depends on the point only, not on the shift
       for (int attempt = 0; attempt < 30 && !step_ok; ++attempt) {
         // Start from a third of the last working shift (0 once it has decayed), then grow it.
         if (attempt == 0) {
@@ -415,7 +416,6 @@ class NewtonSolver {
     const double charge_diagonal = -charge_curvature(pt);  // charge: 2 phi'(I) I
     for (int i = 0; i < n_; ++i)
       for (int a = 0; a < 3; ++a) values_[diag_slot(i, a, a)] += shift + charge_diagonal;
-    set_low_rank(pt);
     const Eigen::VectorXd& w = p_.edge_weights();
     const Eigen::VectorXd& r = p_.edge_rest_lengths();
     for (int e = 0; e < E_.rows(); ++e) {
