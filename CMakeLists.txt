@@ -35,6 +35,8 @@ find_package(SQLite3 REQUIRED)
 # OpenCV: SIFT features and k-means for CM-BOF. Debian's -dev packages of the individual modules
 # ship no CMake config (that comes with the libopencv-dev meta package), so find the parts.
 find_path(OPENCV_INCLUDE_DIR opencv2/features2d.hpp PATH_SUFFIXES opencv4 REQUIRED)
+# Spectra (libspectra-dev, header-only): Lanczos eigenpairs of the Laplacian for heat kernel signatures.
+find_path(SPECTRA_INCLUDE_DIR Spectra/SymEigsShiftSolver.h REQUIRED)
 foreach(module core imgproc flann features2d)
   find_library(OPENCV_${module}_LIBRARY NAMES opencv_${module} REQUIRED)
   list(APPEND OPENCV_LIBRARIES ${OPENCV_${module}_LIBRARY})
@@ -43,7 +45,7 @@ endforeach()
 # The library: every .cpp under src/unfold, one stage per folder.
 file(GLOB_RECURSE UNFOLD_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/unfold/*.cpp)
 add_library(unfold_lib STATIC ${UNFOLD_SOURCES})
-target_include_directories(unfold_lib PUBLIC ${CMAKE_SOURCE_DIR}/src ${TETGEN_INCLUDE_DIR} ${CHOLMOD_INCLUDE_DIR} ${MUMPS_INCLUDE_DIR} ${OPENCV_INCLUDE_DIR})
+target_include_directories(unfold_lib PUBLIC ${CMAKE_SOURCE_DIR}/src ${TETGEN_INCLUDE_DIR} ${CHOLMOD_INCLUDE_DIR} ${MUMPS_INCLUDE_DIR} ${OPENCV_INCLUDE_DIR} ${SPECTRA_INCLUDE_DIR})
 target_compile_definitions(unfold_lib PUBLIC TETLIBRARY CGAL_DISABLE_ROUNDING_MATH_CHECK=ON)
 target_link_libraries(unfold_lib PUBLIC
   Eigen3::Eigen CGAL::CGAL TBB::tbb fmt::fmt nlohmann_json::nlohmann_json

@@ -10,7 +10,7 @@ PACKAGES=(
   libnanoflann-dev libtbb-dev libcli11-dev nlohmann-json3-dev libfmt-dev
   libsqlite3-dev libssl-dev libpng-dev
   libopencv-core-dev libopencv-imgproc-dev libopencv-flann-dev libopencv-features2d-dev zlib1g-dev liblzma-dev
-  libgtest-dev libgmock-dev libbenchmark-dev xz-utils
+  libgtest-dev libgmock-dev libbenchmark-dev xz-utils libspectra-dev
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -5,10 +5,7 @@
 #include <filesystem>
 
 #include "cli_common.hpp"
-#include "unfold/io/mesh_io.hpp"
-#include "unfold/render/plot.hpp"
-#include "unfold/render/render.hpp"
-#include "unfold/retrieval/retrieval_metrics.hpp"
+#include "unfold/retrieval/benchmark_report.hpp"
 #include "unfold/retrieval/shape_matching.hpp"
 
 namespace unfold::cli {
@@ -45,9 +42,6 @@ void add_benchmark_command(CLI::App& app) {
     for (const auto& l : shapes.labels) unlabelled += l.empty();
     if (unlabelled == n) throw Error(args->db, "no shape has a class label (index with --labels)");
     if (unlabelled > 0) warn(fmt::format("{}: {} shapes have no class label (never relevant, not queries)", args->db, unlabelled));
-    std::filesystem::create_directories(args->out);
-    const std::filesystem::path out(args->out);
-
     const auto start = std::chrono::steady_clock::now();
     bool progress_open = false;
     const Eigen::MatrixXf D = retrieval::distance_matrix(shapes.descriptors, matcher, [&](std::int64_t done, std::int64_t total) {
@@ -59,34 +53,13 @@ void add_benchmark_command(CLI::App& app) {
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     retrieval::RetrievalOptions options;
     options.min_class_size = args->min_class_size;
-    const retrieval::RetrievalEvaluation e = retrieval::evaluate_retrieval(D, shapes.labels, options);
-
-    retrieval::write_distance_matrix(out / "distances.matrix", D);
-    std::string models = "index\tfile\tclass\n", ranks = "query\tfile\tclass\tranked_indices\n";
-    for (int i = 0; i < n; ++i) {
-      models += fmt::format("{}\t{}\t{}\n", i, shapes.names[i], shapes.labels[i]);
-      ranks += fmt::format("{}\t{}\t{}\t{}\n", i, shapes.names[i], shapes.labels[i], fmt::join(e.ranks[i], " "));
-    }
-    io::write_file_atomic(out / "models.tsv", models);
-    io::write_file_atomic(out / "ranks.tsv", ranks);
-    std::string pr = "recall\tprecision\tqueries\n";
-    render::PrCurve curve;
-    curve.name = args->name.empty() ? std::filesystem::path(args->db).stem().string() : args->name;
-    for (std::size_t l = 0; l < e.recall.size(); ++l) {
-      pr += fmt::format("{:.2f}\t{:.6f}\t{}\n", e.recall[l], e.precision[l], e.recall_queries[l]);
-      if (e.recall_queries[l] > 0) {
-        curve.recall.push_back(e.recall[l]);
-        curve.precision.push_back(e.precision[l]);
-      }
-    }
-    io::write_file_atomic(out / "precision_recall.csv", pr);
-    if (!curve.recall.empty()) render::write_png(out / "precision_recall.png", render::render_precision_recall_plot({curve}));
-    const auto& a = e.average;
-    const nlohmann::json metrics = {{"NN", a.nn},           {"FT", a.first_tier}, {"ST", a.second_tier},
-                                    {"E", a.e_measure},     {"DCG", a.dcg},       {"models", n},
-                                    {"queries", e.queries.size()}, {"failed_left_out", shapes.failed}, {"match", args->match}, {"db", args->db},
-                                    {"seconds_matching", seconds}};
-    write_json((out / "metrics.json").string(), metrics);
+    const std::string curve_name = args->name.empty() ? std::filesystem::path(args->db).stem().string() : args->name;
+    const nlohmann::json extra = {{"failed_left_out", shapes.failed}, {"match", args->match}, {"db", args->db},
+                                  {"seconds_matching", seconds}};
+    const auto report =
+        retrieval::write_benchmark_report(args->out, D, shapes.names, shapes.labels, curve_name, extra, options);
+    const nlohmann::json& metrics = report.metrics;
+    const auto& a = report.evaluation.average;
     if (args->json) {
       std::printf("%s\n", metrics.dump(2).c_str());
     } else {

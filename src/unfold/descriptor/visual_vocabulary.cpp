@@ -14,7 +14,7 @@
 
 #include "unfold/common/error.hpp"
 #include "unfold/descriptor/byte_format.hpp"
-#include "unfold/descriptor/opencv.hpp"
+#include "unfold/descriptor/kmeans.hpp"
 
 namespace unfold::descriptor {
 namespace {
@@ -67,28 +67,10 @@ VisualVocabulary VisualVocabulary::train(const std::vector<const ViewFeatures*>&
     all.resize(m);
     std::sort(all.begin(), all.end());
   }
-  cv::Mat data(static_cast<int>(m), 128, CV_32F);
-  for (std::size_t i = 0; i < m; ++i) {
-    const auto row = shapes[all[i].first]->descriptors.row(all[i].second);
-    float* out = data.ptr<float>(static_cast<int>(i));
-    for (int k = 0; k < 128; ++k) out[k] = static_cast<float>(row(k));
-  }
-  cv::Mat labels, centers;
-  cv::RNG& cv_rng = cv::theRNG();
-  const cv::RNG saved = cv_rng;
-  cv_rng = cv::RNG(rng());  // cv::RNG maps a zero state to a non-zero one
-  try {
-    cv::kmeans(data, words, labels,
-               cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, max_iterations, 1.0), 1,
-               cv::KMEANS_PP_CENTERS, centers);
-  } catch (const cv::Exception& e) {
-    cv_rng = saved;
-    throw Error(kContext, std::string("k-means failed: ") + e.what());
-  }
-  cv_rng = saved;
-  Centers C(words, 128);
-  for (int w = 0; w < words; ++w) std::memcpy(C.row(w).data(), centers.ptr<float>(w), 128 * sizeof(float));
-  return VisualVocabulary(std::move(C));
+  RowMatrixXf data(static_cast<Eigen::Index>(m), 128);
+  for (std::size_t i = 0; i < m; ++i)
+    data.row(static_cast<Eigen::Index>(i)) = shapes[all[i].first]->descriptors.row(all[i].second).cast<float>();
+  return VisualVocabulary(kmeans_centers(data, words, rng(), max_iterations, 1.0, kContext));
 }
 
 Eigen::VectorXi VisualVocabulary::assign(const ViewFeatures& features) const {

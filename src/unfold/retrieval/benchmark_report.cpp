@@ -1,0 +1,51 @@
+#include "unfold/retrieval/benchmark_report.hpp"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include "unfold/common/error.hpp"
+#include "unfold/io/mesh_io.hpp"
+#include "unfold/render/plot.hpp"
+#include "unfold/render/render.hpp"
+
+namespace unfold::retrieval {
+
+BenchmarkReport write_benchmark_report(const std::filesystem::path& out, const Eigen::MatrixXf& D,
+                                       const std::vector<std::string>& names, const std::vector<std::string>& labels,
+                                       const std::string& curve_name, const nlohmann::json& extra,
+                                       const RetrievalOptions& options) {
+  const int n = static_cast<int>(names.size());
+  if (D.rows() != n) throw Error(out.string(), "benchmark report: the names do not match the distance matrix");
+  BenchmarkReport report;
+  report.evaluation = evaluate_retrieval(D, labels, options);
+  const RetrievalEvaluation& e = report.evaluation;
+  std::filesystem::create_directories(out);
+  write_distance_matrix(out / "distances.matrix", D);
+  std::string models = "index\tfile\tclass\n", ranks = "query\tfile\tclass\tranked_indices\n";
+  for (int i = 0; i < n; ++i) {
+    models += fmt::format("{}\t{}\t{}\n", i, names[i], labels[i]);
+    ranks += fmt::format("{}\t{}\t{}\t{}\n", i, names[i], labels[i], fmt::join(e.ranks[i], " "));
+  }
+  io::write_file_atomic(out / "models.tsv", models);
+  io::write_file_atomic(out / "ranks.tsv", ranks);
+  std::string pr = "recall\tprecision\tqueries\n";
+  render::PrCurve curve;
+  curve.name = curve_name;
+  for (std::size_t l = 0; l < e.recall.size(); ++l) {
+    pr += fmt::format("{:.2f}\t{:.6f}\t{}\n", e.recall[l], e.precision[l], e.recall_queries[l]);
+    if (e.recall_queries[l] > 0) {
+      curve.recall.push_back(e.recall[l]);
+      curve.precision.push_back(e.precision[l]);
+    }
+  }
+  io::write_file_atomic(out / "precision_recall.csv", pr);
+  if (!curve.recall.empty()) render::write_png(out / "precision_recall.png", render::render_precision_recall_plot({curve}));
+  const auto& a = e.average;
+  report.metrics = {{"NN", a.nn},    {"FT", a.first_tier}, {"ST", a.second_tier},         {"E", a.e_measure},
+                    {"DCG", a.dcg}, {"models", n},        {"queries", e.queries.size()}};
+  for (const auto& [key, value] : extra.items()) report.metrics[key] = value;
+  io::write_file_atomic(out / "metrics.json", report.metrics.dump(2) + "\n");
+  return report;
+}
+
+}  // namespace unfold::retrieval

@@ -1,0 +1,28 @@
+#pragma once
+// The files of a retrieval benchmark run (what `unfold benchmark` writes), from any distance
+// matrix: the CLI's matchers and the descriptor-only baselines in bench/ report alike.
+#include <Eigen/Core>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "unfold/retrieval/retrieval_metrics.hpp"
+
+namespace unfold::retrieval {
+
+/// Evaluates D (N x N) against labels and writes into out_dir (created): distances.matrix,
+/// models.tsv (index, file, class), ranks.tsv, precision_recall.csv, precision_recall.png (one curve
+/// named curve_name) and metrics.json = {"NN", "FT", "ST", "E", "DCG" (percent), "models",
+/// "queries"} plus the entries of `extra`. Returns the evaluation and the metrics written. Every
+/// file is written atomically. Throws unfold::Error as evaluate_retrieval or on a failed write.
+struct BenchmarkReport {
+  RetrievalEvaluation evaluation;
+  nlohmann::json metrics;
+};
+BenchmarkReport write_benchmark_report(const std::filesystem::path& out_dir, const Eigen::MatrixXf& D,
+                                       const std::vector<std::string>& names, const std::vector<std::string>& labels,
+                                       const std::string& curve_name, const nlohmann::json& extra,
+                                       const RetrievalOptions& options = {});
+
+}  // namespace unfold::retrieval
