@@ -5,13 +5,18 @@
 // all shapes; shapes compare by the L1 distance of their histograms. Writes the same benchmark
 // folder as `unfold benchmark` (metrics.json, distances.matrix, models.tsv, ranks.tsv, PR curve).
 //   hks_retrieval --labels labels.tsv --out DIR MESH... [--simplify 3000] [--eigenpairs 100]
-//                 [--times 16] [--t-min 0.005] [--t-max 0.1] [--words 48] [--name hks]
+//                 [--times 16] [--t-min T] [--t-max T] [--words 48] [--name hks]
+// Time scales as Sun et al. choose them, t_min = 4 ln 10 / lambda_max and t_max = 4 ln 10 / lambda_2,
+// with the eigenvalues of Weyl's law for unit area (lambda_k ~ 4 pi k) so that every shape uses the
+// same scales: 0.0073 and 0.37 for 100 eigenpairs. Measured on McGill (255 models): NN 93.3,
+// 1-tier 52.9 with these against 84.7, 50.6 with [0.005, 0.1].
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 #include <tbb/parallel_for.h>
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <unistd.h>
@@ -31,21 +36,24 @@ int main(int argc, char** argv) {
   std::vector<std::string> inputs;
   std::string labels_path, out, name = "hks";
   int simplify = 3000, eigenpairs = 100, times = 16, words = 48;
-  double t_min = 0.005, t_max = 0.1;
+  double t_min = 0, t_max = 0;  // 0: from Weyl's law (header comment)
   app.add_option("meshes", inputs, "surface meshes")->required();
   app.add_option("--labels", labels_path, "file<TAB>class labels")->required();
   app.add_option("--out", out, "output folder")->required();
   app.add_option("--simplify", simplify, "vertices after simplification (0 = keep the input)")->capture_default_str();
   app.add_option("--eigenpairs", eigenpairs, "Laplace-Beltrami eigenpairs")->capture_default_str();
   app.add_option("--times", times, "HKS time scales, log-spaced")->capture_default_str();
-  app.add_option("--t-min", t_min, "smallest time scale (surface scaled to unit area)")->capture_default_str();
-  app.add_option("--t-max", t_max, "largest time scale")->capture_default_str();
+  app.add_option("--t-min", t_min, "smallest time scale, surface scaled to unit area (0 = 4 ln 10 / (4 pi eigenpairs))");
+  app.add_option("--t-max", t_max, "largest time scale (0 = 4 ln 10 / (4 pi 2))");
   app.add_option("--words", words, "vocabulary size")->capture_default_str();
   app.add_option("--name", name, "curve name in the plot")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   try {
     const auto start = std::chrono::steady_clock::now();
     const unfold::retrieval::ShapeLabels labels = unfold::retrieval::read_shape_labels(labels_path);
+    const double four_ln10_over_4pi = std::log(10.0) / M_PI;
+    if (t_min == 0) t_min = four_ln10_over_4pi / eigenpairs;
+    if (t_max == 0) t_max = four_ln10_over_4pi / 2;
     const Eigen::VectorXd t = ud::log_spaced_times(t_min, t_max, times);
     const int n = static_cast<int>(inputs.size());
     std::vector<Eigen::MatrixXd> hks(n);

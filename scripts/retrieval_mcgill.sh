@@ -4,6 +4,8 @@
 # method into build/retrieval/mcgill-METHOD.db (resumable: a re-run skips what is indexed), then
 # runs `unfold benchmark` on each. Usage: scripts/retrieval_mcgill.sh [--jobs N] [--methods "unfold lsmds cmds"]
 # [--match cmbof|corr] [--charge log (our method with the log charge term: build/retrieval/mcgill-unfold-log.db)].
+# Method hks is the descriptor-only baseline of the paper's Fig. 11 (heat kernel signatures in a bag of
+# features, build/hks_retrieval, no canonical pose and no matcher: its row is the same for either --match).
 # UNFOLD_BIN overrides the executable (default build/unfold).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -26,6 +28,11 @@ mcgill_setup
 # db: the database stem of a method (our method with the log charge has its own).
 db() { if [ "$1" = unfold ] && [ "$charge" = log ]; then echo unfold-log; else echo "$1"; fi; }
 for m in $methods; do
+  if [ "$m" = hks ]; then
+    [ -f "$out/mcgill-hks-$match/metrics.json" ] || build/hks_retrieval --labels "$data/labels.tsv" \
+      --out "$out/mcgill-hks-$match" "${files[@]}" > /dev/null
+    continue
+  fi
   extra=(); [ "$m" = unfold ] && extra=(--charge "$charge")
   "$bin" index -q "${files[@]}" --db "$out/mcgill-$(db "$m").db" --labels "$data/labels.tsv" --method "$m" \
     --jobs "$jobs" --report "$out/mcgill-$(db "$m")-index.json" "${extra[@]}"
@@ -39,15 +46,15 @@ paper() {  # NN 1-tier 2-tier of Table IV (CM-BOF only: the paper has no McGill 
     unfold) echo "99.7 92.1 98.6" ;; lsmds) echo "98.1 80.9 86.9" ;; cmds) echo "95.2 75.1 80.9" ;; *) echo "- - -" ;;
   esac
 }
-name() { case $1 in unfold) [ "$charge" = log ] && echo "Ours (log charge)" || echo "Our method" ;; lsmds) echo "Least-squares MDS" ;; cmds) echo "Classical MDS" ;; *) echo "$1" ;; esac; }
+name() { case $1 in unfold) [ "$charge" = log ] && echo "Ours (log charge)" || echo "Our method" ;; lsmds) echo "Least-squares MDS" ;; cmds) echo "Classical MDS" ;; hks) echo "HKS BoF (no pose)" ;; *) echo "$1" ;; esac; }
 echo "Table IV (McGill, $match): ours vs paper"
 printf '| %-18s | %6s | %6s | %6s | %6s | %6s | %6s | %8s | %8s | %8s | %6s |\n' method models NN 1-tier 2-tier E DCG "paper NN" "paper 1t" "paper 2t" failed
 printf '|%s|\n' "--------------------|--------|--------|--------|--------|--------|--------|----------|----------|----------|--------"
 for m in $methods; do
   read -r pnn pft pst <<< "$(paper "$m")"
   python3 - "$out/mcgill-$(db "$m")-$match/metrics.json" "$out/mcgill-$(db "$m")-index.json" "$(name "$m")" "$pnn" "$pft" "$pst" <<'PY'
-import json, sys
-m = json.load(open(sys.argv[1])); idx = json.load(open(sys.argv[2]))
+import json, os, sys
+m = json.load(open(sys.argv[1])); idx = json.load(open(sys.argv[2])) if os.path.exists(sys.argv[2]) else {}
 failed = m.get("failed_left_out", idx.get("failed", 0))
 print("| %-18s | %6d | %6.1f | %6.1f | %6.1f | %6.1f | %6.1f | %8s | %8s | %8s | %6d |" % (
     sys.argv[3], m["models"], m["NN"], m["FT"], m["ST"], m["E"], m["DCG"], sys.argv[4], sys.argv[5], sys.argv[6], failed))
