@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Fig. 11 of the paper: precision-recall on McGill (CM-BOF) of our canonical pose, least-squares MDS
+# and the HKS bag of features, from the benchmark folders that scripts/retrieval_mcgill.sh (and,
+# for LS-MDS at full resolution, the README's command) left in build/retrieval/. Runs that are
+# missing are left out of the picture with a note. Writes build/figure11.png.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+runs=()
+add() {  # NAME DIR
+  if [ -f "$2/precision_recall.csv" ]; then runs+=("$1=$2"); else echo "figure11: no $2 (left out)" >&2; fi
+}
+add "Ours" build/retrieval/mcgill-unfold-cmbof
+add "Ours log charge" build/retrieval/mcgill-unfold-log-cmbof
+add "LS-MDS" build/retrieval/mcgill-lsmds-full-cmbof
+add "HKS BoF" build/retrieval/mcgill-hks-cmbof
+[ ${#runs[@]} -gt 0 ] || { echo "figure11: no benchmark folders yet; run scripts/retrieval_mcgill.sh first" >&2; exit 1; }
+build/pr_plot -o build/figure11.png "${runs[@]}"
+echo "build/figure11.png: ${#runs[@]} curves"
