@@ -27,6 +27,7 @@
 #include "unfold/mesh/simplify_surface.hpp"
 #include "unfold/metrics/surface_measures.hpp"
 #include "unfold/retrieval/benchmark_report.hpp"
+#include "unfold/retrieval/shape_database.hpp"
 #include "unfold/retrieval/shape_labels.hpp"
 
 namespace ud = unfold::descriptor;
@@ -62,11 +63,8 @@ int main(int argc, char** argv) {
     std::atomic<int> done{0};
     const bool progress = isatty(STDERR_FILENO);
     tbb::parallel_for(0, n, [&](int s) {
-      std::string file = std::filesystem::path(inputs[s]).filename().string();
-      for (const char* z : {".xz", ".gz"})
-        if (file.size() > 3 && file.ends_with(z)) file.resize(file.size() - 3);
-      names[s] = file;
-      classes[s] = unfold::retrieval::label_of(labels, file);
+      names[s] = unfold::retrieval::shape_name(inputs[s]);
+      classes[s] = unfold::retrieval::label_of(labels, names[s]);
       try {
         unfold::io::SurfaceMesh mesh = unfold::io::read_surface(inputs[s]);
         if (simplify > 0) {
