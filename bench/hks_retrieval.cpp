@@ -27,6 +27,7 @@
 #include "unfold/mesh/simplify_surface.hpp"
 #include "unfold/metrics/surface_measures.hpp"
 #include "unfold/retrieval/benchmark_report.hpp"
+#include "unfold/retrieval/pairwise_matrix.hpp"
 #include "unfold/retrieval/shape_database.hpp"
 #include "unfold/retrieval/shape_labels.hpp"
 
@@ -99,12 +100,12 @@ int main(int argc, char** argv) {
     const int m = static_cast<int>(ok.size());
     std::vector<Eigen::VectorXd> bof(m);
     tbb::parallel_for(0, m, [&](int i) { bof[i] = ud::bag_of_features(hks[ok[i]], areas[ok[i]], vocabulary, sigma); });
-    Eigen::MatrixXf D(m, m);
+    const Eigen::MatrixXf D =
+        unfold::retrieval::symmetric_pairwise_matrix(m, [&](int i, int j) { return (bof[i] - bof[j]).lpNorm<1>(); });
     std::vector<std::string> ok_names, ok_classes;
-    for (int i = 0; i < m; ++i) {
-      ok_names.push_back(names[ok[i]]);
-      ok_classes.push_back(classes[ok[i]]);
-      for (int j = 0; j < m; ++j) D(i, j) = static_cast<float>((bof[i] - bof[j]).lpNorm<1>());
+    for (int i : ok) {
+      ok_names.push_back(names[i]);
+      ok_classes.push_back(classes[i]);
     }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const nlohmann::json extra = {{"match", "hks-bof"}, {"failed_left_out", n - m}, {"eigenpairs", eigenpairs},
