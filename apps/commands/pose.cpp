@@ -25,6 +25,19 @@ void add_pose_options(CLI::App& cmd, PoseSettings& s) {
          "by the pose's own size, so how much a shape stretches depends far less on how thin it is)")
       ->check(CLI::IsMember({"linear", "log"}))  // checked before the function runs
       ->default_str("linear");
+  cmd.add_option("--region-charge", o.region.weight,
+                 "weight of the region charge added to Eq. 4: the log charge repeated inside soft regions of the "
+                 "shape, so small parts (fingers, arms) unfold instead of the whole shape stretching (0 = off, "
+                 "the paper's energy; newton solver only)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cmd.add_option("--regions", o.region.regions, "number of soft regions of --region-charge")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd.add_option("--region-width", o.region.width,
+                 "width of each soft region, as a fraction of the largest distance along tet edges")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   cmd.add_option("--solver", o.solver,
                  "solver: newton (primal-dual interior-point Newton written for this problem) or ipopt (general-purpose interior point, the reference)")
       ->capture_default_str()
@@ -78,6 +91,10 @@ nlohmann::json pose_report(const std::string& input, const PoseSettings& s, cons
   j["alpha"] = s.options.alpha;
   j["charge"] = energy::charge_form_name(s.options.charge);
   j["alpha_calibration"] = energy::alpha_calibration(s.options.charge);
+  if (s.options.region.weight > 0)
+    j["region_charge"] = {{"weight", s.options.region.weight},
+                          {"regions", s.options.region.regions},
+                          {"width", s.options.region.width}};
   j["surface"] = {{"vertices", r.V.rows()}, {"faces", F.rows()}};
   j["volume"] = {{"vertices", r.V_tets.rows()},
                  {"tets", r.T.rows()},

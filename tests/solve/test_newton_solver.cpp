@@ -27,6 +27,12 @@ TEST(SymmetricIndefiniteSolver, SolvesAQuasiDefiniteSystemAndCountsItsNegativeEi
   for (size_t s = 0; s < rows.size(); ++s) K(rows[s], cols[s]) = K(cols[s], rows[s]) = values[s];
   const Eigen::Vector4d b(1, -2, 3, 0.5);
   EXPECT_LT((K * solver.solve(b) - b).norm(), 1e-10);
+  Eigen::MatrixXd B(4, 3);
+  B << 1, 0, 2, -2, 1, 0, 3, 0, -1, 0.5, 1, 4;
+  const Eigen::MatrixXd X = solver.solve_columns(B);  // all columns in one pass
+  ASSERT_EQ(X.cols(), 3);
+  EXPECT_LT((K * X - B).norm(), 1e-10);
+  EXPECT_LT((X.col(0) - solver.solve(b)).norm(), 1e-12);
 }
 
 TEST(NewtonSolver, UnfoldsACubeKeepingVolumesAndCentroid) {

@@ -135,11 +135,20 @@ double UnfoldingProblem::spring_energy(const Eigen::VectorXd& x) const {
   return E;
 }
 
-double UnfoldingProblem::energy(const Eigen::VectorXd& x) const { return charge_energy(x) + spring_energy(x); }
+double UnfoldingProblem::energy(const Eigen::VectorXd& x) const {
+  return charge_energy(x) + spring_energy(x) + region_.energy(x);
+}
 
 void UnfoldingProblem::add_energy_gradient(const Eigen::VectorXd& x, double scale, Eigen::VectorXd& g) const {
   g.noalias() += (2.0 * scale * charge_derivatives(x.squaredNorm() / n_).d1 / n_) * x;
   add_spring_gradient(x, scale, g);
+  region_.add_gradient(x, scale, g);
+}
+
+void UnfoldingProblem::set_region_charge(const RegionChargeOptions& options) {
+  // Vertex masses: a quarter of the rest one-ring volume (the tets' volume shared by their corners).
+  region_ = RegionCharge(x_rest_, edges_.topRows(edges_.rows() - virtual_edges_),
+                         edge_rest_.head(edges_.rows() - virtual_edges_), ring_rest_ / 4.0, options);
 }
 
 void UnfoldingProblem::add_spring_gradient(const Eigen::VectorXd& x, double scale, Eigen::VectorXd& g) const {

@@ -26,6 +26,8 @@
 #include <string_view>
 #include <vector>
 
+#include "unfold/energy/region_charge.hpp"
+
 namespace unfold::energy {
 
 /// The 6 edges of a tet as pairs of its local vertex slots, in the order of tet_edges().
@@ -67,6 +69,11 @@ class UnfoldingProblem {
                    const Eigen::MatrixXi& virtual_edges = Eigen::MatrixXi(0, 2),
                    ChargeForm charge = ChargeForm::linear);
 
+  /// Adds the region charge (region_charge.hpp) to Eq. 4; weight 0 removes it. Only the Newton
+  /// solver takes it (its Hessian is dense low-rank). Throws unfold::Error for bad options.
+  void set_region_charge(const RegionChargeOptions& options);
+  const RegionCharge& region_charge() const { return region_; }
+
   int num_vertices() const { return n_; }
   int num_tets() const { return static_cast<int>(T_.rows()); }
   int num_edges() const { return static_cast<int>(edges_.rows()); }
@@ -86,7 +93,8 @@ class UnfoldingProblem {
   Eigen::MatrixXd positions(const Eigen::VectorXd& x) const;
   Eigen::VectorXd dofs(const Eigen::MatrixXd& V) const;
 
-  /// Eq. 4 in normalized form (dimensionless). The charge term takes x as centered (I = |x|^2 / n).
+  /// Eq. 4 in normalized form (dimensionless), plus the region charge when set. The charge term
+  /// takes x as centered (I = |x|^2 / n).
   double energy(const Eigen::VectorXd& x) const;
   /// Adds the gradient of energy() times `scale` into g (size 3n), the charge's as that of
   /// phi(|x|^2 / n).
@@ -127,6 +135,7 @@ class UnfoldingProblem {
   Eigen::MatrixXi T_, edges_, tet_edges_;
   int virtual_edges_ = 0;
   Eigen::VectorXd x_rest_, tet_rest_, ring_rest_, edge_rest_, edge_weight_;
+  RegionCharge region_;
 };
 
 }  // namespace unfold::energy

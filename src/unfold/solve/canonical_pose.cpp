@@ -21,6 +21,8 @@ CanonicalPoseResult canonical_pose(const Eigen::MatrixXd& V, const Eigen::Matrix
                                    const CanonicalPoseOptions& options) {
   if (options.solver != "ipopt" && options.solver != "newton")
     throw Error(fmt::format("unknown solver '{}' (expected newton or ipopt)", options.solver));
+  // Ipopt is given the Hessian of Eq. 4 alone; the region charge's is dense low-rank.
+  if (options.region.weight > 0 && options.solver != "newton") throw Error("the region charge needs --solver newton");
   CanonicalPoseResult out;
   auto t0 = std::chrono::steady_clock::now();
   tet::TetrahedralizeResult tets = tet::tetrahedralize(V, F, options.tet);
@@ -58,7 +60,8 @@ CanonicalPoseResult canonical_pose(const Eigen::MatrixXd& V, const Eigen::Matrix
     virtual_edges.conservativeResize(virtual_edges.rows() + 1, 2);
     virtual_edges.row(virtual_edges.rows() - 1) << compact[a], compact[b];
   }
-  const energy::UnfoldingProblem problem(V_used, T_used, options.alpha, virtual_edges, options.charge);
+  energy::UnfoldingProblem problem(V_used, T_used, options.alpha, virtual_edges, options.charge);
+  if (options.region.weight > 0) problem.set_region_charge(options.region);
   t0 = std::chrono::steady_clock::now();
   if (options.solver == "newton") out.solve = solve_with_newton(problem, options.solve);
   else out.solve = solve_with_ipopt(problem, options.solve);

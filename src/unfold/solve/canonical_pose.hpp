@@ -13,6 +13,8 @@ namespace unfold::solve {
 struct CanonicalPoseOptions {
   double alpha = 5000.0;  ///< edge-spring weight of Eq. 4 (the paper's default)
   energy::ChargeForm charge = energy::ChargeForm::linear;  ///< form of the charge term
+  /// Region charge added to Eq. 4 (weight 0 = off, the paper's energy); Newton solver only.
+  energy::RegionChargeOptions region;
   std::string solver = "ipopt";
   tet::TetrahedralizeOptions tet;
   SolveOptions solve;

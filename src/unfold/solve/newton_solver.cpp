@@ -296,7 +296,7 @@ class NewtonSolver {
     pt.c = energy::sum_over_one_rings(T_, pt.vol, n_).cwiseQuotient(ring0_).array() - 1.0;
     pt.xc = centered(x);
     pt.charge = p_.charge_derivatives(pt.xc.squaredNorm() / n_);
-    pt.f = n_ * (pt.charge.value + p_.spring_energy(x));
+    pt.f = n_ * (pt.charge.value + p_.spring_energy(x) + p_.region_charge().energy(x));
     return pt;
   }
 
@@ -415,7 +415,7 @@ class NewtonSolver {
     std::fill(values_.begin(), values_.end(), 0.0);
     const double charge_diagonal = -charge_curvature(pt);  // charge: 2 phi'(I) I
     for (int i = 0; i < n_; ++i)
-      for (int a = 0; a < 3; ++a) values_[diag_slot(i, a, a)] += shift + charge_diagonal;
+      for (int a = 0; a < 3; ++a) values_[diag_slot(i, a, a)] += shift + charge_diagonal + region_diagonal_[i];
     const Eigen::VectorXd& w = p_.edge_weights();
     const Eigen::VectorXd& r = p_.edge_rest_lengths();
     for (int e = 0; e < E_.rows(); ++e) {
@@ -477,22 +477,28 @@ class NewtonSolver {
   // and, for the log charge (phi'' > 0), the column sqrt(4 phi'' / n) xc. Solves use
   // Sherman-Morrison-Woodbury, the inertia Haynsworth's formula:
   // neg(K + U U^T) = neg(K) + neg(-(I + U^T K^-1 U)) - rank(U).
+  // The region charge (if any) adds its diagonal to K (region_diagonal_) and its 4 K columns to U.
   void set_low_rank(const Point& pt) {
-    const int rank = pt.charge.d2 > 0 ? 4 : 3;
+    Eigen::MatrixXd region_U;
+    p_.region_charge().hessian_parts(pt.x, n_, region_diagonal_, region_U);
+    const int global_rank = pt.charge.d2 > 0 ? 4 : 3;
+    const int rank = global_rank + static_cast<int>(region_U.cols());
     low_rank_U_ = Eigen::MatrixXd::Zero(4 * n_, rank);
+    for (int i = 0; i < n_; ++i)
+      for (int c = 0; c < 3; ++c)
+        if (!pinned_[3 * i + c]) low_rank_U_.row(4 * i + c).tail(region_U.cols()) = region_U.row(3 * i + c);
     const double per_coordinate = std::sqrt(charge_curvature(pt) / n_);
-    const double along_x = rank == 4 ? std::sqrt(4.0 * pt.charge.d2 / n_) : 0.0;
+    const double along_x = global_rank == 4 ? std::sqrt(4.0 * pt.charge.d2 / n_) : 0.0;
     for (int i = 0; i < n_; ++i)
       for (int c = 0; c < 3; ++c)
         if (!pinned_[3 * i + c]) {
           low_rank_U_(4 * i + c, c) = per_coordinate;
-          if (rank == 4) low_rank_U_(4 * i + c, 3) = along_x * pt.xc[3 * i + c];
+          if (global_rank == 4) low_rank_U_(4 * i + c, 3) = along_x * pt.xc[3 * i + c];
         }
   }
   void prepare_low_rank() {
     const Eigen::Index rank = low_rank_U_.cols();
-    low_rank_Z_.resize(4 * n_, rank);
-    for (Eigen::Index c = 0; c < rank; ++c) low_rank_Z_.col(c) = kkt_->solve(low_rank_U_.col(c));
+    low_rank_Z_ = kkt_->solve_columns(low_rank_U_);
     low_rank_S_ = Eigen::MatrixXd::Identity(rank, rank) + low_rank_U_.transpose() * low_rank_Z_;
   }
   // Also prepares the low-rank correction used by solve_kkt for this factorization.
@@ -533,6 +539,7 @@ class NewtonSolver {
   std::vector<int> rows_, cols_;
   std::unique_ptr<SymmetricIndefiniteSolver> kkt_;
   Eigen::MatrixXd low_rank_U_, low_rank_Z_, low_rank_S_;
+  Eigen::VectorXd region_diagonal_;
 };
 
 }  // namespace

@@ -87,15 +87,21 @@ bool SymmetricIndefiniteSolver::factorize(const std::vector<double>& values) {
 int SymmetricIndefiniteSolver::negative_eigenvalues() const { return impl_->id.infog[11]; }
 
 Eigen::VectorXd SymmetricIndefiniteSolver::solve(const Eigen::VectorXd& b) const {
+  return solve_columns(Eigen::MatrixXd(b)).col(0);
+}
+
+Eigen::MatrixXd SymmetricIndefiniteSolver::solve_columns(const Eigen::MatrixXd& B) const {
   const Impl& m = *impl_;
   if (!m.factorized) throw Error("symmetric solver: solve before a successful factorization");
-  Eigen::VectorXd x = b;
-  m.id.rhs = x.data();
-  m.id.nrhs = 1;
-  m.id.lrhs = static_cast<MUMPS_INT>(x.size());
+  if (B.rows() != m.id.n) throw Error("symmetric solver: right-hand side has the wrong number of rows");
+  Eigen::MatrixXd X = B;  // column-major: MUMPS' dense right-hand-side layout
+  if (X.cols() == 0) return X;
+  m.id.rhs = X.data();
+  m.id.nrhs = static_cast<MUMPS_INT>(X.cols());
+  m.id.lrhs = static_cast<MUMPS_INT>(X.rows());
   m.run(kJobSolve);
   if (m.id.infog[0] < 0) throw Error(fmt::format("MUMPS solve failed (INFOG(1) = {})", m.id.infog[0]));
-  return x;
+  return X;
 }
 
 }  // namespace unfold::solve

@@ -24,6 +24,9 @@ class SymmetricIndefiniteSolver {
   int negative_eigenvalues() const;
   /// x = A^{-1} b with the last successful factorization.
   Eigen::VectorXd solve(const Eigen::VectorXd& b) const;
+  /// X = A^{-1} B for all columns of B (n x r) in one pass over the factor, several times faster
+  /// than r single solves.
+  Eigen::MatrixXd solve_columns(const Eigen::MatrixXd& B) const;
 
  private:
   struct Impl;
