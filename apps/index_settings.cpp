@@ -63,10 +63,8 @@ nlohmann::json index_settings_json(const IndexSettings& s) {
   // Only when used, so databases indexed before the options existed keep their settings text.
   if (s.pose.method == "unfold" && o.charge != energy::ChargeForm::linear)
     j["charge"] = energy::charge_form_name(o.charge);
-  if (s.pose.method == "unfold" && (o.region.weight > 0 || o.start_region.weight > 0)) {
+  if (s.pose.method == "unfold" && o.region.weight > 0)
     j["region_charge"] = {{"weight", o.region.weight}, {"regions", o.region.regions}, {"width", o.region.width}};
-    if (o.start_region.weight > 0) j["region_charge"]["start_weight"] = o.start_region.weight;
-  }
   if (s.pose.virtual_edges > 0) {
     j["virtual_edges"] = s.pose.virtual_edges;
     j["noise_seed"] = s.pose.noise_seed;
@@ -111,10 +109,6 @@ IndexSettings index_settings_from_json(const nlohmann::json& j, const std::strin
       o.region.weight = r.at("weight").get<double>();
       o.region.regions = r.at("regions").get<int>();
       o.region.width = r.at("width").get<double>();
-      if (r.contains("start_weight")) {
-        o.start_region = o.region;
-        o.start_region.weight = r.at("start_weight").get<double>();
-      }
     }
     if (j.contains("virtual_edges")) {
       s.pose.virtual_edges = j.at("virtual_edges").get<int>();

@@ -31,11 +31,6 @@ void add_pose_options(CLI::App& cmd, PoseSettings& s) {
                  "the paper's energy; newton solver only)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  cmd.add_option("--start-region-charge", o.start_region.weight,
-                 "continuation: solve first with this --region-charge weight, then the requested energy from the "
-                 "state it reached (0 = off; same --regions and --region-width; newton solver only)")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
   cmd.add_option("--regions", o.region.regions, "number of soft regions of --region-charge")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
@@ -71,8 +66,6 @@ void add_pose_options(CLI::App& cmd, PoseSettings& s) {
 
 solve::CanonicalPoseResult run_canonical_pose(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, PoseSettings& s) {
   s.options.solve.verbosity = global_options().verbose;
-  s.options.start_region.regions = s.options.region.regions;  // one set of regions for both stages
-  s.options.start_region.width = s.options.region.width;
   if (s.solver_progress) s.options.solve.on_iteration = solver_progress(s.options.solve.max_iterations);
   s.options.tet.verbose = global_options().verbose > 1;
   solve::CanonicalPoseResult r = solve::canonical_pose(V, F, s.options);
@@ -102,7 +95,6 @@ nlohmann::json pose_report(const std::string& input, const PoseSettings& s, cons
     j["region_charge"] = {{"weight", s.options.region.weight},
                           {"regions", s.options.region.regions},
                           {"width", s.options.region.width}};
-  if (s.options.start_region.weight > 0) j["start_region_charge"] = s.options.start_region.weight;
   j["surface"] = {{"vertices", r.V.rows()}, {"faces", F.rows()}};
   j["volume"] = {{"vertices", r.V_tets.rows()},
                  {"tets", r.T.rows()},

@@ -1,11 +1,9 @@
 #include <gtest/gtest.h>
 
-#include <cmath>
 #include <filesystem>
 
 #include "solve/cube_unfolding_case.hpp"
 #include "test_helpers.hpp"
-#include "unfold/common/error.hpp"
 #include "unfold/energy/unfolding_problem.hpp"
 #include "unfold/example/articulated_shape.hpp"
 #include "unfold/io/mesh_io.hpp"
@@ -14,7 +12,6 @@
 #include "unfold/solve/ipopt_solver.hpp"
 #include "unfold/solve/newton_solver.hpp"
 #include "unfold/solve/symmetric_indefinite_solver.hpp"
-#include "unfold/tet/tetrahedralize.hpp"
 
 using unfold::energy::UnfoldingProblem;
 
@@ -68,58 +65,6 @@ TEST(NewtonSolver, ReachesTheInteriorPointReferenceEnergyOnAnArticulatedShape) {
     EXPECT_EQ(newton.inverted_tets, 0);
     EXPECT_GE(newton.min_tet_volume_over_eps, 1.0 - 1e-6);
   }
-}
-
-// SolveOptions::x_start: a solve started at a converged state ends at the same state and energy;
-// a start of the wrong size or outside Eq. 6 is an error, not a silent restart from rest.
-TEST(NewtonSolver, StartsFromAGivenState) {
-  Eigen::MatrixXd V;
-  Eigen::MatrixXi F;
-  unfold::example::ArticulatedShapeOptions o;
-  o.target_vertices = 500;
-  o.pose_seed = 2;
-  unfold::example::articulated_shape(o, V, F);
-  const auto tets = unfold::tet::tetrahedralize(V, F);
-  const UnfoldingProblem problem(tets.V, tets.T);
-  const auto first = unfold::solve::solve_with_newton(problem);
-  ASSERT_TRUE(first.converged) << first.status;
-  unfold::solve::SolveOptions options;
-  options.x_start = first.x;
-  const auto again = unfold::solve::solve_with_newton(problem, options);
-  ASSERT_TRUE(again.converged) << again.status;
-  EXPECT_NEAR(again.energy_initial, first.energy_final, 1e-12 * std::abs(first.energy_final));
-  EXPECT_NEAR(again.energy_final, first.energy_final, 1e-7 * std::abs(first.energy_final));
-  EXPECT_LT((again.x - first.x).norm(), 1e-3 * first.x.norm());
-  options.x_start = first.x.head(first.x.size() - 3);
-  EXPECT_THROW(unfold::solve::solve_with_newton(problem, options), unfold::Error);
-  options.x_start = -problem.rest_dofs();  // point reflection: every tet inverted
-  EXPECT_THROW(unfold::solve::solve_with_newton(problem, options), unfold::Error);
-}
-
-// Continuation through a region-charged solve (CanonicalPoseOptions::start_region) ends at a
-// converged stationary point of the requested energy (here the plain log charge) that holds the
-// constraints; Ipopt refuses it.
-TEST(NewtonSolver, ContinuesFromARegionChargedSolve) {
-  Eigen::MatrixXd V;
-  Eigen::MatrixXi F;
-  unfold::example::ArticulatedShapeOptions o;
-  o.target_vertices = 700;
-  o.pose_seed = 4;
-  unfold::example::articulated_shape(o, V, F);
-  unfold::solve::CanonicalPoseOptions options;
-  options.solver = "newton";
-  options.charge = unfold::energy::ChargeForm::log;
-  const auto direct = unfold::solve::canonical_pose(V, F, options);
-  options.start_region.weight = 10.0;
-  const auto continued = unfold::solve::canonical_pose(V, F, options);
-  ASSERT_TRUE(direct.solve.converged) << direct.solve.status;
-  ASSERT_TRUE(continued.solve.converged) << continued.solve.status;
-  EXPECT_LE(continued.max_relative_volume_error, 1e-6);
-  EXPECT_EQ(continued.inverted_tets, 0);
-  EXPECT_GE(continued.min_tet_volume_over_eps, 1.0 - 1e-6);
-  EXPECT_DOUBLE_EQ(continued.solve.energy_initial, direct.solve.energy_initial);  // of the requested energy
-  options.solver = "ipopt";
-  EXPECT_THROW(unfold::solve::canonical_pose(V, F, options), unfold::Error);
 }
 
 // Spectacles fold at two hinges whose swing costs almost no spring energy: the Newton step along

@@ -22,8 +22,7 @@ CanonicalPoseResult canonical_pose(const Eigen::MatrixXd& V, const Eigen::Matrix
   if (options.solver != "ipopt" && options.solver != "newton")
     throw Error(fmt::format("unknown solver '{}' (expected newton or ipopt)", options.solver));
   // Ipopt is given the Hessian of Eq. 4 alone; the region charge's is dense low-rank.
-  if ((options.region.weight > 0 || options.start_region.weight > 0) && options.solver != "newton")
-    throw Error("the region charge needs --solver newton");
+  if (options.region.weight > 0 && options.solver != "newton") throw Error("the region charge needs --solver newton");
   CanonicalPoseResult out;
   auto t0 = std::chrono::steady_clock::now();
   tet::TetrahedralizeResult tets = tet::tetrahedralize(V, F, options.tet);
@@ -62,25 +61,10 @@ CanonicalPoseResult canonical_pose(const Eigen::MatrixXd& V, const Eigen::Matrix
     virtual_edges.row(virtual_edges.rows() - 1) << compact[a], compact[b];
   }
   energy::UnfoldingProblem problem(V_used, T_used, options.alpha, virtual_edges, options.charge);
+  if (options.region.weight > 0) problem.set_region_charge(options.region);
   t0 = std::chrono::steady_clock::now();
-  if (options.start_region.weight > 0) {
-    problem.set_region_charge(options.start_region);
-    const SolveResult first = solve_with_newton(problem, options.solve);
-    problem.set_region_charge(options.region);
-    SolveOptions from_first = options.solve;
-    from_first.x_start = first.x;
-    const double e0 = problem.energy(problem.rest_dofs());
-    out.solve = solve_with_newton(problem, from_first);
-    out.solve.energy_initial = e0;
-    out.solve.iterations += first.iterations;
-    out.solve.factorizations += first.factorizations;
-    // A first stage that stopped short still leaves a valid start; the final stage decides.
-    if (!first.converged) out.solve.status += " (first stage: " + first.status + ")";
-  } else {
-    if (options.region.weight > 0) problem.set_region_charge(options.region);
-    if (options.solver == "newton") out.solve = solve_with_newton(problem, options.solve);
-    else out.solve = solve_with_ipopt(problem, options.solve);
-  }
+  if (options.solver == "newton") out.solve = solve_with_newton(problem, options.solve);
+  else out.solve = solve_with_ipopt(problem, options.solve);
   out.seconds_solve = seconds_since(t0);
   const auto report = problem.check_constraints(out.solve.x);
   out.max_relative_volume_error = report.max_relative_volume_error;

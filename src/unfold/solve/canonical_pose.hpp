@@ -15,10 +15,6 @@ struct CanonicalPoseOptions {
   energy::ChargeForm charge = energy::ChargeForm::linear;  ///< form of the charge term
   /// Region charge added to Eq. 4 (weight 0 = off, the paper's energy); Newton solver only.
   energy::RegionChargeOptions region;
-  /// Continuation (weight 0 = off): solve first with this region charge, then the requested
-  /// energy from the state it reached, so every pose passes through a strongly unfolded state
-  /// before it settles (Newton solver only; iterations and seconds of both stages are summed).
-  energy::RegionChargeOptions start_region;
   std::string solver = "ipopt";
   tet::TetrahedralizeOptions tet;
   SolveOptions solve;

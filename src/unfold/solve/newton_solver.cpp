@@ -57,11 +57,9 @@ class NewtonSolver {
   SolveResult run() {
     const auto start = Clock::now();
     SolveResult result;
-    const bool from_rest = o_.x_start.size() == 0;
-    if (!from_rest && o_.x_start.size() != 3 * n_) throw Error("the starting state has the wrong size");
-    Point pt = evaluate(centered(from_rest ? p_.rest_dofs() : o_.x_start));
+    Point pt = evaluate(centered(p_.rest_dofs()));
     result.energy_initial = p_.energy(pt.x);
-    if (!pt.interior) throw Error(from_rest ? "the rest state violates Eq. 6" : "the starting state violates Eq. 6");
+    if (!pt.interior) throw Error("the rest state violates Eq. 6");
     Eigen::VectorXd y = Eigen::VectorXd::Zero(n_);
     double mu = kInitialBarrier;
     Eigen::VectorXd z = mu * pt.s.cwiseInverse();

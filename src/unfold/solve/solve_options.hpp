@@ -22,9 +22,6 @@ struct SolveOptions {
   double constraint_tolerance = 1e-6;
   /// 0 = silent, 1 = one line per iteration on stderr, 2 = the solver's own log.
   int verbosity = 0;
-  /// Starting state (3n normalized dofs, strictly inside Eq. 6); empty = the rest state. Only the
-  /// Newton solver takes it (a continuation's later stages start where the earlier one ended).
-  Eigen::VectorXd x_start;
   /// Called after every iteration; return false to stop.
   std::function<bool(const IterationInfo&)> on_iteration;
 };
