@@ -30,9 +30,10 @@ void add_index_settings_options(CLI::App& cmd, IndexSettings& s) {
   s.pose.repair_topology = true;
   cmd.add_option("--method", s.pose.method,
                  "canonical form: unfold (this paper), cmds (classical MDS), lsmds (least-squares MDS), lmds "
-                 "(landmark MDS)")
+                 "(landmark MDS), or input (none: the descriptors of the input pose, the baseline that shows what "
+                 "a canonical form adds)")
       ->capture_default_str()
-      ->check(CLI::IsMember({"unfold", "cmds", "lsmds", "lmds"}));
+      ->check(CLI::IsMember({"unfold", "cmds", "lsmds", "lmds", "input"}));
   cmd.add_option("--samples", s.pose.mds_samples, "MDS methods: points embedded by MDS (default 1000; lmds 100)")
       ->check(CLI::Range(4, 100000));
   cmd.add_option("--simplify", s.simplify_vertices,
@@ -57,7 +58,7 @@ nlohmann::json index_settings_json(const IndexSettings& s) {
     j["max_tet_volume"] = o.tet.max_volume_fraction;
     j["repair_topology"] = s.pose.repair_topology;
     j["repair_self_intersections"] = o.tet.repair;
-  } else {
+  } else if (s.pose.method != "input") {
     j["mds_samples"] = s.pose.mds_samples;
   }
   // Only when used, so databases indexed before the options existed keep their settings text.
@@ -95,7 +96,7 @@ IndexSettings index_settings_from_json(const nlohmann::json& j, const std::strin
       o.tet.max_volume_fraction = j.at("max_tet_volume").get<double>();
       s.pose.repair_topology = j.at("repair_topology").get<bool>();
       o.tet.repair = j.at("repair_self_intersections").get<bool>();
-    } else {
+    } else if (s.pose.method != "input") {
       s.pose.mds_samples = j.at("mds_samples").get<int>();
     }
     if (j.contains("charge")) {

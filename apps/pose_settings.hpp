@@ -48,7 +48,8 @@ struct PoseOutput {
 };
 
 /// The canonical pose of `mesh` (read from `input`, named in errors) by settings.method: the
-/// unfolding of Sec. 3 (after check_input_surface) or an MDS baseline. Throws unfold::Error.
+/// unfolding of Sec. 3 (after check_input_surface), an MDS baseline, or "input" (no canonical
+/// form: the input pose itself, the retrieval baseline). Throws unfold::Error.
 PoseOutput compute_pose(const std::string& input, const io::SurfaceMesh& mesh, PoseSettings& settings);
 
 }  // namespace unfold::cli

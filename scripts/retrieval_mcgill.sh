@@ -3,7 +3,8 @@
 # MDS baselines, beside the paper's numbers. Indexes ../shared/data/mcgill_articulated once per
 # method into build/retrieval/mcgill-METHOD.db (resumable: a re-run skips what is indexed), then
 # runs `unfold benchmark` on each. Usage: scripts/retrieval_mcgill.sh [--jobs N] [--methods "unfold lsmds cmds"]
-# [--match cmbof|corr] [--charge log (our method with the log charge term: build/retrieval/mcgill-unfold-log.db)].
+# [--match cmbof|corr] [--charge log (our method with the log charge term: build/retrieval/mcgill-unfold-log.db)]
+# [--region-charge W (our method with the region charge and the Newton solver: ...-regionW.db)].
 # Method hks is the descriptor-only baseline of the paper's Fig. 11 (heat kernel signatures in a bag of
 # features, build/hks_retrieval, no canonical pose and no matcher: its row is the same for either --match).
 # UNFOLD_BIN overrides the executable (default build/unfold).
@@ -13,20 +14,29 @@ jobs=2
 methods="unfold lsmds cmds"
 match=cmbof
 charge=linear
+region=0
 while [ $# -gt 0 ]; do
   case $1 in
     --jobs) jobs=$2; shift 2 ;;
     --methods) methods=$2; shift 2 ;;
     --match) match=$2; shift 2 ;;
     --charge) charge=$2; shift 2 ;;
-    *) echo "usage: $0 [--jobs N] [--methods LIST] [--match cmbof|corr] [--charge log]" >&2; exit 2 ;;
+    --region-charge) region=$2; shift 2 ;;
+    *) echo "usage: $0 [--jobs N] [--methods LIST] [--match cmbof|corr] [--charge log] [--region-charge W]" >&2; exit 2 ;;
   esac
 done
 [ "$charge" = linear ] || [ "$charge" = log ] || { echo "$0: --charge takes linear or log" >&2; exit 2; }
 source scripts/lib/retrieval.sh
 mcgill_setup
-# db: the database stem of a method (our method with the log charge has its own).
-db() { if [ "$1" = unfold ] && [ "$charge" = log ]; then echo unfold-log; else echo "$1"; fi; }
+# db: the database stem of a method (our method with the log charge or a region charge has its own).
+db() {
+  local stem=$1
+  if [ "$1" = unfold ]; then
+    [ "$charge" = log ] && stem=$stem-log
+    [ "$region" = 0 ] || stem=$stem-region$region
+  fi
+  echo "$stem"
+}
 for m in $methods; do
   if [ "$m" = hks ]; then
     [ -f "$out/mcgill-hks-$match/metrics.json" ] || build/hks_retrieval --labels "$data/labels.tsv" \
@@ -34,6 +44,7 @@ for m in $methods; do
     continue
   fi
   extra=(); [ "$m" = unfold ] && extra=(--charge "$charge")
+  [ "$m" = unfold ] && [ "$region" != 0 ] && extra+=(--solver newton --region-charge "$region")
   "$bin" index -q "${files[@]}" --db "$out/mcgill-$(db "$m").db" --labels "$data/labels.tsv" --method "$m" \
     --jobs "$jobs" --report "$out/mcgill-$(db "$m")-index.json" "${extra[@]}"
   "$bin" benchmark -q --db "$out/mcgill-$(db "$m").db" --match "$match" --out "$out/mcgill-$(db "$m")-$match" \
@@ -46,7 +57,7 @@ paper() {  # NN 1-tier 2-tier of Table IV (CM-BOF only: the paper has no McGill 
     unfold) echo "99.7 92.1 98.6" ;; lsmds) echo "98.1 80.9 86.9" ;; cmds) echo "95.2 75.1 80.9" ;; *) echo "- - -" ;;
   esac
 }
-name() { case $1 in unfold) [ "$charge" = log ] && echo "Ours (log charge)" || echo "Our method" ;; lsmds) echo "Least-squares MDS" ;; cmds) echo "Classical MDS" ;; hks) echo "HKS BoF (no pose)" ;; *) echo "$1" ;; esac; }
+name() { case $1 in unfold) if [ "$region" != 0 ]; then echo "Ours ($charge, region $region)"; elif [ "$charge" = log ]; then echo "Ours (log charge)"; else echo "Our method"; fi ;; lsmds) echo "Least-squares MDS" ;; cmds) echo "Classical MDS" ;; hks) echo "HKS BoF (no pose)" ;; *) echo "$1" ;; esac; }
 echo "Table IV (McGill, $match): ours vs paper"
 printf '| %-18s | %6s | %6s | %6s | %6s | %6s | %6s | %8s | %8s | %8s | %6s |\n' method models NN 1-tier 2-tier E DCG "paper NN" "paper 1t" "paper 2t" failed
 printf '|%s|\n' "--------------------|--------|--------|--------|--------|--------|--------|----------|----------|----------|--------"

@@ -136,6 +136,15 @@ PoseOutput compute_pose(const std::string& input, const io::SurfaceMesh& mesh, P
       s.virtual_edges > 0
           ? with_file_context(input, [&] { return geodesic::random_vertex_pairs(static_cast<int>(mesh.V.rows()), s.virtual_edges, s.noise_seed); })
           : Eigen::MatrixXi(0, 2);
+  if (s.method == "input") {  // no canonical form: the input pose itself (a retrieval baseline)
+    out.V = mesh.V;
+    out.report = {{"input", input},
+                  {"method", s.method},
+                  {"surface", {{"vertices", mesh.V.rows()}, {"faces", mesh.F.rows()}}},
+                  {"stretch_percent", 0.0},
+                  {"seconds", {{"total", seconds_since(start)}}}};
+    return out;
+  }
   if (s.method == "unfold") {
     s.options.virtual_edges = virtual_edges;
     check_input_surface(input, mesh.V, mesh.F, s.repair_topology);

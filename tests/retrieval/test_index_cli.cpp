@@ -178,6 +178,31 @@ TEST(IndexCli, KilledAndResumedRunEqualsACleanRun) {
   fs::remove_all(c.dir);
 }
 
+// --method input, the baseline without a canonical form: the stored pose is the input itself
+// (vertex for vertex), the settings say so, and a query against it finds itself first.
+TEST(IndexCli, InputMethodStoresTheInputPose) {
+  const Collection c = make_collection("input");
+  const fs::path db = c.dir / "input.db";
+  int status = 0;
+  const std::string out = run_command(index_command(c, db, "--method input"), status);
+  ASSERT_EQ(status, 0) << out;
+  const ShapeDatabase d = ShapeDatabase::open(db, ShapeDatabase::Mode::read_only);
+  const auto stored = d.shape("human2.off", Columns::all);
+  ASSERT_TRUE(stored.has_value());
+  ASSERT_TRUE(stored->ok) << stored->error;
+  const auto mesh = unfold::io::read_surface(c.files[1]);
+  ASSERT_EQ(stored->V.rows(), mesh.V.rows());
+  EXPECT_LE((stored->V - mesh.V).cwiseAbs().maxCoeff(), 1e-6 * mesh.V.cwiseAbs().maxCoeff());
+  const nlohmann::json settings = nlohmann::json::parse(*d.meta("index_settings"));
+  EXPECT_EQ(settings.at("method"), "input");
+  EXPECT_FALSE(settings.contains("mds_samples"));
+  EXPECT_FALSE(settings.contains("alpha"));
+  const std::string q = run_command(cli + " -q query " + c.files[1] + " --db " + db.string() + " -k 3", status, false);
+  ASSERT_EQ(status, 0) << q;
+  EXPECT_NE(q.find("1     0.0"), std::string::npos) << q;
+  fs::remove_all(c.dir);
+}
+
 TEST(IndexCli, BadUsesFailWithOneLine) {
   const Collection c = make_collection("bad");
   int status = 0;
