@@ -5,6 +5,7 @@
 # runs `unfold benchmark` on each. Usage: scripts/retrieval_mcgill.sh [--jobs N] [--methods "unfold lsmds cmds"]
 # [--match cmbof|corr] [--charge log (our method with the log charge term: build/retrieval/mcgill-unfold-log.db)]
 # [--region-charge W (our method with the region charge and the Newton solver: ...-regionW.db)].
+# Method input indexes the input poses themselves (no canonical form: what CM-BOF alone does).
 # Method hks is the descriptor-only baseline of the paper's Fig. 11 (heat kernel signatures in a bag of
 # features, build/hks_retrieval, no canonical pose and no matcher: its row is the same for either --match).
 # UNFOLD_BIN overrides the executable (default build/unfold).
@@ -57,7 +58,7 @@ paper() {  # NN 1-tier 2-tier of Table IV (CM-BOF only: the paper has no McGill 
     unfold) echo "99.7 92.1 98.6" ;; lsmds) echo "98.1 80.9 86.9" ;; cmds) echo "95.2 75.1 80.9" ;; *) echo "- - -" ;;
   esac
 }
-name() { case $1 in unfold) if [ "$region" != 0 ]; then echo "Ours ($charge, region $region)"; elif [ "$charge" = log ]; then echo "Ours (log charge)"; else echo "Our method"; fi ;; lsmds) echo "Least-squares MDS" ;; cmds) echo "Classical MDS" ;; hks) echo "HKS BoF (no pose)" ;; *) echo "$1" ;; esac; }
+name() { case $1 in unfold) if [ "$region" != 0 ]; then echo "Ours ($charge, region $region)"; elif [ "$charge" = log ]; then echo "Ours (log charge)"; else echo "Our method"; fi ;; lsmds) echo "Least-squares MDS" ;; input) echo "Input pose (none)" ;; cmds) echo "Classical MDS" ;; hks) echo "HKS BoF (no pose)" ;; *) echo "$1" ;; esac; }
 echo "Table IV (McGill, $match): ours vs paper"
 printf '| %-18s | %6s | %6s | %6s | %6s | %6s | %6s | %8s | %8s | %8s | %6s |\n' method models NN 1-tier 2-tier E DCG "paper NN" "paper 1t" "paper 2t" failed
 printf '|%s|\n' "--------------------|--------|--------|--------|--------|--------|--------|----------|----------|----------|--------"
