@@ -9,8 +9,16 @@
 
 #include "unfold/common/error.hpp"
 #include "unfold/energy/tet_volume.hpp"
+#include "unfold/example/articulated_shape.hpp"
 
 namespace unfold::testing {
+
+void articulated_example(int vertices, unsigned pose_seed, Eigen::MatrixXd& V, Eigen::MatrixXi& F) {
+  example::ArticulatedShapeOptions o;
+  o.target_vertices = vertices;
+  o.pose_seed = pose_seed;
+  example::articulated_shape(o, V, F);
+}
 
 void cube_tet_mesh(int k, double jitter, Eigen::MatrixXd& V, Eigen::MatrixXi& T) {
   const int m = k + 1;

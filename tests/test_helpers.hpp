@@ -20,6 +20,10 @@ void unit_square_grid(int k, Eigen::MatrixXd& V, Eigen::MatrixXi& F, bool altern
 /// projected to the unit sphere, faces outward.
 void unit_icosphere(int levels, Eigen::MatrixXd& V, Eigen::MatrixXi& F);
 
+/// The built-in articulated example shape (example::articulated_shape) at about `vertices`
+/// surface vertices in pose `pose_seed`, the other options at their defaults.
+void articulated_example(int vertices, unsigned pose_seed, Eigen::MatrixXd& V, Eigen::MatrixXi& F);
+
 /// Runs a shell command and returns its stdout (with stderr folded in when merge_stderr); status
 /// is its exit code (-1 if it could not run or did not exit normally).
 std::string run_command(const std::string& command, int& status, bool merge_stderr = true);

@@ -10,7 +10,6 @@
 #include "unfold/common/error.hpp"
 #include "unfold/energy/region_charge.hpp"
 #include "unfold/energy/unfolding_problem.hpp"
-#include "unfold/example/articulated_shape.hpp"
 #include "unfold/solve/canonical_pose.hpp"
 
 using unfold::energy::RegionChargeOptions;
@@ -126,10 +125,7 @@ TEST(RegionCharge, OffByDefaultAndRejectsBadOptions) {
 TEST(RegionCharge, NewtonConvergesAndSpreadsTheRegions) {
   Eigen::MatrixXd V;
   Eigen::MatrixXi F;
-  unfold::example::ArticulatedShapeOptions shape;
-  shape.target_vertices = 700;
-  shape.pose_seed = 4;
-  unfold::example::articulated_shape(shape, V, F);
+  unfold::testing::articulated_example(700, 4, V, F);
   unfold::solve::CanonicalPoseOptions options;
   options.solver = "newton";
   options.charge = unfold::energy::ChargeForm::log;

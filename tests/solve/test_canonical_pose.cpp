@@ -1,24 +1,17 @@
 #include <gtest/gtest.h>
 
-#include "unfold/example/articulated_shape.hpp"
+#include "test_helpers.hpp"
 #include "unfold/metrics/surface_measures.hpp"
 #include "unfold/solve/canonical_pose.hpp"
 
 using unfold::solve::canonical_pose;
 
-namespace {
-void small_example(int vertices, unsigned pose, Eigen::MatrixXd& V, Eigen::MatrixXi& F) {
-  unfold::example::ArticulatedShapeOptions o;
-  o.target_vertices = vertices;
-  o.pose_seed = pose;
-  unfold::example::articulated_shape(o, V, F);
-}
-}  // namespace
+using unfold::testing::articulated_example;
 
 TEST(CanonicalPose, KeepsVerticesAndSatisfiesConstraints) {
   Eigen::MatrixXd V;
   Eigen::MatrixXi F;
-  small_example(800, 3, V, F);
+  articulated_example(800, 3, V, F);
   const auto r = canonical_pose(V, F);
   ASSERT_TRUE(r.solve.converged) << r.solve.status;
   EXPECT_EQ(r.V.rows(), V.rows());
@@ -34,7 +27,7 @@ TEST(CanonicalPose, KeepsVerticesAndSatisfiesConstraints) {
 TEST(CanonicalPose, ScalingTheInputScalesTheOutputExactly) {
   Eigen::MatrixXd V;
   Eigen::MatrixXi F;
-  small_example(600, 2, V, F);
+  articulated_example(600, 2, V, F);
   const double s = 37.0;
   const auto a = canonical_pose(V, F);
   const auto b = canonical_pose(s * V, F);

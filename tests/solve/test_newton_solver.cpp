@@ -5,7 +5,6 @@
 #include "solve/cube_unfolding_case.hpp"
 #include "test_helpers.hpp"
 #include "unfold/energy/unfolding_problem.hpp"
-#include "unfold/example/articulated_shape.hpp"
 #include "unfold/io/mesh_io.hpp"
 #include "unfold/mesh/simplify_surface.hpp"
 #include "unfold/solve/canonical_pose.hpp"
@@ -46,10 +45,7 @@ TEST(NewtonSolver, UnfoldsACubeKeepingVolumesAndCentroid) {
 TEST(NewtonSolver, ReachesTheInteriorPointReferenceEnergyOnAnArticulatedShape) {
   Eigen::MatrixXd V;
   Eigen::MatrixXi F;
-  unfold::example::ArticulatedShapeOptions o;
-  o.target_vertices = 700;
-  o.pose_seed = 4;
-  unfold::example::articulated_shape(o, V, F);
+  unfold::testing::articulated_example(700, 4, V, F);
   for (auto form : {unfold::energy::ChargeForm::linear, unfold::energy::ChargeForm::log}) {
     SCOPED_TRACE(unfold::energy::charge_form_name(form));
     unfold::solve::CanonicalPoseOptions options;
