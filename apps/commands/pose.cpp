@@ -132,10 +132,6 @@ mds::MdsMethod mds_method_of(const std::string& method) {
 PoseOutput compute_pose(const std::string& input, const io::SurfaceMesh& mesh, PoseSettings& s) {
   const auto start = std::chrono::steady_clock::now();
   PoseOutput out;
-  const Eigen::MatrixXi virtual_edges =
-      s.virtual_edges > 0
-          ? with_file_context(input, [&] { return geodesic::random_vertex_pairs(static_cast<int>(mesh.V.rows()), s.virtual_edges, s.noise_seed); })
-          : Eigen::MatrixXi(0, 2);
   if (s.method == "input") {  // no canonical form: the input pose itself (a retrieval baseline)
     out.V = mesh.V;
     out.report = {{"input", input},
@@ -145,6 +141,10 @@ PoseOutput compute_pose(const std::string& input, const io::SurfaceMesh& mesh, P
                   {"seconds", {{"total", seconds_since(start)}}}};
     return out;
   }
+  const Eigen::MatrixXi virtual_edges =
+      s.virtual_edges > 0
+          ? with_file_context(input, [&] { return geodesic::random_vertex_pairs(static_cast<int>(mesh.V.rows()), s.virtual_edges, s.noise_seed); })
+          : Eigen::MatrixXi(0, 2);
   if (s.method == "unfold") {
     s.options.virtual_edges = virtual_edges;
     check_input_surface(input, mesh.V, mesh.F, s.repair_topology);
