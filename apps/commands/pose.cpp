@@ -101,6 +101,7 @@ nlohmann::json pose_report(const std::string& input, const PoseSettings& s, cons
                  {"path", r.tet_path},
                  {"quality", s.options.tet.quality},
                  {"repaired_vertices", r.repaired_vertices},
+                 {"dropped_flat_tets", r.dropped_flat_tets},
                  {"max_repair_displacement", r.max_repair_displacement},
                  {"surface_vertices_outside_tets", r.vertices_outside_tets}};
   j["energy"] = {{"initial", r.solve.energy_initial}, {"final", r.solve.energy_final}};

@@ -51,6 +51,7 @@ void add_tetrahedralize_command(CLI::App& app) {
                      {"path", r.path},
                      {"quality", args->options.quality},
                      {"repaired_vertices", r.repaired_vertices},
+                     {"dropped_flat_tets", r.dropped_flat_tets},
                      {"max_repair_displacement", r.max_repair_displacement}};
       j["seconds"] = {{"tetrahedralize", seconds_tet}, {"total", total}};
       j["peak_rss_mb"] = peak_rss_mb();

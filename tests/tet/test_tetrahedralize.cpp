@@ -17,6 +17,7 @@
 
 #include "unfold/common/error.hpp"
 #include "unfold/io/mesh_io.hpp"
+#include "unfold/mesh/simplify_surface.hpp"
 #include "unfold/tet/self_intersections.hpp"
 #include "unfold/tet/tetgen_process.hpp"
 #include "unfold/tet/tetrahedralize.hpp"
@@ -368,6 +369,27 @@ TEST_F(TetrahedralizeData, KnownFailingMeshesAreRepaired) {
     const Eigen::MatrixXd moved = r.V.topRows(m.V.rows());
     const double vol = divergence_volume(moved, m.F);
     EXPECT_NEAR(total_volume(r), vol, 1e-9 * vol);
+  }
+}
+
+// Simplified to 3,000 vertices (as `unfold index` does), these three give TetGen -pY flat tets of
+// co-planar boundary vertices, which made the unfolding problem reject the rest state; they are
+// dropped and the rest state is valid.
+TEST_F(TetrahedralizeData, FlatTetsOfSimplifiedWatertightShapesAreDropped) {
+  for (const char* name : {"watertight/143.off.xz", "watertight/152.off.xz", "watertight/160.off.xz"}) {
+    SCOPED_TRACE(name);
+    const auto m = unfold::io::read_surface(dir_ / name);
+    Eigen::MatrixXd V;
+    Eigen::MatrixXi F;
+    unfold::mesh::simplify_surface(m.V, m.F, 3000, V, F);
+    const auto r = unfold::tet::tetrahedralize(V, F);
+    expect_valid(V, r);
+    EXPECT_EQ(r.path, "tetgen");
+    EXPECT_GT(r.dropped_flat_tets, 0);
+    EXPECT_FALSE(r.boundary_matches_input);  // the dropped tets' inner faces are boundary now
+    const double mean = total_volume(r) / static_cast<double>(r.T.rows());
+    for (Eigen::Index t = 0; t < r.T.rows(); ++t) ASSERT_GT(tet_volume(r.V, r.T, t), 1e-14 * mean) << "tet " << t;
+    EXPECT_NEAR(total_volume(r), divergence_volume(V, F), 1e-9 * total_volume(r));
   }
 }
 

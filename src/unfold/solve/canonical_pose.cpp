@@ -30,6 +30,7 @@ CanonicalPoseResult canonical_pose(const Eigen::MatrixXd& V, const Eigen::Matrix
   out.tet_path = tets.path;
   out.max_repair_displacement = tets.max_repair_displacement;
   out.repaired_vertices = tets.repaired_vertices;
+  out.dropped_flat_tets = tets.dropped_flat_tets;
   out.T = tets.T;
 
   // Vertices of the tet mesh that no tet uses (unreferenced input vertices) are not part of the

@@ -30,6 +30,7 @@ struct CanonicalPoseResult {
   std::string tet_path;    ///< which tetrahedralization path was taken
   double max_repair_displacement = 0;
   int repaired_vertices = 0;
+  int dropped_flat_tets = 0;  ///< zero-volume tets the tetrahedralizer returned (tet::TetrahedralizeResult)
   int vertices_outside_tets = 0;  ///< surface vertices in no tet: left where they were
   SolveResult solve;
   double max_relative_volume_error = 0, min_tet_volume_over_eps = 0;

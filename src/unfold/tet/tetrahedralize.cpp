@@ -417,6 +417,29 @@ double signed_tet_volume(const Eigen::MatrixXd& V, int a, int b, int c, int d) {
   return (pb - pa).dot((pc - pa).cross(pd - pa)) / 6.0;
 }
 
+// A tet whose volume is below 1e-12 of its longest edge cubed: co-planar or co-circular vertices,
+// to which exact predicates give a tiny volume and double arithmetic none or the wrong sign.
+bool is_flat_tet(const Eigen::MatrixXd& V, int a, int b, int c, int d) {
+  const int v[4] = {a, b, c, d};
+  double longest = 0;
+  for (int i = 0; i < 4; ++i)
+    for (int j = i + 1; j < 4; ++j) longest = std::max(longest, (V.row(v[i]) - V.row(v[j])).norm());
+  return !(std::abs(signed_tet_volume(V, a, b, c, d)) > 1e-12 * longest * longest * longest);
+}
+
+// Drops flat tets (is_flat_tet) and returns how many. TetGen -Y leaves one where four boundary
+// vertices are co-planar and the boundary triangulation forbids the flip that would remove it
+// (3 of the 506 benchmark shapes simplified to 3,000 vertices); it holds no volume, so dropping
+// it changes neither Eq. 4 nor Eq. 5, while keeping it makes the rest state degenerate.
+int drop_flat_tets(const Eigen::MatrixXd& V, Eigen::MatrixXi& T) {
+  Eigen::Index kept = 0;
+  for (Eigen::Index t = 0; t < T.rows(); ++t)
+    if (!is_flat_tet(V, T(t, 0), T(t, 1), T(t, 2), T(t, 3))) T.row(kept++) = T.row(t);
+  const int dropped = static_cast<int>(T.rows() - kept);
+  T.conservativeResize(kept, 4);
+  return dropped;
+}
+
 // Orients every tet positively; returns false (with why) if one has no positive volume.
 bool orient_tets(const Eigen::MatrixXd& V, Eigen::MatrixXi& T, std::string& why) {
   for (Eigen::Index t = 0; t < T.rows(); ++t) {
@@ -479,6 +502,7 @@ bool assemble(const Eigen::MatrixXd& W, const Eigen::MatrixXi& F, const std::vec
       }
       res.T(t, j) = k < given ? ids[k] : n + (k - given);
     }
+  res.dropped_flat_tets = drop_flat_tets(res.V, res.T);
   if (!orient_tets(res.V, res.T, why)) return false;
   const auto bnd = boundary_faces(res.T);
   for (const auto& f : bnd)
@@ -611,19 +635,9 @@ std::string try_delaunay_winding(const Problem& pb, const Eigen::MatrixXd& W, co
   std::vector<char> keep(tg.T.rows(), 0);
   std::vector<int> best(P.rows(), -1);  // per point: incident tet of largest winding number
   std::vector<char> covered(P.rows(), 0);
-  // Flat tets (co-circular or co-planar vertices: exact predicates give them a tiny volume,
-  // double arithmetic none or the wrong sign) are never kept.
-  std::vector<char> flat(tg.T.rows(), 0);
+  // Flat tets are never kept.
   for (Eigen::Index t = 0; t < tg.T.rows(); ++t) {
-    double longest = 0;
-    for (int i = 0; i < 4; ++i)
-      for (int j = i + 1; j < 4; ++j)
-        longest = std::max(longest, (tg.V.row(tg.T(t, i)) - tg.V.row(tg.T(t, j))).norm());
-    const double vol = std::abs(signed_tet_volume(tg.V, tg.T(t, 0), tg.T(t, 1), tg.T(t, 2), tg.T(t, 3)));
-    flat[t] = !(vol > 1e-12 * longest * longest * longest);
-  }
-  for (Eigen::Index t = 0; t < tg.T.rows(); ++t) {
-    if (flat[t]) continue;
+    if (is_flat_tet(tg.V, tg.T(t, 0), tg.T(t, 1), tg.T(t, 2), tg.T(t, 3))) continue;
     keep[t] = w(t) > 0.5;
     for (int j = 0; j < 4; ++j) {
       const int k = tg.T(t, j);

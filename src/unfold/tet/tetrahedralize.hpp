@@ -42,6 +42,9 @@ struct TetrahedralizeResult {
   /// Input vertices (indices < n) that no tet references: unreferenced input points outside
   /// the volume, or exact duplicates of another vertex. Their rows of V are kept unchanged.
   std::vector<int> isolated_vertices;
+  /// Flat tets (volume below 1e-12 of the longest edge cubed) that TetGen returned and that were
+  /// dropped: they hold no volume. Their faces then show in the boundary of T.
+  int dropped_flat_tets = 0;
   /// True when the boundary triangles of T are exactly the input faces (as vertex sets).
   bool boundary_matches_input = false;
   /// One line per attempted path, e.g. "tetgen: failed (intersecting facets)".
