@@ -117,6 +117,7 @@ void add_index_command(CLI::App& app) {
     std::string db, shard, report;
     int jobs = 0;
     bool no_vocabulary = false;
+    bool retry_failed = false;
     IndexSettings settings;
     retrieval::VocabularyOptions vocabulary;
   };
@@ -135,6 +136,9 @@ void add_index_command(CLI::App& app) {
       ->check(CLI::Range(2, 100000));
   cmd->add_option("--seed", args->vocabulary.seed, "seed of the vocabulary's k-means")->capture_default_str();
   cmd->add_flag("--no-vocabulary", args->no_vocabulary, "do not train the vocabulary (implied by --shard)");
+  cmd->add_flag("--retry-failed", args->retry_failed,
+                "index again the shapes stored as failed with the same settings (after a fix in unfold); "
+                "without it a re-run skips them");
   cmd->add_option("--report", args->report, "write a JSON report of this run");
   add_index_settings_options(*cmd, args->settings);
   cmd->callback([args] {
@@ -174,7 +178,7 @@ void add_index_command(CLI::App& app) {
     int skipped = 0;
     for (const auto& in : inputs) {
       Todo t{in, retrieval::shape_name(in), retrieval::file_sha256_hex(in), retrieval::label_of(labels, retrieval::shape_name(in))};
-      if (db.contains(t.name, t.hash, settings_json)) {
+      if (db.contains(t.name, t.hash, settings_json, !args->retry_failed)) {
         ++skipped;
         continue;
       }

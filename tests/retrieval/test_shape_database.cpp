@@ -167,6 +167,15 @@ TEST_F(ShapeDatabaseTest, ContainsMatchesNameHashAndSettings) {
   // The same file indexed again with the same settings: still one row.
   db.put(r);
   EXPECT_EQ(db.size(), 1u);
+  EXPECT_TRUE(db.contains(r.name, r.content_hash, r.settings, /*failed_too=*/false));
+  // A failed row counts unless failed rows are excluded (`unfold index --retry-failed`).
+  ShapeRecord failed = r;
+  failed.name = "b7.off";
+  failed.ok = false;
+  failed.error = "b7.off: input tet 3 is degenerate";
+  db.put(failed);
+  EXPECT_TRUE(db.contains(failed.name, failed.content_hash, failed.settings));
+  EXPECT_FALSE(db.contains(failed.name, failed.content_hash, failed.settings, /*failed_too=*/false));
 }
 
 TEST_F(ShapeDatabaseTest, PutReplacesTheRowOfTheSameNameKeepingItsId) {

@@ -504,9 +504,11 @@ ShapeDatabase ShapeDatabase::open(const fs::path& path, Mode mode) {
   return ShapeDatabase(std::move(impl));
 }
 
-bool ShapeDatabase::contains(std::string_view name, std::string_view content_hash, std::string_view settings) const {
+bool ShapeDatabase::contains(std::string_view name, std::string_view content_hash, std::string_view settings,
+                             bool failed_too) const {
   Statement s(impl_->db, impl_->context,
-              "SELECT 1 FROM shapes WHERE name = ?1 AND content_hash = ?2 AND settings = ?3");
+              failed_too ? "SELECT 1 FROM shapes WHERE name = ?1 AND content_hash = ?2 AND settings = ?3"
+                         : "SELECT 1 FROM shapes WHERE name = ?1 AND content_hash = ?2 AND settings = ?3 AND ok = 1");
   s.bind_text(1, name);
   s.bind_text(2, content_hash);
   s.bind_text(3, settings);

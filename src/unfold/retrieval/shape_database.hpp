@@ -118,8 +118,10 @@ class ShapeDatabase {
   bool read_only() const;
 
   /// true when a row named `name` exists with this content hash and these settings (exact string
-  /// comparison), failed rows included (they record that this input fails with these settings).
-  bool contains(std::string_view name, std::string_view content_hash, std::string_view settings) const;
+  /// comparison), failed rows included (they record that this input fails with these settings)
+  /// unless `failed_too` is false.
+  bool contains(std::string_view name, std::string_view content_hash, std::string_view settings,
+                bool failed_too = true) const;
 
   /// Inserts the record, or replaces the row with the same name (all columns, id kept), in one
   /// transaction; returns the row id. Throws unfold::Error(path, "...") on an empty name, V not
