@@ -66,6 +66,7 @@ nlohmann::json index_settings_json(const IndexSettings& s) {
     j["charge"] = energy::charge_form_name(o.charge);
   if (s.pose.method == "unfold" && o.region.weight > 0)
     j["region_charge"] = {{"weight", o.region.weight}, {"regions", o.region.regions}, {"width", o.region.width}};
+  if (s.pose.method == "unfold" && o.guide > 0) j["guide"] = o.guide;
   if (s.pose.virtual_edges > 0) {
     j["virtual_edges"] = s.pose.virtual_edges;
     j["noise_seed"] = s.pose.noise_seed;
@@ -111,6 +112,7 @@ IndexSettings index_settings_from_json(const nlohmann::json& j, const std::strin
       o.region.regions = r.at("regions").get<int>();
       o.region.width = r.at("width").get<double>();
     }
+    if (j.contains("guide")) o.guide = j.at("guide").get<double>();
     if (j.contains("virtual_edges")) {
       s.pose.virtual_edges = j.at("virtual_edges").get<int>();
       s.pose.noise_seed = j.at("noise_seed").get<std::uint64_t>();

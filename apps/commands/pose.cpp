@@ -42,6 +42,12 @@ void add_pose_options(CLI::App& cmd, PoseSettings& s) {
                  "solver: newton (primal-dual interior-point Newton written for this problem) or ipopt (general-purpose interior point, the reference)")
       ->capture_default_str()
       ->check(CLI::IsMember({"newton", "ipopt"}));
+  cmd.add_option("--guide", o.guide,
+                 "newton solver: first unfold with the surface pulled toward its landmark MDS canonical form (which "
+                 "does not depend on the pose) with this strength, then solve the paper's problem from there "
+                 "(0 = start from the input pose)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   cmd.add_option("--max-iterations", o.solve.max_iterations, "solver iteration limit")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
@@ -72,6 +78,10 @@ solve::CanonicalPoseResult run_canonical_pose(const Eigen::MatrixXd& V, const Ei
   end_progress();
   info(fmt::format("tetrahedralized ({}): {} vertices, {} tets in {:.2f} s", r.tet_path, r.V_tets.rows(), r.T.rows(),
                    r.seconds_tetrahedralize));
+  if (r.guide.used)
+    info(fmt::format("guided stage: {} after {} iterations, {:.2f} s (MDS {:.2f} s)",
+                     r.guide.converged ? "converged" : "not converged", r.guide.iterations, r.guide.seconds_solve,
+                     r.guide.seconds_mds));
   info(fmt::format("solved: {} after {} iterations in {:.2f} s", r.solve.status, r.solve.iterations, r.seconds_solve));
   if (!r.solve.converged)
     warn(fmt::format("the solver did not converge ({}) after {} iterations; the output is its last iterate",
@@ -96,6 +106,11 @@ nlohmann::json pose_report(const std::string& input, const PoseSettings& s, cons
                           {"regions", s.options.region.regions},
                           {"width", s.options.region.width}};
   j["surface"] = {{"vertices", r.V.rows()}, {"faces", F.rows()}};
+  if (r.guide.used)
+    j["guide"] = {{"strength", s.options.guide},
+                  {"iterations", r.guide.iterations},
+                  {"converged", r.guide.converged},
+                  {"seconds", {{"mds", r.guide.seconds_mds}, {"solve", r.guide.seconds_solve}}}};
   j["volume"] = {{"vertices", r.V_tets.rows()},
                  {"tets", r.T.rows()},
                  {"path", r.tet_path},

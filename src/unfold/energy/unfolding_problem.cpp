@@ -136,13 +136,14 @@ double UnfoldingProblem::spring_energy(const Eigen::VectorXd& x) const {
 }
 
 double UnfoldingProblem::energy(const Eigen::VectorXd& x) const {
-  return charge_energy(x) + spring_energy(x) + region_.energy(x);
+  return charge_energy(x) + spring_energy(x) + region_.energy(x) + guide_.energy(x);
 }
 
 void UnfoldingProblem::add_energy_gradient(const Eigen::VectorXd& x, double scale, Eigen::VectorXd& g) const {
   g.noalias() += (2.0 * scale * charge_derivatives(x.squaredNorm() / n_).d1 / n_) * x;
   add_spring_gradient(x, scale, g);
   region_.add_gradient(x, scale, g);
+  guide_.add_gradient(x, scale, g);
 }
 
 void UnfoldingProblem::set_region_charge(const RegionChargeOptions& options) {

@@ -26,6 +26,7 @@
 #include <string_view>
 #include <vector>
 
+#include "unfold/energy/pose_guide.hpp"
 #include "unfold/energy/region_charge.hpp"
 
 namespace unfold::energy {
@@ -73,6 +74,10 @@ class UnfoldingProblem {
   /// solver takes it (its Hessian is dense low-rank). Throws unfold::Error for bad options.
   void set_region_charge(const RegionChargeOptions& options);
   const RegionCharge& region_charge() const { return region_; }
+  /// Adds a pose guide (pose_guide.hpp) to the energy; a default PoseGuide removes it. Newton
+  /// solver only.
+  void set_pose_guide(PoseGuide guide) { guide_ = std::move(guide); }
+  const PoseGuide& pose_guide() const { return guide_; }
 
   int num_vertices() const { return n_; }
   int num_tets() const { return static_cast<int>(T_.rows()); }
@@ -136,6 +141,7 @@ class UnfoldingProblem {
   int virtual_edges_ = 0;
   Eigen::VectorXd x_rest_, tet_rest_, ring_rest_, edge_rest_, edge_weight_;
   RegionCharge region_;
+  PoseGuide guide_;
 };
 
 }  // namespace unfold::energy

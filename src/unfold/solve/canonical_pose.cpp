@@ -6,6 +6,7 @@
 
 #include "unfold/common/error.hpp"
 #include "unfold/energy/unfolding_problem.hpp"
+#include "unfold/mds/mds_canonical_form.hpp"
 #include "unfold/metrics/surface_measures.hpp"
 #include "unfold/solve/ipopt_solver.hpp"
 #include "unfold/solve/newton_solver.hpp"
@@ -15,6 +16,10 @@ namespace {
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
+// Landmarks of the guide's MDS form (`unfold pose --method lmds`'s default).
+constexpr int kGuideLandmarks = 100;
+constexpr int kGuideIterations = 40;  // of the guided stage
+
 }  // namespace
 
 CanonicalPoseResult canonical_pose(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
@@ -23,6 +28,7 @@ CanonicalPoseResult canonical_pose(const Eigen::MatrixXd& V, const Eigen::Matrix
     throw Error(fmt::format("unknown solver '{}' (expected newton or ipopt)", options.solver));
   // Ipopt is given the Hessian of Eq. 4 alone; the region charge's is dense low-rank.
   if (options.region.weight > 0 && options.solver != "newton") throw Error("the region charge needs --solver newton");
+  if (options.guide > 0 && options.solver != "newton") throw Error("the pose guide needs --solver newton");
   CanonicalPoseResult out;
   auto t0 = std::chrono::steady_clock::now();
   tet::TetrahedralizeResult tets = tet::tetrahedralize(V, F, options.tet);
@@ -64,9 +70,45 @@ CanonicalPoseResult canonical_pose(const Eigen::MatrixXd& V, const Eigen::Matrix
   energy::UnfoldingProblem problem(V_used, T_used, options.alpha, virtual_edges, options.charge);
   if (options.region.weight > 0) problem.set_region_charge(options.region);
   t0 = std::chrono::steady_clock::now();
-  if (options.solver == "newton") out.solve = solve_with_newton(problem, options.solve);
+  SolveOptions solve_options = options.solve;
+  if (options.guide > 0) {
+    // Targets: the surface vertices' landmark MDS canonical form (100 landmarks, heat geodesics),
+    // in the problem's units; interior vertices are not pulled.
+    const auto t_mds = std::chrono::steady_clock::now();
+    mds::MdsOptions mds_options;
+    mds_options.samples = kGuideLandmarks;
+    const Eigen::MatrixXd form = mds::mds_canonical_form(V, F, mds::MdsMethod::Landmark, mds_options);
+    out.guide.seconds_mds = seconds_since(t_mds);
+    Eigen::MatrixXd target_positions = V_used;
+    Eigen::VectorXd weights = Eigen::VectorXd::Zero(used);
+    for (Eigen::Index i = 0; i < V.rows(); ++i)
+      if (compact[i] >= 0) {
+        target_positions.row(compact[i]) = form.row(i);
+        weights[compact[i]] = 1.0;
+      }
+    const Eigen::VectorXd target_dofs = problem.dofs(target_positions);
+    problem.set_pose_guide(energy::PoseGuide(
+        Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(target_dofs.data(), used, 3),
+        weights, options.guide));
+    // The guided stage only has to bring the limbs near the form, not to converge (run to the end
+    // it took 369 iterations on SCAPE mesh000).
+    SolveOptions guided_options = solve_options;
+    guided_options.max_iterations = std::min(solve_options.max_iterations, kGuideIterations);
+    const SolveResult guided = solve_with_newton(problem, guided_options);
+    problem.set_pose_guide({});
+    out.guide.used = true;
+    out.guide.iterations = guided.iterations;
+    out.guide.converged = guided.converged;
+    out.guide.seconds_solve = guided.seconds;
+    solve_options.initial_dofs = guided.x;
+  }
+  if (options.solver == "newton") out.solve = solve_with_newton(problem, solve_options);
   else out.solve = solve_with_ipopt(problem, options.solve);
   out.seconds_solve = seconds_since(t0);
+  if (out.guide.used) {
+    out.solve.iterations += out.guide.iterations;
+    out.solve.seconds += out.guide.seconds_solve;
+  }
   const auto report = problem.check_constraints(out.solve.x);
   out.max_relative_volume_error = report.max_relative_volume_error;
   out.min_tet_volume_over_eps = report.min_tet_volume_over_eps;

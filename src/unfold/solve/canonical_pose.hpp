@@ -18,9 +18,21 @@ struct CanonicalPoseOptions {
   std::string solver = "ipopt";
   tet::TetrahedralizeOptions tet;
   SolveOptions solve;
+  /// Pose guide (Newton only, energy/pose_guide.hpp): first solve with the surface pulled toward
+  /// its landmark MDS canonical form (pose-invariant) with this strength, then the paper's
+  /// problem from there. 0 = off: the solve starts from the input pose.
+  double guide = 0.0;
   /// Topological noise (Sec. 4.3): m x 2 pairs of surface vertices joined by extra springs (see
   /// energy::UnfoldingProblem); empty = none.
   Eigen::MatrixXi virtual_edges = Eigen::MatrixXi(0, 2);
+};
+
+/// The guided first stage (CanonicalPoseOptions::guide).
+struct GuideStage {
+  bool used = false;
+  int iterations = 0;
+  bool converged = false;
+  double seconds_mds = 0, seconds_solve = 0;  ///< both in CanonicalPoseResult::seconds_solve
 };
 
 struct CanonicalPoseResult {
@@ -32,7 +44,8 @@ struct CanonicalPoseResult {
   int repaired_vertices = 0;
   int dropped_flat_tets = 0;  ///< zero-volume tets the tetrahedralizer returned (tet::TetrahedralizeResult)
   int vertices_outside_tets = 0;  ///< surface vertices in no tet: left where they were
-  SolveResult solve;
+  SolveResult solve;  ///< the final solve; iterations, factorizations and seconds include the guided stage
+  GuideStage guide;
   double max_relative_volume_error = 0, min_tet_volume_over_eps = 0;
   int inverted_tets = 0;
   double stretch_percent = 0;  ///< Eq. 7 with edge-graph geodesics

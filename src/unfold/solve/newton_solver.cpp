@@ -57,9 +57,11 @@ class NewtonSolver {
   SolveResult run() {
     const auto start = Clock::now();
     SolveResult result;
-    Point pt = evaluate(centered(p_.rest_dofs()));
-    result.energy_initial = p_.energy(pt.x);
-    if (!pt.interior) throw Error("the rest state violates Eq. 6");
+    result.energy_initial = p_.energy(centered(p_.rest_dofs()));
+    const bool warm = o_.initial_dofs.size() > 0;
+    if (warm && o_.initial_dofs.size() != p_.num_dofs()) throw Error("the initial state has the wrong size");
+    Point pt = evaluate(centered(warm ? o_.initial_dofs : p_.rest_dofs()));
+    if (!pt.interior) throw Error(warm ? "the initial state violates Eq. 6" : "the rest state violates Eq. 6");
     Eigen::VectorXd y = Eigen::VectorXd::Zero(n_);
     double mu = kInitialBarrier;
     Eigen::VectorXd z = mu * pt.s.cwiseInverse();
@@ -296,7 +298,7 @@ class NewtonSolver {
     pt.c = energy::sum_over_one_rings(T_, pt.vol, n_).cwiseQuotient(ring0_).array() - 1.0;
     pt.xc = centered(x);
     pt.charge = p_.charge_derivatives(pt.xc.squaredNorm() / n_);
-    pt.f = n_ * (pt.charge.value + p_.spring_energy(x) + p_.region_charge().energy(x));
+    pt.f = n_ * (pt.charge.value + p_.spring_energy(x) + p_.region_charge().energy(x) + p_.pose_guide().energy(x));
     return pt;
   }
 
@@ -415,7 +417,8 @@ class NewtonSolver {
     std::fill(values_.begin(), values_.end(), 0.0);
     const double charge_diagonal = -charge_curvature(pt);  // charge: 2 phi'(I) I
     for (int i = 0; i < n_; ++i)
-      for (int a = 0; a < 3; ++a) values_[diag_slot(i, a, a)] += shift + charge_diagonal + region_diagonal_[i];
+      for (int a = 0; a < 3; ++a)
+        values_[diag_slot(i, a, a)] += shift + charge_diagonal + region_diagonal_[i] + n_ * p_.pose_guide().hessian_diagonal(i);
     const Eigen::VectorXd& w = p_.edge_weights();
     const Eigen::VectorXd& r = p_.edge_rest_lengths();
     for (int e = 0; e < E_.rows(); ++e) {

@@ -22,6 +22,9 @@ struct SolveOptions {
   double constraint_tolerance = 1e-6;
   /// 0 = silent, 1 = one line per iteration on stderr, 2 = the solver's own log.
   int verbosity = 0;
+  /// Start (normalized dofs, 3n, every tet above eps) instead of the rest state; empty = rest.
+  /// The reported initial energy stays the rest state's. Newton solver only.
+  Eigen::VectorXd initial_dofs;
   /// Called after every iteration; return false to stop.
   std::function<bool(const IterationInfo&)> on_iteration;
 };

@@ -1,0 +1,89 @@
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+
+#include "test_helpers.hpp"
+#include "unfold/common/error.hpp"
+#include "unfold/energy/pose_guide.hpp"
+#include "unfold/solve/canonical_pose.hpp"
+
+using unfold::energy::PoseGuide;
+
+namespace {
+
+// 30 points, their targets a bent copy; the first 5 unweighted.
+void guide_case(Eigen::VectorXd& x, Eigen::MatrixXd& targets, Eigen::VectorXd& weights) {
+  const int n = 30;
+  x.resize(3 * n);
+  targets.resize(n, 3);
+  weights = Eigen::VectorXd::Ones(n);
+  weights.head(5).setZero();
+  for (int i = 0; i < n; ++i) {
+    x.segment<3>(3 * i) = Eigen::Vector3d(std::sin(1.3 * i), std::cos(0.7 * i), 0.1 * i);
+    targets.row(i) = Eigen::RowVector3d(0.2 * i, std::sin(0.4 * i), 0.5 * std::cos(i));
+  }
+}
+
+}  // namespace
+
+TEST(PoseGuide, GradientMatchesFiniteDifferences) {
+  Eigen::VectorXd x, w;
+  Eigen::MatrixXd t;
+  guide_case(x, t, w);
+  const PoseGuide guide(t, w, 3.0);
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(x.size());
+  guide.add_gradient(x, 1.0, g);
+  ASSERT_GT(g.norm(), 1e-2);
+  const double h = 1e-6;
+  for (Eigen::Index i = 0; i < x.size(); ++i) {
+    Eigen::VectorXd xp = x, xm = x;
+    xp[i] += h;
+    xm[i] -= h;
+    const double fd = (guide.energy(xp) - guide.energy(xm)) / (2 * h);
+    EXPECT_NEAR(g[i], fd, 1e-6 * (1 + std::abs(g[i]))) << "dof " << i;
+  }
+}
+
+TEST(PoseGuide, IgnoresRigidMotionsAndVanishesOnTheTarget) {
+  Eigen::VectorXd x, w;
+  Eigen::MatrixXd t;
+  guide_case(x, t, w);
+  const PoseGuide guide(t, w, 2.0);
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.9, Eigen::Vector3d(1, 2, -1).normalized()).toRotationMatrix();
+  Eigen::VectorXd y = x;
+  for (Eigen::Index i = 0; i < x.size() / 3; ++i) y.segment<3>(3 * i) = R * x.segment<3>(3 * i) + Eigen::Vector3d(4, -1, 2);
+  EXPECT_GT(guide.energy(x), 1e-2);
+  EXPECT_NEAR(guide.energy(y), guide.energy(x), 1e-10 * guide.energy(x));
+  // The targets themselves, moved rigidly: no pull (the unweighted points anywhere).
+  Eigen::VectorXd z(x.size());
+  for (Eigen::Index i = 0; i < t.rows(); ++i) z.segment<3>(3 * i) = R * t.row(i).transpose() + Eigen::Vector3d(1, 1, 1);
+  z.head(15).setConstant(7.0);
+  EXPECT_LT(guide.energy(z), 1e-20);
+  EXPECT_FALSE(PoseGuide().active());
+  EXPECT_EQ(PoseGuide().energy(x), 0.0);
+  EXPECT_THROW(PoseGuide(t, Eigen::VectorXd::Zero(t.rows()), 1.0), unfold::Error);
+  EXPECT_THROW(PoseGuide(t, w, 0.0), unfold::Error);
+  EXPECT_THROW(PoseGuide(t.topRows(3), w, 1.0), unfold::Error);
+}
+
+// The guided start ends in a solution of the paper's problem (the guide released), as valid as
+// one from the input pose.
+TEST(PoseGuide, GuidedCanonicalPoseSolvesThePapersProblem) {
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi F;
+  unfold::testing::articulated_example(800, 3, V, F);
+  unfold::solve::CanonicalPoseOptions o;
+  o.solver = "newton";
+  o.guide = 1.0;
+  const auto r = unfold::solve::canonical_pose(V, F, o);
+  EXPECT_TRUE(r.guide.used);
+  EXPECT_GT(r.guide.iterations, 0);
+  ASSERT_TRUE(r.solve.converged) << r.solve.status;
+  EXPECT_GT(r.solve.iterations, r.guide.iterations);
+  EXPECT_EQ(r.inverted_tets, 0);
+  EXPECT_LE(r.max_relative_volume_error, 1e-4);
+  EXPECT_LT(r.solve.energy_final, r.solve.energy_initial);
+  o.solver = "ipopt";
+  EXPECT_THROW(unfold::solve::canonical_pose(V, F, o), unfold::Error);
+}
