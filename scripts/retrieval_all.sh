@@ -6,17 +6,20 @@
 # scripts/retrieval_mcgill.sh), then `unfold merge` combines them (training one vocabulary on all)
 # and `unfold benchmark` runs both matchers. Resumable. SCAPE's 71 poses are one class, "scape".
 # Usage: scripts/retrieval_all.sh [--jobs N] [--methods "unfold lsmds cmds"] [--matchers "corr cmbof"]
+#                                [--retry-failed]   (index again shapes stored as failed, after a fix)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=2
 methods="unfold lsmds cmds"
 matchers="corr cmbof"
+retry=()
 while [ $# -gt 0 ]; do
   case $1 in
     --jobs) jobs=$2; shift 2 ;;
     --methods) methods=$2; shift 2 ;;
     --matchers) matchers=$2; shift 2 ;;
-    *) echo "usage: $0 [--jobs N] [--methods LIST] [--matchers LIST]" >&2; exit 2 ;;
+    --retry-failed) retry=(--retry-failed); shift ;;
+    *) echo "usage: $0 [--jobs N] [--methods LIST] [--matchers LIST] [--retry-failed]" >&2; exit 2 ;;
   esac
 done
 data=../shared/data
@@ -31,7 +34,7 @@ for f in "$data"/scape/*.off.xz; do n=$(basename "$f" .xz); printf '%s\tscape\n'
 index() {  # index NAME LABELS FILES...
   local name=$1 labels=$2 m=$3
   shift 3
-  "$bin" index -q "$@" --db "$out/$name-$m.db" --labels "$labels" --method "$m" --jobs "$jobs" --no-vocabulary \
+  "$bin" index -q "$@" --db "$out/$name-$m.db" --labels "$labels" --method "$m" --jobs "$jobs" --no-vocabulary "${retry[@]}" \
     --report "$out/$name-$m-index.json"
 }
 for m in $methods; do
