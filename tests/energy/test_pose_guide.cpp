@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <vector>
 
 #include "test_helpers.hpp"
 #include "unfold/common/error.hpp"
@@ -12,26 +13,27 @@ using unfold::energy::PoseGuide;
 
 namespace {
 
-// 30 points, their targets a bent copy; the first 5 unweighted.
-void guide_case(Eigen::VectorXd& x, Eigen::MatrixXd& targets, Eigen::VectorXd& weights) {
+// 30 points, the last 25 guided toward a bent copy of themselves.
+void guide_case(Eigen::VectorXd& x, std::vector<int>& vertices, Eigen::MatrixXd& targets) {
   const int n = 30;
   x.resize(3 * n);
-  targets.resize(n, 3);
-  weights = Eigen::VectorXd::Ones(n);
-  weights.head(5).setZero();
+  vertices.clear();
+  for (int i = 5; i < n; ++i) vertices.push_back(i);
+  targets.resize(n - 5, 3);
   for (int i = 0; i < n; ++i) {
     x.segment<3>(3 * i) = Eigen::Vector3d(std::sin(1.3 * i), std::cos(0.7 * i), 0.1 * i);
-    targets.row(i) = Eigen::RowVector3d(0.2 * i, std::sin(0.4 * i), 0.5 * std::cos(i));
+    if (i >= 5) targets.row(i - 5) = Eigen::RowVector3d(0.2 * i, std::sin(0.4 * i), 0.5 * std::cos(i));
   }
 }
 
 }  // namespace
 
 TEST(PoseGuide, GradientMatchesFiniteDifferences) {
-  Eigen::VectorXd x, w;
+  Eigen::VectorXd x;
+  std::vector<int> S;
   Eigen::MatrixXd t;
-  guide_case(x, t, w);
-  const PoseGuide guide(t, w, 3.0);
+  guide_case(x, S, t);
+  const PoseGuide guide(30, S, t, 3.0);
   Eigen::VectorXd g = Eigen::VectorXd::Zero(x.size());
   guide.add_gradient(x, 1.0, g);
   ASSERT_GT(g.norm(), 1e-2);
@@ -46,25 +48,27 @@ TEST(PoseGuide, GradientMatchesFiniteDifferences) {
 }
 
 TEST(PoseGuide, IgnoresRigidMotionsAndVanishesOnTheTarget) {
-  Eigen::VectorXd x, w;
+  Eigen::VectorXd x;
+  std::vector<int> S;
   Eigen::MatrixXd t;
-  guide_case(x, t, w);
-  const PoseGuide guide(t, w, 2.0);
+  guide_case(x, S, t);
+  const PoseGuide guide(30, S, t, 2.0);
   const Eigen::Matrix3d R = Eigen::AngleAxisd(0.9, Eigen::Vector3d(1, 2, -1).normalized()).toRotationMatrix();
   Eigen::VectorXd y = x;
   for (Eigen::Index i = 0; i < x.size() / 3; ++i) y.segment<3>(3 * i) = R * x.segment<3>(3 * i) + Eigen::Vector3d(4, -1, 2);
   EXPECT_GT(guide.energy(x), 1e-2);
   EXPECT_NEAR(guide.energy(y), guide.energy(x), 1e-10 * guide.energy(x));
   // The targets themselves, moved rigidly: no pull (the unweighted points anywhere).
-  Eigen::VectorXd z(x.size());
-  for (Eigen::Index i = 0; i < t.rows(); ++i) z.segment<3>(3 * i) = R * t.row(i).transpose() + Eigen::Vector3d(1, 1, 1);
-  z.head(15).setConstant(7.0);
+  Eigen::VectorXd z = Eigen::VectorXd::Constant(x.size(), 7.0);
+  for (Eigen::Index k = 0; k < t.rows(); ++k) z.segment<3>(3 * S[k]) = R * t.row(k).transpose() + Eigen::Vector3d(1, 1, 1);
   EXPECT_LT(guide.energy(z), 1e-20);
   EXPECT_FALSE(PoseGuide().active());
   EXPECT_EQ(PoseGuide().energy(x), 0.0);
-  EXPECT_THROW(PoseGuide(t, Eigen::VectorXd::Zero(t.rows()), 1.0), unfold::Error);
-  EXPECT_THROW(PoseGuide(t, w, 0.0), unfold::Error);
-  EXPECT_THROW(PoseGuide(t.topRows(3), w, 1.0), unfold::Error);
+  EXPECT_EQ(guide.hessian_diagonal(0), 0.0);
+  EXPECT_DOUBLE_EQ(guide.hessian_diagonal(5), 2.0 / 25);
+  EXPECT_THROW(PoseGuide(30, S, t, 0.0), unfold::Error);
+  EXPECT_THROW(PoseGuide(30, S, t.topRows(3), 1.0), unfold::Error);
+  EXPECT_THROW(PoseGuide(20, S, t, 1.0), unfold::Error);
 }
 
 // The guided start ends in a solution of the paper's problem (the guide released), as valid as

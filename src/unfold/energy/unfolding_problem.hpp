@@ -96,6 +96,8 @@ class UnfoldingProblem {
   const Eigen::VectorXd& rest_dofs() const { return x_rest_; }
   /// File-unit positions (n x 3) of normalized dofs x, and back.
   Eigen::MatrixXd positions(const Eigen::VectorXd& x) const;
+  /// L, the file-unit length of one normalized unit (L^3 = the total rest volume).
+  double length_unit() const { return L_; }
   Eigen::VectorXd dofs(const Eigen::MatrixXd& V) const;
 
   /// Eq. 4 in normalized form (dimensionless), plus the region charge when set. The charge term

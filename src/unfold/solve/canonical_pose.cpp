@@ -79,17 +79,14 @@ CanonicalPoseResult canonical_pose(const Eigen::MatrixXd& V, const Eigen::Matrix
     mds_options.samples = kGuideLandmarks;
     const Eigen::MatrixXd form = mds::mds_canonical_form(V, F, mds::MdsMethod::Landmark, mds_options);
     out.guide.seconds_mds = seconds_since(t_mds);
-    Eigen::MatrixXd target_positions = V_used;
-    Eigen::VectorXd weights = Eigen::VectorXd::Zero(used);
+    std::vector<int> surface;
     for (Eigen::Index i = 0; i < V.rows(); ++i)
-      if (compact[i] >= 0) {
-        target_positions.row(compact[i]) = form.row(i);
-        weights[compact[i]] = 1.0;
-      }
-    const Eigen::VectorXd target_dofs = problem.dofs(target_positions);
-    problem.set_pose_guide(energy::PoseGuide(
-        Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(target_dofs.data(), used, 3),
-        weights, options.guide));
+      if (compact[i] >= 0) surface.push_back(compact[i]);
+    // In the problem's normalized units (file units / L; the offset does not matter).
+    Eigen::MatrixXd targets(surface.size(), 3);
+    for (Eigen::Index i = 0, k = 0; i < V.rows(); ++i)
+      if (compact[i] >= 0) targets.row(k++) = form.row(i);
+    problem.set_pose_guide(energy::PoseGuide(used, surface, targets / problem.length_unit(), options.guide));
     // The guided stage only has to bring the limbs near the form, not to converge (run to the end
     // it took 369 iterations on SCAPE mesh000).
     SolveOptions guided_options = solve_options;
