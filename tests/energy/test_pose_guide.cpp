@@ -13,26 +13,26 @@ using unfold::energy::PoseGuide;
 
 namespace {
 
-// 30 points, the last 25 guided toward a bent copy of themselves.
-void guide_case(Eigen::VectorXd& x, std::vector<int>& vertices, Eigen::MatrixXd& targets) {
-  const int n = 30;
-  x.resize(3 * n);
-  vertices.clear();
-  for (int i = 5; i < n; ++i) vertices.push_back(i);
-  targets.resize(n - 5, 3);
-  for (int i = 0; i < n; ++i) {
-    x.segment<3>(3 * i) = Eigen::Vector3d(std::sin(1.3 * i), std::cos(0.7 * i), 0.1 * i);
-    if (i >= 5) targets.row(i - 5) = Eigen::RowVector3d(0.2 * i, std::sin(0.4 * i), 0.5 * std::cos(i));
+// 30 points x, the last 25 (S) guided toward a bent copy t of themselves.
+struct GuideCase {
+  Eigen::VectorXd x = Eigen::VectorXd(90);
+  std::vector<int> S;
+  Eigen::MatrixXd t = Eigen::MatrixXd(25, 3);
+  GuideCase() {
+    for (int i = 0; i < 30; ++i) {
+      x.segment<3>(3 * i) = Eigen::Vector3d(std::sin(1.3 * i), std::cos(0.7 * i), 0.1 * i);
+      if (i < 5) continue;
+      S.push_back(i);
+      t.row(i - 5) = Eigen::RowVector3d(0.2 * i, std::sin(0.4 * i), 0.5 * std::cos(i));
+    }
   }
-}
+};
 
 }  // namespace
 
 TEST(PoseGuide, GradientMatchesFiniteDifferences) {
-  Eigen::VectorXd x;
-  std::vector<int> S;
-  Eigen::MatrixXd t;
-  guide_case(x, S, t);
+  const GuideCase c;
+  const auto& [x, S, t] = c;
   const PoseGuide guide(30, S, t, 3.0);
   Eigen::VectorXd g = Eigen::VectorXd::Zero(x.size());
   guide.add_gradient(x, 1.0, g);
@@ -48,10 +48,8 @@ TEST(PoseGuide, GradientMatchesFiniteDifferences) {
 }
 
 TEST(PoseGuide, IgnoresRigidMotionsAndVanishesOnTheTarget) {
-  Eigen::VectorXd x;
-  std::vector<int> S;
-  Eigen::MatrixXd t;
-  guide_case(x, S, t);
+  const GuideCase c;
+  const auto& [x, S, t] = c;
   const PoseGuide guide(30, S, t, 2.0);
   const Eigen::Matrix3d R = Eigen::AngleAxisd(0.9, Eigen::Vector3d(1, 2, -1).normalized()).toRotationMatrix();
   Eigen::VectorXd y = x;
