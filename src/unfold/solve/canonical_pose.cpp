@@ -80,12 +80,14 @@ CanonicalPoseResult canonical_pose(const Eigen::MatrixXd& V, const Eigen::Matrix
     const Eigen::MatrixXd form = mds::mds_canonical_form(V, F, mds::MdsMethod::Landmark, mds_options);
     out.guide.seconds_mds = seconds_since(t_mds);
     std::vector<int> surface;
+    Eigen::MatrixXd targets(V.rows(), 3);
     for (Eigen::Index i = 0; i < V.rows(); ++i)
-      if (compact[i] >= 0) surface.push_back(compact[i]);
+      if (compact[i] >= 0) {
+        targets.row(static_cast<Eigen::Index>(surface.size())) = form.row(i);
+        surface.push_back(compact[i]);
+      }
+    targets.conservativeResize(static_cast<Eigen::Index>(surface.size()), 3);
     // In the problem's normalized units (file units / L; the offset does not matter).
-    Eigen::MatrixXd targets(surface.size(), 3);
-    for (Eigen::Index i = 0, k = 0; i < V.rows(); ++i)
-      if (compact[i] >= 0) targets.row(k++) = form.row(i);
     problem.set_pose_guide(energy::PoseGuide(used, surface, targets / problem.length_unit(), options.guide));
     // The guided stage only has to bring the limbs near the form, not to converge (run to the end
     // it took 369 iterations on SCAPE mesh000).
@@ -95,6 +97,7 @@ CanonicalPoseResult canonical_pose(const Eigen::MatrixXd& V, const Eigen::Matrix
     problem.set_pose_guide({});
     out.guide.used = true;
     out.guide.iterations = guided.iterations;
+    out.guide.factorizations = guided.factorizations;
     out.guide.converged = guided.converged;
     out.guide.seconds_solve = guided.seconds;
     solve_options.initial_dofs = guided.x;
@@ -104,6 +107,7 @@ CanonicalPoseResult canonical_pose(const Eigen::MatrixXd& V, const Eigen::Matrix
   out.seconds_solve = seconds_since(t0);
   if (out.guide.used) {
     out.solve.iterations += out.guide.iterations;
+    out.solve.factorizations += out.guide.factorizations;
     out.solve.seconds += out.guide.seconds_solve;
   }
   const auto report = problem.check_constraints(out.solve.x);

@@ -30,7 +30,7 @@ struct CanonicalPoseOptions {
 /// The guided first stage (CanonicalPoseOptions::guide).
 struct GuideStage {
   bool used = false;
-  int iterations = 0;
+  int iterations = 0, factorizations = 0;
   bool converged = false;
   double seconds_mds = 0, seconds_solve = 0;  ///< both in CanonicalPoseResult::seconds_solve
 };

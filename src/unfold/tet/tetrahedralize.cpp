@@ -440,20 +440,10 @@ int drop_flat_tets(const Eigen::MatrixXd& V, Eigen::MatrixXi& T) {
   return dropped;
 }
 
-// Orients every tet positively; returns false (with why) if one has no positive volume.
-bool orient_tets(const Eigen::MatrixXd& V, Eigen::MatrixXi& T, std::string& why) {
-  for (Eigen::Index t = 0; t < T.rows(); ++t) {
-    double vol = signed_tet_volume(V, T(t, 0), T(t, 1), T(t, 2), T(t, 3));
-    if (vol < 0) {
-      std::swap(T(t, 2), T(t, 3));
-      vol = -vol;
-    }
-    if (!(vol > 0)) {
-      why = "tet " + std::to_string(t) + " has zero volume";
-      return false;
-    }
-  }
-  return true;
+// Orients every tet positively (flat tets, whose sign means nothing, dropped before).
+void orient_tets(const Eigen::MatrixXd& V, Eigen::MatrixXi& T) {
+  for (Eigen::Index t = 0; t < T.rows(); ++t)
+    if (signed_tet_volume(V, T(t, 0), T(t, 1), T(t, 2), T(t, 3)) < 0) std::swap(T(t, 2), T(t, 3));
 }
 
 std::vector<std::array<int, 3>> boundary_faces(const Eigen::MatrixXi& T) {
@@ -503,7 +493,11 @@ bool assemble(const Eigen::MatrixXd& W, const Eigen::MatrixXi& F, const std::vec
       res.T(t, j) = k < given ? ids[k] : n + (k - given);
     }
   res.dropped_flat_tets = drop_flat_tets(res.V, res.T);
-  if (!orient_tets(res.V, res.T, why)) return false;
+  if (res.T.rows() == 0) {
+    why = "every tet TetGen returned is flat";
+    return false;
+  }
+  orient_tets(res.V, res.T);
   const auto bnd = boundary_faces(res.T);
   for (const auto& f : bnd)
     if (f[2] >= n) {
