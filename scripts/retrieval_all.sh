@@ -7,21 +7,27 @@
 # and `unfold benchmark` runs both matchers. Resumable. SCAPE's 71 poses are one class, "scape".
 # Usage: scripts/retrieval_all.sh [--jobs N] [--methods "unfold lsmds cmds"] [--matchers "corr cmbof"]
 #                                [--retry-failed]   (index again shapes stored as failed, after a fix)
+#                                [--charge log]     (our method with the log charge: databases *-unfold-log.db)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=2
 methods="unfold lsmds cmds"
 matchers="corr cmbof"
 retry=()
+charge=linear
 while [ $# -gt 0 ]; do
   case $1 in
     --jobs) jobs=$2; shift 2 ;;
     --methods) methods=$2; shift 2 ;;
     --matchers) matchers=$2; shift 2 ;;
     --retry-failed) retry=(--retry-failed); shift ;;
-    *) echo "usage: $0 [--jobs N] [--methods LIST] [--matchers LIST] [--retry-failed]" >&2; exit 2 ;;
+    --charge) charge=$2; shift 2 ;;
+    *) echo "usage: $0 [--jobs N] [--methods LIST] [--matchers LIST] [--retry-failed] [--charge log]" >&2; exit 2 ;;
   esac
 done
+[ "$charge" = linear ] || [ "$charge" = log ] || { echo "$0: --charge takes linear or log" >&2; exit 2; }
+# stem METHOD -> the database stem: our method with the log charge has its own databases.
+stem() { if [ "$1" = unfold ] && [ "$charge" = log ]; then echo unfold-log; else echo "$1"; fi; }
 data=../shared/data
 for d in watertight mcgill_articulated scape; do
   [ -d "$data/$d" ] || { echo "skip: $data/$d not found"; exit 0; }
@@ -31,23 +37,25 @@ out=build/retrieval
 mkdir -p "$out"
 for f in "$data"/scape/*.off.xz; do n=$(basename "$f" .xz); printf '%s\tscape\n' "$n"; done > "$out/scape-labels.tsv"
 
-index() {  # index NAME LABELS FILES...
-  local name=$1 labels=$2 m=$3
+index() {  # index NAME LABELS METHOD FILES...
+  local name=$1 labels=$2 m=$3 extra=()
   shift 3
-  "$bin" index -q "$@" --db "$out/$name-$m.db" --labels "$labels" --method "$m" --jobs "$jobs" --no-vocabulary "${retry[@]}" \
-    --report "$out/$name-$m-index.json"
+  [ "$m" = unfold ] && extra=(--charge "$charge")
+  "$bin" index -q "$@" --db "$out/$name-$(stem "$m").db" --labels "$labels" --method "$m" "${extra[@]}" --jobs "$jobs" \
+    --no-vocabulary "${retry[@]}" --report "$out/$name-$(stem "$m")-index.json"
 }
 for m in $methods; do
+  s=$(stem "$m")
   mapfile -t wt < <(ls "$data"/watertight/*.off.xz | sort -V)
   mapfile -t mc < <(ls "$data"/mcgill_articulated/*.obj.xz | sort -V)
   mapfile -t sc < <(ls "$data"/scape/*.off.xz | sort -V)
   index watertight "$data/watertight/labels.tsv" "$m" "${wt[@]}"
   index mcgill "$data/mcgill_articulated/labels.tsv" "$m" "${mc[@]}"
   index scape "$out/scape-labels.tsv" "$m" "${sc[@]}"
-  rm -f "$out/all-$m.db" "$out/all-$m.db-wal" "$out/all-$m.db-shm"
-  "$bin" merge -q "$out/watertight-$m.db" "$out/mcgill-$m.db" "$out/scape-$m.db" --db "$out/all-$m.db"
+  rm -f "$out/all-$s.db" "$out/all-$s.db-wal" "$out/all-$s.db-shm"
+  "$bin" merge -q "$out/watertight-$s.db" "$out/mcgill-$s.db" "$out/scape-$s.db" --db "$out/all-$s.db"
   for x in $matchers; do
-    "$bin" benchmark -q --db "$out/all-$m.db" --match "$x" --out "$out/all-$m-$x" --name "$m" --json > /dev/null
+    "$bin" benchmark -q --db "$out/all-$s.db" --match "$x" --out "$out/all-$s-$x" --name "$m" --json > /dev/null
   done
 done
 
@@ -58,7 +66,7 @@ paper() {  # METHOD MATCHER -> NN 1-tier 2-tier (Table II: corr, Table III: cmbo
     *) echo "- - -" ;;
   esac
 }
-name() { case $1 in unfold) echo "Our method" ;; lsmds) echo "Least-squares MDS" ;; cmds) echo "Classical MDS" ;; *) echo "$1" ;; esac; }
+name() { case $1 in unfold) [ "$charge" = log ] && echo "Ours (log charge)" || echo "Our method" ;; lsmds) echo "Least-squares MDS" ;; cmds) echo "Classical MDS" ;; *) echo "$1" ;; esac; }
 for x in $matchers; do
   [ "$x" = corr ] && t="Table II (506 models, correspondence cost Eq. 10)" || t="Table III (506 models, CM-BOF)"
   echo "$t: ours vs paper"
@@ -66,7 +74,7 @@ for x in $matchers; do
   printf '|%s|\n' "--------------------|--------|--------|--------|--------|--------|--------|----------|----------|----------"
   for m in $methods; do
     read -r pnn pft pst <<< "$(paper "$m" "$x")"
-    python3 - "$out/all-$m-$x/metrics.json" "$(name "$m")" "$pnn" "$pft" "$pst" <<'PY'
+    python3 - "$out/all-$(stem "$m")-$x/metrics.json" "$(name "$m")" "$pnn" "$pft" "$pst" <<'PY'
 import json, sys
 m = json.load(open(sys.argv[1]))
 print("| %-18s | %6d | %6.1f | %6.1f | %6.1f | %6.1f | %6.1f | %8s | %8s | %8s |" % (
