@@ -48,6 +48,9 @@ void add_pose_options(CLI::App& cmd, PoseSettings& s) {
                  "(0 = start from the input pose)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  cmd.add_flag("--guide-keep", o.guide_keep,
+               "keep the --guide pull in the final solve (the pose then minimizes Eq. 4 plus the guide, not the paper's "
+               "energy alone)");
   cmd.add_option("--max-iterations", o.solve.max_iterations, "solver iteration limit")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
@@ -108,6 +111,7 @@ nlohmann::json pose_report(const std::string& input, const PoseSettings& s, cons
   j["surface"] = {{"vertices", r.V.rows()}, {"faces", F.rows()}};
   if (r.guide.used)
     j["guide"] = {{"strength", s.options.guide},
+                  {"keep", s.options.guide_keep},
                   {"iterations", r.guide.iterations},
                   {"converged", r.guide.converged},
                   {"seconds", {{"mds", r.guide.seconds_mds}, {"solve", r.guide.seconds_solve}}}};

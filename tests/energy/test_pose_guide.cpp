@@ -7,6 +7,8 @@
 #include "test_helpers.hpp"
 #include "unfold/common/error.hpp"
 #include "unfold/energy/pose_guide.hpp"
+#include "unfold/mds/mds_canonical_form.hpp"
+#include "unfold/metrics/surface_measures.hpp"
 #include "unfold/solve/canonical_pose.hpp"
 
 using unfold::energy::PoseGuide;
@@ -87,5 +89,37 @@ TEST(PoseGuide, GuidedCanonicalPoseSolvesThePapersProblem) {
   EXPECT_LE(r.max_relative_volume_error, 1e-4);
   EXPECT_LT(r.solve.energy_final, r.solve.energy_initial);
   o.solver = "ipopt";
+  EXPECT_THROW(unfold::solve::canonical_pose(V, F, o), unfold::Error);
+}
+
+// Kept in the final solve, the guide holds the canonical pose nearer its MDS form (up to a
+// rigid motion) than the paper's energy alone does, and the pose is still valid. (Whether that
+// makes poses more alike depends on the form: README, "Pose invariance on SCAPE".)
+TEST(PoseGuide, KeptGuideHoldsThePoseNearItsMdsForm) {
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi F;
+  unfold::testing::articulated_example(800, 2, V, F);
+  unfold::solve::CanonicalPoseOptions o;
+  o.solver = "newton";
+  const auto plain = unfold::solve::canonical_pose(V, F, o);
+  ASSERT_TRUE(plain.solve.converged) << plain.solve.status;
+  o.guide = 1.0;
+  o.guide_keep = true;
+  const auto kept = unfold::solve::canonical_pose(V, F, o);
+  ASSERT_TRUE(kept.solve.converged) << kept.solve.status;
+  EXPECT_TRUE(kept.guide.used);
+  EXPECT_EQ(kept.guide.iterations, 0);  // no separate guided stage
+  EXPECT_EQ(kept.inverted_tets, 0);
+  EXPECT_LE(kept.max_relative_volume_error, 1e-4);
+  unfold::mds::MdsOptions mds_options;
+  mds_options.samples = 100;  // the guide's landmarks
+  const Eigen::MatrixXd form = unfold::mds::mds_canonical_form(V, F, unfold::mds::MdsMethod::Landmark, mds_options);
+  const double d_plain = unfold::metrics::pose_distance(form, plain.V, F, true);
+  const double d_kept = unfold::metrics::pose_distance(form, kept.V, F, true);
+  EXPECT_LT(d_kept, 0.8 * d_plain) << "plain " << d_plain << ", kept " << d_kept;
+
+  o = {};
+  o.solver = "newton";
+  o.guide_keep = true;  // without a guide
   EXPECT_THROW(unfold::solve::canonical_pose(V, F, o), unfold::Error);
 }

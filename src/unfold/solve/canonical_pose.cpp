@@ -4,6 +4,7 @@
 
 #include <chrono>
 
+#include "unfold/align/rigid_alignment.hpp"
 #include "unfold/common/error.hpp"
 #include "unfold/energy/unfolding_problem.hpp"
 #include "unfold/mds/mds_canonical_form.hpp"
@@ -29,6 +30,7 @@ CanonicalPoseResult canonical_pose(const Eigen::MatrixXd& V, const Eigen::Matrix
   // Ipopt is given the Hessian of Eq. 4 alone; the region charge's is dense low-rank.
   if (options.region.weight > 0 && options.solver != "newton") throw Error("the region charge needs --solver newton");
   if (options.guide > 0 && options.solver != "newton") throw Error("the pose guide needs --solver newton");
+  if (options.guide_keep && !(options.guide > 0)) throw Error("--guide-keep needs --guide W with W > 0");
   CanonicalPoseResult out;
   auto t0 = std::chrono::steady_clock::now();
   tet::TetrahedralizeResult tets = tet::tetrahedralize(V, F, options.tet);
@@ -77,7 +79,12 @@ CanonicalPoseResult canonical_pose(const Eigen::MatrixXd& V, const Eigen::Matrix
     const auto t_mds = std::chrono::steady_clock::now();
     mds::MdsOptions mds_options;
     mds_options.samples = kGuideLandmarks;
-    const Eigen::MatrixXd form = mds::mds_canonical_form(V, F, mds::MdsMethod::Landmark, mds_options);
+    Eigen::MatrixXd form = mds::mds_canonical_form(V, F, mds::MdsMethod::Landmark, mds_options);
+    // An MDS form is defined up to a reflection, and the guide aligns by proper motions only:
+    // take the handedness of the input, or the pull would be toward a mirror image.
+    Eigen::MatrixXd mirrored = form;
+    mirrored.col(2) = -mirrored.col(2);
+    if (align::aligned_rms_distance(mirrored, V) < align::aligned_rms_distance(form, V)) form = mirrored;
     out.guide.seconds_mds = seconds_since(t_mds);
     std::vector<int> surface;
     Eigen::MatrixXd targets(V.rows(), 3);
@@ -89,13 +96,15 @@ CanonicalPoseResult canonical_pose(const Eigen::MatrixXd& V, const Eigen::Matrix
     targets.conservativeResize(static_cast<Eigen::Index>(surface.size()), 3);
     // In the problem's normalized units (file units / L; the offset does not matter).
     problem.set_pose_guide(energy::PoseGuide(used, surface, targets / problem.length_unit(), options.guide));
+    out.guide.used = true;
+  }
+  if (options.guide > 0 && !options.guide_keep) {
     // The guided stage only has to bring the limbs near the form, not to converge (run to the end
     // it took 369 iterations on SCAPE mesh000).
     SolveOptions guided_options = solve_options;
     guided_options.max_iterations = std::min(solve_options.max_iterations, kGuideIterations);
     const SolveResult guided = solve_with_newton(problem, guided_options);
     problem.set_pose_guide({});
-    out.guide.used = true;
     out.guide.iterations = guided.iterations;
     out.guide.factorizations = guided.factorizations;
     out.guide.converged = guided.converged;

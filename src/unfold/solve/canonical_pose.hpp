@@ -22,6 +22,10 @@ struct CanonicalPoseOptions {
   /// its landmark MDS canonical form (pose-invariant) with this strength, then the paper's
   /// problem from there. 0 = off: the solve starts from the input pose.
   double guide = 0.0;
+  /// Keep the guide in the final solve instead of releasing it after the guided stage: the
+  /// canonical pose then minimizes Eq. 4 plus the guide (not the paper's energy), so the limb
+  /// directions come from the pose-invariant MDS form while springs and constraints keep the details.
+  bool guide_keep = false;
   /// Topological noise (Sec. 4.3): m x 2 pairs of surface vertices joined by extra springs (see
   /// energy::UnfoldingProblem); empty = none.
   Eigen::MatrixXi virtual_edges = Eigen::MatrixXi(0, 2);
