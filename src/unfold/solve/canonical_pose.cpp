@@ -4,7 +4,6 @@
 
 #include <chrono>
 
-#include "unfold/align/rigid_alignment.hpp"
 #include "unfold/common/error.hpp"
 #include "unfold/energy/unfolding_problem.hpp"
 #include "unfold/mds/mds_canonical_form.hpp"
@@ -79,12 +78,8 @@ CanonicalPoseResult canonical_pose(const Eigen::MatrixXd& V, const Eigen::Matrix
     const auto t_mds = std::chrono::steady_clock::now();
     mds::MdsOptions mds_options;
     mds_options.samples = kGuideLandmarks;
-    Eigen::MatrixXd form = mds::mds_canonical_form(V, F, mds::MdsMethod::Landmark, mds_options);
-    // An MDS form is defined up to a reflection, and the guide aligns by proper motions only:
-    // take the handedness of the input, or the pull would be toward a mirror image.
-    Eigen::MatrixXd mirrored = form;
-    mirrored.col(2) = -mirrored.col(2);
-    if (align::aligned_rms_distance(mirrored, V) < align::aligned_rms_distance(form, V)) form = mirrored;
+    // Its handedness is the input's (mds_canonical_form's rule), as the guide aligns by proper motions.
+    const Eigen::MatrixXd form = mds::mds_canonical_form(V, F, mds::MdsMethod::Landmark, mds_options);
     out.guide.seconds_mds = seconds_since(t_mds);
     std::vector<int> surface;
     Eigen::MatrixXd targets(V.rows(), 3);

@@ -24,7 +24,8 @@ struct CanonicalPoseOptions {
   double guide = 0.0;
   /// Keep the guide in the final solve instead of releasing it after the guided stage: the
   /// canonical pose then minimizes Eq. 4 plus the guide (not the paper's energy), so the limb
-  /// directions come from the pose-invariant MDS form while springs and constraints keep the details.
+  /// directions follow the MDS form. An experiment: on SCAPE and on the example it made poses
+  /// less alike, not more (README, "Pose invariance on SCAPE").
   bool guide_keep = false;
   /// Topological noise (Sec. 4.3): m x 2 pairs of surface vertices joined by extra springs (see
   /// energy::UnfoldingProblem); empty = none.
