@@ -81,7 +81,9 @@ solve::CanonicalPoseResult run_canonical_pose(const Eigen::MatrixXd& V, const Ei
   end_progress();
   info(fmt::format("tetrahedralized ({}): {} vertices, {} tets in {:.2f} s", r.tet_path, r.V_tets.rows(), r.T.rows(),
                    r.seconds_tetrahedralize));
-  if (r.guide.used)
+  if (r.guide.used && s.options.guide_keep)
+    info(fmt::format("guide kept in the final solve (MDS {:.2f} s)", r.guide.seconds_mds));
+  else if (r.guide.used)
     info(fmt::format("guided stage: {} after {} iterations, {:.2f} s (MDS {:.2f} s)",
                      r.guide.converged ? "converged" : "not converged", r.guide.iterations, r.guide.seconds_solve,
                      r.guide.seconds_mds));
@@ -109,9 +111,11 @@ nlohmann::json pose_report(const std::string& input, const PoseSettings& s, cons
                           {"regions", s.options.region.regions},
                           {"width", s.options.region.width}};
   j["surface"] = {{"vertices", r.V.rows()}, {"faces", F.rows()}};
-  if (r.guide.used)
+  if (r.guide.used && s.options.guide_keep)  // no guided stage: the final solve is guided
+    j["guide"] = {{"strength", s.options.guide}, {"keep", true}, {"seconds", {{"mds", r.guide.seconds_mds}}}};
+  else if (r.guide.used)
     j["guide"] = {{"strength", s.options.guide},
-                  {"keep", s.options.guide_keep},
+                  {"keep", false},
                   {"iterations", r.guide.iterations},
                   {"converged", r.guide.converged},
                   {"seconds", {{"mds", r.guide.seconds_mds}, {"solve", r.guide.seconds_solve}}}};
