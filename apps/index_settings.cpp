@@ -67,6 +67,7 @@ nlohmann::json index_settings_json(const IndexSettings& s) {
   if (s.pose.method == "unfold" && o.region.weight > 0)
     j["region_charge"] = {{"weight", o.region.weight}, {"regions", o.region.regions}, {"width", o.region.width}};
   if (s.pose.method == "unfold" && o.guide > 0) j["guide"] = o.guide;
+  if (s.pose.method == "unfold" && o.guide > 0 && o.guide_keep) j["guide_keep"] = true;
   if (s.pose.virtual_edges > 0) {
     j["virtual_edges"] = s.pose.virtual_edges;
     j["noise_seed"] = s.pose.noise_seed;
@@ -113,6 +114,7 @@ IndexSettings index_settings_from_json(const nlohmann::json& j, const std::strin
       o.region.width = r.at("width").get<double>();
     }
     if (j.contains("guide")) o.guide = j.at("guide").get<double>();
+    if (j.contains("guide_keep")) o.guide_keep = j.at("guide_keep").get<bool>();
     if (j.contains("virtual_edges")) {
       s.pose.virtual_edges = j.at("virtual_edges").get<int>();
       s.pose.noise_seed = j.at("noise_seed").get<std::uint64_t>();

@@ -203,6 +203,24 @@ TEST(IndexCli, InputMethodStoresTheInputPose) {
   fs::remove_all(c.dir);
 }
 
+// A kept pose guide gives different poses than a released one, so the settings must tell them
+// apart (otherwise a resumed run would mix both in one database).
+TEST(IndexCli, SettingsRecordAKeptGuide) {
+  const Collection c = make_collection("guide");
+  int status = 0;
+  for (const bool keep : {false, true}) {
+    const fs::path db = c.dir / (keep ? "kept.db" : "released.db");
+    const std::string out = run_command(index_command(c, db, keep ? "--guide 1 --guide-keep" : "--guide 1"), status);
+    ASSERT_EQ(status, 0) << out;
+    const ShapeDatabase d = ShapeDatabase::open(db, ShapeDatabase::Mode::read_only);
+    const nlohmann::json settings = nlohmann::json::parse(*d.meta("index_settings"));
+    EXPECT_EQ(settings.at("guide"), 1.0);
+    EXPECT_EQ(settings.contains("guide_keep"), keep) << settings.dump();
+    if (keep) EXPECT_EQ(settings.at("guide_keep"), true);
+  }
+  fs::remove_all(c.dir);
+}
+
 TEST(IndexCli, BadUsesFailWithOneLine) {
   const Collection c = make_collection("bad");
   int status = 0;

@@ -6,7 +6,8 @@
 // motions like the rest of Eq. 4; by the envelope theorem its gradient is the one with (R, c)
 // held fixed). Used to start the unfolding from a pose-invariant shape (an MDS canonical form):
 // the local minimum the solver then reaches depends less on the input pose. Not part of the
-// paper's energy; canonical_pose releases it before the final solve.
+// paper's energy; canonical_pose releases it before the final solve unless told to keep it
+// (CanonicalPoseOptions::guide_keep).
 #include <Eigen/Core>
 #include <vector>
 

@@ -32,9 +32,10 @@ struct CanonicalPoseOptions {
   Eigen::MatrixXi virtual_edges = Eigen::MatrixXi(0, 2);
 };
 
-/// The guided first stage (CanonicalPoseOptions::guide).
+/// The guided first stage (CanonicalPoseOptions::guide). With guide_keep there is no separate
+/// stage: used is true, iterations, factorizations and seconds_solve stay 0.
 struct GuideStage {
-  bool used = false;
+  bool used = false;  ///< a guide was set
   int iterations = 0, factorizations = 0;
   bool converged = false;
   double seconds_mds = 0, seconds_solve = 0;  ///< both in CanonicalPoseResult::seconds_solve
