@@ -62,8 +62,12 @@ nlohmann::json index_settings_json(const IndexSettings& s) {
     j["mds_samples"] = s.pose.mds_samples;
   }
   // Only when used, so databases indexed before the options existed keep their settings text.
-  if (s.pose.method == "unfold" && o.charge != energy::ChargeForm::linear)
+  if (s.pose.method == "unfold" && o.charge != energy::ChargeForm::linear) {
     j["charge"] = energy::charge_form_name(o.charge);
+    // The log charge's calibration changed in session 12: record it, so that poses of another
+    // calibration are never resumed as or mixed with this one's.
+    j["alpha_calibration"] = energy::alpha_calibration(o.charge);
+  }
   if (s.pose.method == "unfold" && o.region.weight > 0)
     j["region_charge"] = {{"weight", o.region.weight}, {"regions", o.region.regions}, {"width", o.region.width}};
   if (s.pose.method == "unfold" && o.guide > 0) j["guide"] = o.guide;
@@ -106,6 +110,13 @@ IndexSettings index_settings_from_json(const nlohmann::json& j, const std::strin
       const auto form = energy::charge_form_from_name(charge);
       if (!form) throw Error(context, fmt::format("unknown charge form '{}'", charge));
       o.charge = *form;
+      // Not recorded before session 12, when the log charge had the factor 1 of kAlphaCalibrationLog.
+      const double calibration =
+          j.contains("alpha_calibration") ? j.at("alpha_calibration").get<double>() : 0.08 / 2.4217;
+      if (calibration != energy::alpha_calibration(*form))
+        throw Error(context, fmt::format("canonical poses of the {} charge calibrated at {:.6g}, this unfold has "
+                                         "{:.6g}; re-index",
+                                         charge, calibration, energy::alpha_calibration(*form)));
     }
     if (j.contains("region_charge")) {
       const auto& r = j.at("region_charge");

@@ -21,8 +21,12 @@ int main(int argc, char** argv) {
   CLI::App app{"canonical poses at full and at low resolution, ours beside least-squares MDS"};
   std::vector<std::string> inputs;
   int coarse_vertices = 450;
-  std::string solver = "newton";
+  std::string solver = "newton", charge = "linear";
+  // The README's table was measured with the pose defaults before session 12: linear charge, -pY.
+  double quality = 0;
   app.add_option("meshes", inputs, "surface meshes")->required();
+  app.add_option("--charge", charge, "charge form (linear or log)")->capture_default_str()->check(CLI::IsMember({"linear", "log"}));
+  app.add_option("--quality", quality, "TetGen radius-edge bound (0 = none)")->capture_default_str();
   app.add_option("--coarse-vertices", coarse_vertices, "vertices of the simplified mesh (about 1.5K tets at 450)")
       ->capture_default_str();
   app.add_option("--solver", solver, "newton or ipopt")->capture_default_str();
@@ -40,6 +44,8 @@ int main(int argc, char** argv) {
       unfold::mesh::simplify_surface(fine.V, fine.F, coarse_vertices, coarse.V, coarse.F);
       unfold::solve::CanonicalPoseOptions options;
       options.solver = solver;
+      options.charge = *unfold::energy::charge_form_from_name(charge);
+      options.tet.quality = quality;
       const auto t0 = Clock::now();
       const auto pose_fine = unfold::solve::canonical_pose(fine.V, fine.F, options);
       const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();

@@ -46,13 +46,14 @@ std::string shell_quote(const std::string& s) {
   return out + "'";
 }
 
-Run run_pose(const std::string& cli, const Mesh& mesh, const std::string& solver, const fs::path& out, bool cached) {
+Run run_pose(const std::string& cli, const Mesh& mesh, const std::string& solver, const std::string& pose_options,
+             const fs::path& out, bool cached) {
   const fs::path report = out / fmt::format("{}-{}.json", mesh.name, solver);
   const fs::path pose = out / fmt::format("{}-{}.off", mesh.name, solver);
   if (!cached || !fs::exists(report)) {
-    const std::string cmd = fmt::format("{} -q pose {} --solver {} -o {} --report {}", shell_quote(cli),
-                                        shell_quote(mesh.path.string()), solver, shell_quote(pose.string()),
-                                        shell_quote(report.string()));
+    const std::string cmd = fmt::format("{} -q pose {} --solver {} {} -o {} --report {}", shell_quote(cli),
+                                        shell_quote(mesh.path.string()), solver, pose_options,
+                                        shell_quote(pose.string()), shell_quote(report.string()));
     std::fprintf(stderr, "solver_bench: %s\n", cmd.c_str());
     if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "solver_bench: %s with %s failed\n", mesh.name.c_str(), solver.c_str());
   }
@@ -93,6 +94,9 @@ double fitted_exponent(const std::vector<std::pair<double, double>>& tets_second
 int main(int argc, char** argv) {
   CLI::App app{"Newton solver against the Ipopt reference, side by side"};
   std::string cli = "build/unfold", data = "../shared/data", out = "build/solver-bench", solver_list = "newton,ipopt";
+  // The README's table: TetGen -pY meshes (the paper's tet counts, issue 9) and the linear charge,
+  // the pose defaults before session 12.
+  std::string pose_options = "--quality 0 --charge linear";
   bool generated_only = false, cached = false;
   app.add_option("--cli", cli, "the unfold executable")->capture_default_str();
   app.add_option("--data", data, "the shared benchmark data")->capture_default_str();
@@ -101,6 +105,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--generated-only", generated_only, "skip SCAPE mesh000 and McGill b60");
   app.add_flag("--cached", cached, "reuse reports already in --out");
+  app.add_option("--pose-options", pose_options, "more `unfold pose` options for every run (\"\" = its defaults)")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   std::vector<std::string> solvers;
   for (size_t start = 0; start <= solver_list.size();) {
@@ -139,7 +145,7 @@ int main(int argc, char** argv) {
   std::printf("|---|---|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|\n");
   for (const Mesh& m : meshes) {
     std::vector<Run> runs;
-    for (const std::string& s : solvers) runs.push_back(run_pose(cli, m, s, out, cached));
+    for (const std::string& s : solvers) runs.push_back(run_pose(cli, m, s, pose_options, out, cached));
     const Run& ref = runs.back();
     for (size_t k = 0; k < solvers.size(); ++k) {
       const Run& r = runs[k];

@@ -4,10 +4,12 @@
 # and with --region-charge W (default 5), drawn side by side (input, without, with) into
 # build/region-gallery/region_charge.png. Prints each solve's stretch and iterations.
 # Usage: scripts/region_charge_gallery.sh [--weight W] [--alpha A]
+# The README's gallery was measured before session 12: on TetGen -pY meshes (--quality 0) and at
+# alpha 5000 of the log charge's former calibration, which is alpha 10000 now.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 weight=5
-alpha=5000
+alpha=10000
 while [ $# -gt 0 ]; do
   case $1 in
     --weight) weight=$2; shift 2 ;;
@@ -26,7 +28,7 @@ for m in b62 b96; do
   "$bin" simplify -q "$data/$m.obj.xz" -o "$out/$m.off" --vertices 3000
   panels+=("$out/$m.off")
   for w in 0 "$weight"; do
-    "$bin" pose -q "$out/$m.off" -o "$out/$m-region$w.off" --solver newton --charge log --alpha "$alpha" \
+    "$bin" pose -q "$out/$m.off" -o "$out/$m-region$w.off" --solver newton --charge log --alpha "$alpha" --quality 0 \
       --region-charge "$w" --report "$out/$m-region$w.json"
     panels+=("$out/$m-region$w.off")
     python3 - "$out/$m-region$w.json" "$m" "$w" <<'PY'

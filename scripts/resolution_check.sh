@@ -1,16 +1,28 @@
 #!/usr/bin/env bash
 # Resolution independence of alpha: unfolds the built-in example shape (same pose) at a coarse
-# and a fine resolution and prints tets and stretch for each. Outputs in build/resolution/.
-# Usage: scripts/resolution_check.sh [COARSE_VERTICES FINE_VERTICES [POSE]]
+# and a fine resolution and prints tets and stretch for each. Outputs in build/resolution/
+# (with extra options: build/resolution-OPTIONS/).
+# Usage: scripts/resolution_check.sh [COARSE_VERTICES FINE_VERTICES [POSE]] [-- extra unfold example options]
 set -euo pipefail
 cd "$(dirname "$0")/.."
-coarse=${1:-800}
-fine=${2:-7000}
-pose=${3:-3}
+positional=()
+extra=()
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --) shift; extra=("$@"); break ;;
+    *) positional+=("$1"); shift ;;
+  esac
+done
+coarse=${positional[0]:-800}
+fine=${positional[1]:-7000}
+pose=${positional[2]:-3}
 out=build/resolution
+if [ ${#extra[@]} -gt 0 ]; then
+  out="$out$(printf '%s' "${extra[*]}" | tr -s ' ' '-' | tr -cd 'A-Za-z0-9._-' | sed 's/^-*/-/; s/--*/-/g')"
+fi
 mkdir -p "$out"
 for n in "$coarse" "$fine"; do
-  build/unfold example -q -o "$out/v$n" --vertices "$n" --pose "$pose"
+  build/unfold example -q -o "$out/v$n" --vertices "$n" --pose "$pose" "${extra[@]}"
 done
 printf '%-10s %10s %8s %12s %10s\n' vertices tets converged stretch_% solve_s
 for n in "$coarse" "$fine"; do

@@ -10,6 +10,7 @@
 #                                [--charge log]     (our method with the log charge: databases *-unfold-log.db)
 set -euo pipefail
 cd "$(dirname "$0")/.."
+source scripts/lib/retrieval.sh
 jobs=2
 methods="unfold lsmds cmds"
 matchers="corr cmbof"
@@ -40,7 +41,7 @@ for f in "$data"/scape/*.off.xz; do n=$(basename "$f" .xz); printf '%s\tscape\n'
 index() {  # index NAME LABELS METHOD FILES...
   local name=$1 labels=$2 m=$3 extra=()
   shift 3
-  [ "$m" = unfold ] && extra=(--charge "$charge")
+  [ "$m" = unfold ] && read -r -a extra <<< "$(recorded_unfold_options "$charge")"
   "$bin" index -q "$@" --db "$out/$name-$(stem "$m").db" --labels "$labels" --method "$m" "${extra[@]}" --jobs "$jobs" \
     --no-vocabulary "${retry[@]}" --report "$out/$name-$(stem "$m")-index.json"
 }

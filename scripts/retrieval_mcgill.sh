@@ -44,7 +44,7 @@ for m in $methods; do
       --out "$out/mcgill-hks-$match" "${files[@]}" > /dev/null
     continue
   fi
-  extra=(); [ "$m" = unfold ] && extra=(--charge "$charge")
+  extra=(); [ "$m" = unfold ] && read -r -a extra <<< "$(recorded_unfold_options "$charge")"
   [ "$m" = unfold ] && [ "$region" != 0 ] && extra+=(--solver newton --region-charge "$region")
   "$bin" index -q "${files[@]}" --db "$out/mcgill-$(db "$m").db" --labels "$data/labels.tsv" --method "$m" \
     --jobs "$jobs" --report "$out/mcgill-$(db "$m")-index.json" "${extra[@]}"

@@ -2,8 +2,10 @@
 # Correspondence distortion D (Eq. 9, Sec. 4.2.2) over 20 random SCAPE pose pairs (fixed seed),
 # beside the paper's 0.178: canonical poses are aligned (PCA + ICP), matched by closest points,
 # and D is measured with geodesics on the original target pose. Canonical poses are cached in
-# build/scape-poses[-METHOD]/ and computed only when missing.
+# build/scape-poses-v2/ (ours), build/scape-poses-METHOD/ or, with extra pose options,
+# build/scape-poses-OPTIONS/, and computed only when missing.
 # Usage: scripts/scape_correspondence.sh [--jobs J] [--method unfold|cmds|lsmds|lmds] [--seed S]
+#                                        [-- extra unfold pose options]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/lib/canonical_poses.sh
@@ -12,12 +14,14 @@ data=../shared/data/scape
 jobs=2
 method=unfold
 seed=2013
+POSE_OPTIONS=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --jobs) jobs=$2; shift 2 ;;
     --method) method=$2; shift 2 ;;
     --seed) seed=$2; shift 2 ;;
-    *) echo "usage: $0 [--jobs J] [--method M] [--seed S]" >&2; exit 2 ;;
+    --) shift; POSE_OPTIONS=("$@"); break ;;
+    *) echo "usage: $0 [--jobs J] [--method M] [--seed S] [-- pose options]" >&2; exit 2 ;;
   esac
 done
 out=$(canonical_poses_dir "$method")

@@ -23,11 +23,8 @@ while [ $# -gt 0 ]; do
   esac
 done
 [ ${#poses[@]} -gt 0 ] || poses=(000 001 002 003 004 005 006 007 008 009)
+# Extra pose options get their own cache: build/scape-poses-OPTIONS (e.g. -solver-newton-charge-log).
 out=$(canonical_poses_dir "$method")
-# Extra pose options get their own cache: build/scape-poses-OPTIONS (e.g. -solver-newton-continuation-0.5).
-if [ ${#POSE_OPTIONS[@]} -gt 0 ]; then
-  out="$out$(printf '%s' "${POSE_OPTIONS[*]}" | tr -s ' ' '-' | tr -cd 'A-Za-z0-9._-' | sed 's/^-*/-/; s/--*/-/g')"
-fi
 orig=(); canon=()
 for p in "${poses[@]}"; do orig+=("$data/mesh$p.off.xz"); canon+=("$out/mesh$p.off"); done
 make_canonical_poses "$method" "$jobs" "$out" "${orig[@]}"

@@ -19,7 +19,12 @@ data=../shared/data
 jobs=2
 samples=1000
 cached_only=0
-solver_options=()
+# Table I in the README was measured with the defaults before session 12 (linear charge, TetGen
+# -pY meshes); these options keep reproducing it. The log charge's alpha is doubled for its
+# session-12 calibration (kAlphaCalibrationLog), so --charge log reproduces its rows too.
+solver_options=(--quality 0)
+charge_options=(--charge linear)
+alpha_factor=1
 root=build/table1
 scape_dir=build/scape-poses
 while [ $# -gt 0 ]; do
@@ -30,7 +35,7 @@ while [ $# -gt 0 ]; do
     --solver) solver_options+=(--solver "$2"); shift 2 ;;
     --charge)
       [ "$2" = log ] || { echo "$0: --charge takes log (linear is the default)" >&2; exit 2; }
-      solver_options+=(--charge log); root=build/table1-log; scape_dir=build/scape-poses-log; shift 2 ;;
+      charge_options=(--charge log); alpha_factor=2; root=build/table1-log; scape_dir=build/scape-poses-log; shift 2 ;;
     *) echo "usage: $0 [--jobs J] [--samples N] [--cached-only] [--solver ipopt|newton] [--charge log]" >&2; exit 2 ;;
   esac
 done
@@ -56,11 +61,11 @@ for f in $(first5 "$data/mcgill_articulated/labels.tsv" hands); do
   printf 'hand\t%s\t%s\n' "$data/mcgill_articulated/$f.xz" "$root/mcgill/${f%.*}.off" >> "$list"
 done
 if [ "$cached_only" = 0 ]; then
-POSE_OPTIONS=("${solver_options[@]}")
+POSE_OPTIONS=("${solver_options[@]}" "${charge_options[@]}" --alpha $((5000 * alpha_factor)))
 make_canonical_poses unfold "$jobs" $root/watertight "${wt[@]}"
-POSE_OPTIONS=("${solver_options[@]}" --alpha 20000)
+POSE_OPTIONS=("${solver_options[@]}" "${charge_options[@]}" --alpha $((20000 * alpha_factor)))
 make_canonical_poses unfold "$jobs" $root/glasses-alpha20000 "${gl[@]}"
-POSE_OPTIONS=("${solver_options[@]}")
+POSE_OPTIONS=("${solver_options[@]}" "${charge_options[@]}" --alpha $((5000 * alpha_factor)))
 make_canonical_poses unfold "$jobs" $scape_dir "${sc[@]}"
 make_canonical_poses unfold "$jobs" $root/mcgill "${mc[@]}"
 fi

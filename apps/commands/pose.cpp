@@ -21,10 +21,10 @@ void add_pose_options(CLI::App& cmd, PoseSettings& s) {
       ->check(CLI::PositiveNumber);
   cmd.add_option_function<std::string>(
          "--charge", [&o](const std::string& name) { o.charge = *energy::charge_form_from_name(name); },
-         "charge term of Eq. 4: linear (the paper's springs, normalized by the rest volume) or log (normalized "
-         "by the pose's own size, so how much a shape stretches depends far less on how thin it is)")
+         "charge term of Eq. 4: log (normalized by the pose's own size, so how much a shape stretches depends "
+         "far less on how thin it is) or linear (the paper's springs, normalized by the rest volume)")
       ->check(CLI::IsMember({"linear", "log"}))  // checked before the function runs
-      ->default_str("linear");
+      ->default_str(energy::charge_form_name(solve::CanonicalPoseOptions{}.charge));
   cmd.add_option("--region-charge", o.region.weight,
                  "weight of the region charge added to Eq. 4: the log charge repeated inside soft regions of the "
                  "shape, so small parts (fingers, arms) unfold instead of the whole shape stretching (0 = off, "
@@ -57,7 +57,7 @@ void add_pose_options(CLI::App& cmd, PoseSettings& s) {
   cmd.add_option("--tolerance", o.solve.optimality_tolerance, "first-order optimality tolerance")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  cmd.add_option("--quality", o.tet.quality, "TetGen radius-edge bound for the tet mesh (0 = none, like the paper)")
+  cmd.add_option("--quality", o.tet.quality, "TetGen radius-edge bound for the tet mesh (0 = none, the paper's tet counts; alpha stretches alike at any resolution only with a bound)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   cmd.add_option("--max-tet-volume", o.tet.max_volume_fraction,

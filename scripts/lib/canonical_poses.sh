@@ -1,6 +1,8 @@
 # Sourced by the measurement scripts: canonical poses cached under build/, computed once.
 #
-# canonical_poses_dir METHOD -> prints the cache directory of METHOD's canonical poses
+# canonical_poses_dir METHOD -> prints the cache directory of METHOD's canonical poses; with extra
+#   pose options in the array POSE_OPTIONS, a directory of its own named after them
+#   (e.g. build/scape-poses-charge-linear-quality-0)
 # make_canonical_poses METHOD JOBS OUTDIR INPUT... : writes OUTDIR/STEM.off and OUTDIR/STEM.json
 #   for every INPUT (STEM = file name without .off/.obj and .xz/.gz) that has no OUTDIR/STEM.off
 #   yet, JOBS at a time; a failure is reported on stderr and the others go on. Extra options
@@ -8,7 +10,15 @@
 #   (default build/unfold; point it at a copy to keep long runs apart from rebuilds).
 
 canonical_poses_dir() {
-  if [ "$1" = unfold ]; then echo build/scape-poses; else echo "build/scape-poses-$1"; fi
+  # Our default poses changed in session 12 (log charge, quality tet mesh): a new name, so that
+  # caches of the former defaults in build/scape-poses are never read as the current ones.
+  local dir
+  if [ "$1" = unfold ]; then dir=build/scape-poses-v2; else dir="build/scape-poses-$1"; fi
+  if [ -n "${POSE_OPTIONS[*]:-}" ]; then
+    [ "$1" = unfold ] && dir=build/scape-poses
+    dir="$dir$(printf '%s' "${POSE_OPTIONS[*]}" | tr -s ' ' '-' | tr -cd 'A-Za-z0-9._-' | sed 's/^-*/-/; s/--*/-/g')"
+  fi
+  echo "$dir"
 }
 
 make_canonical_poses() {

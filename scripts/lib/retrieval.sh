@@ -1,4 +1,13 @@
-# Sourced by the McGill retrieval scripts.
+# Sourced by the retrieval scripts.
+
+# recorded_unfold_options CHARGE: the `unfold index` options of our method with which the README's
+# retrieval tables were measured (before session 12 changed the defaults to the log charge and a
+# quality tet mesh): TetGen -pY meshes, and for the log charge alpha 10000, which is alpha 5000
+# of its former calibration (kAlphaCalibrationLog).
+recorded_unfold_options() {
+  if [ "$1" = log ]; then echo --quality 0 --charge log --alpha 10000; else echo --quality 0 --charge linear; fi
+}
+
 # mcgill_setup: sets data (the McGill folder), bin (UNFOLD_BIN, default build/unfold), out
 # (build/retrieval, created) and the array files (the 255 models in natural order, b0 b1 ... b254,
 # so shards and logs read like the labels file); exits 0 with a skip message without the data.

@@ -1,7 +1,8 @@
 // Resolution robustness (Sec. 4.3, Fig. 13): a shape unfolded at its resolution and simplified to
 // about 1.5K irregular tets gives nearly the same canonical pose: much closer to the fine
-// canonical pose than the input pose is (measured: 0.0152 apart against 0.0706 from the input, 7.7K
-// and 1.6K tets).
+// canonical pose than the input pose is (measured with the defaults of session 12, log charge on a
+// quality tet mesh: 0.0083 apart against 0.0711 from the input, 5.8K and 1.5K tets; the former
+// defaults, linear charge on TetGen -pY meshes, gave 0.0152 against 0.0706 at 7.7K and 1.6K).
 #include <gtest/gtest.h>
 
 #include <cstdio>

@@ -15,6 +15,7 @@
 
 #include "test_helpers.hpp"
 #include "unfold/common/error.hpp"
+#include "unfold/energy/unfolding_problem.hpp"
 #include "unfold/example/articulated_shape.hpp"
 #include "unfold/io/mesh_io.hpp"
 #include "unfold/retrieval/database_vocabulary.hpp"
@@ -218,6 +219,30 @@ TEST(IndexCli, SettingsRecordAKeptGuide) {
     EXPECT_EQ(settings.contains("guide_keep"), keep) << settings.dump();
     if (keep) EXPECT_EQ(settings.at("guide_keep"), true);
   }
+  fs::remove_all(c.dir);
+}
+
+// The log charge's kappa changed in session 12: its settings carry the calibration, and poses of
+// the former one (settings without it) are refused instead of being matched against new ones.
+TEST(IndexCli, SettingsRecordTheLogChargeCalibration) {
+  const Collection c = make_collection("calibration");
+  int status = 0;
+  const fs::path db = c.dir / "log.db";
+  const std::string out = run_command(index_command(c, db, "--charge log"), status);
+  ASSERT_EQ(status, 0) << out;
+  {
+    ShapeDatabase d = ShapeDatabase::open(db, ShapeDatabase::Mode::read_write_create);
+    nlohmann::json settings = nlohmann::json::parse(*d.meta("index_settings"));
+    EXPECT_EQ(settings.at("charge"), "log");
+    EXPECT_EQ(settings.at("alpha_calibration").get<double>(), unfold::energy::kAlphaCalibrationLog);
+    ASSERT_EQ(settings.erase("alpha_calibration"), 1u);
+    d.set_meta("index_settings", settings.dump());
+  }
+  const std::string refused = run_command(cli + " query " + c.files[0] + " --db " + db.string(), status);
+  EXPECT_NE(status, 0);
+  EXPECT_NE(refused.find("unfold: error: " + db.string() + ": canonical poses of the log charge calibrated at 0.033"),
+            std::string::npos)
+      << refused;
   fs::remove_all(c.dir);
 }
 

@@ -36,10 +36,13 @@ inline constexpr int kTetEdgeVertices[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {
 
 /// Multiplies alpha with the linear charge; see the header comment and README ("Calibration of alpha").
 inline constexpr double kAlphaCalibration = 0.08;
-/// Multiplies alpha with the log charge: kAlphaCalibration / I* with I* = 2.4217 the moment of
-/// SCAPE mesh000's canonical pose under the linear charge, so that this pose is a stationary point
-/// of both forms (the log gradient is the linear one over I) and the calibration carries over.
-inline constexpr double kAlphaCalibrationLog = 0.08 / 2.4217;
+/// Multiplies alpha with the log charge (the default form): 0.5 kAlphaCalibration / I*, I* = 2.4217
+/// the moment of SCAPE mesh000's canonical pose under the linear charge. 0.08 / I* made the two forms
+/// share mesh000's canonical pose on its TetGen -pY mesh (the log gradient is the linear one over I);
+/// the factor 0.5 recalibrates for the default quality tet mesh (radius-edge 2), which is stiffer:
+/// alpha 5000 stretches SCAPE mesh000 by 14.3 % on it, Table I's 14 % (README, "Calibration of
+/// alpha"). Until session 12 the factor was 1: an old `--charge log --alpha A` is `--alpha 2A` now.
+inline constexpr double kAlphaCalibrationLog = 0.5 * 0.08 / 2.4217;
 
 /// The form phi of the charge term (header comment).
 enum class ChargeForm { linear, log };

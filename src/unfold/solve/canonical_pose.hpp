@@ -10,13 +10,21 @@
 
 namespace unfold::solve {
 
+/// TetGen radius-edge bound of the canonical pose's tet mesh by default. With quality 0 (TetGen
+/// -pY, the paper's tet counts) the tets of a fine surface span whole limbs, and the same alpha
+/// stretched the example shape 7.4 % at 2.4K tets and 16.8 % at 31K; with 2 it stretches 11.5 % at
+/// 3.0K and 9.9 % at 31K (README, "Resolution independence of alpha").
+inline constexpr double kDefaultPoseTetQuality = 2.0;
+
 struct CanonicalPoseOptions {
   double alpha = 5000.0;  ///< edge-spring weight of Eq. 4 (the paper's default)
-  energy::ChargeForm charge = energy::ChargeForm::linear;  ///< form of the charge term
+  /// Form of the charge term. Default log: its stretch depends far less on how thin a shape is,
+  /// and with it the default SCAPE poses are pose-invariant (README, "Pose invariance on SCAPE").
+  energy::ChargeForm charge = energy::ChargeForm::log;
   /// Region charge added to Eq. 4 (weight 0 = off, the paper's energy); Newton solver only.
   energy::RegionChargeOptions region;
   std::string solver = "ipopt";
-  tet::TetrahedralizeOptions tet;
+  tet::TetrahedralizeOptions tet{.quality = kDefaultPoseTetQuality};
   SolveOptions solve;
   /// Pose guide (Newton only, energy/pose_guide.hpp): first solve with the surface pulled toward
   /// its landmark MDS canonical form (pose-invariant) with this strength, then the paper's
