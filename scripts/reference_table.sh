@@ -22,6 +22,9 @@ for f in mcgill_articulated/b177.obj.xz mcgill_articulated/b60.obj.xz scape/mesh
   if [ -f "$data/$f" ]; then inputs+=("$data/$f"); else echo "skip: $data/$f not found" >&2; fi
 done
 export out
+# With parallel jobs, one BLAS thread each: OpenBLAS threads spinning against the other jobs made a
+# SCAPE solve take 20 minutes of CPU instead of 2 (session 12).
+[ "$jobs" -gt 1 ] && export OPENBLAS_NUM_THREADS=1
 printf '%s\n' "${inputs[@]}" | xargs -P "$jobs" -I{} sh -c \
   'n=$(basename "$(dirname {})")_$(basename {} | cut -d. -f1); build/unfold pose -q {} -o "$out/$n.off" --report "$out/$n.json" '"${extra[*]:-}"' || echo "{} failed" >&2'
 reports=()
