@@ -5,6 +5,7 @@
 # Usage: scripts/resolution_check.sh [COARSE_VERTICES FINE_VERTICES [POSE]] [-- extra unfold example options]
 set -euo pipefail
 cd "$(dirname "$0")/.."
+source scripts/lib/canonical_poses.sh
 positional=()
 extra=()
 while [ $# -gt 0 ]; do
@@ -18,7 +19,7 @@ fine=${positional[1]:-7000}
 pose=${positional[2]:-3}
 out=build/resolution
 if [ ${#extra[@]} -gt 0 ]; then
-  out="$out$(printf '%s' "${extra[*]}" | tr -s ' ' '-' | tr -cd 'A-Za-z0-9._-' | sed 's/^-*/-/; s/--*/-/g')"
+  out="$out$(options_suffix "${extra[@]}")"
 fi
 mkdir -p "$out"
 for n in "$coarse" "$fine"; do

@@ -9,6 +9,12 @@
 #   for `unfold pose` come from the array POSE_OPTIONS if set; the executable from UNFOLD_BIN
 #   (default build/unfold; point it at a copy to keep long runs apart from rebuilds).
 
+# options_suffix WORD... -> "-word-word" naming a cache directory after extra options
+# (e.g. "--solver newton --quality 2" -> "-solver-newton-quality-2")
+options_suffix() {
+  printf '%s' "$*" | tr -s ' ' '-' | tr -cd 'A-Za-z0-9._-' | sed 's/^-*/-/; s/--*/-/g'
+}
+
 canonical_poses_dir() {
   # Our default poses changed in session 12 (log charge, quality tet mesh): a new name, so that
   # caches of the former defaults in build/scape-poses are never read as the current ones.
@@ -16,7 +22,7 @@ canonical_poses_dir() {
   if [ "$1" = unfold ]; then dir=build/scape-poses-v2; else dir="build/scape-poses-$1"; fi
   if [ -n "${POSE_OPTIONS[*]:-}" ]; then
     [ "$1" = unfold ] && dir=build/scape-poses
-    dir="$dir$(printf '%s' "${POSE_OPTIONS[*]}" | tr -s ' ' '-' | tr -cd 'A-Za-z0-9._-' | sed 's/^-*/-/; s/--*/-/g')"
+    dir="$dir$(options_suffix "${POSE_OPTIONS[@]}")"
   fi
   echo "$dir"
 }
