@@ -49,9 +49,11 @@ struct MdsOptions {
 /// - Frame: principal axes of the component's embedding (x = largest variance), the x and y signs
 ///   making each axis' largest-magnitude coordinate positive, the z sign picked so that the form's
 ///   handedness matches the input's (the mirror image that fits V better by a proper rigid motion).
-///   MDS defines a form only up to a reflection, and this choice is not reliable for nearly
-///   symmetric bodies: on SCAPE mesh000..009 it splits the 10 forms 2 : 8. Compare MDS forms up to
-///   reflections (pose_distance's allow_reflections, PcaOptions::allow_reflections).
+///   MDS defines a form only up to a reflection. On SCAPE mesh000..009 the landmark forms fall into
+///   two groups of five that match each other only by a reflection, although a vote of geodesic
+///   patches picks the same mirror image as this fit on all ten (README, "Pose consistency"): the
+///   forms are thin sheets, which a reflection aligns better than a rotation. Compare MDS forms up
+///   to reflections (pose_distance's allow_reflections, PcaOptions::allow_reflections).
 /// Other components (and vertices in no triangle) are not embedded: they are carried along rigidly
 /// by the best rigid motion taking the main component's input vertices onto its canonical form,
 /// so they keep their input shape and relative placement. Finally everything is translated so the
