@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Unfolds the reference meshes with the default settings (`unfold pose`, Ipopt) and prints the
-# README's reference table. Reports and outputs go to build/reference/.
+# Unfolds the reference meshes with the default settings and the Ipopt reference solver
+# (`unfold pose --solver ipopt`; extra options may name another solver) and prints the README's
+# reference table. Reports and outputs go to build/reference/.
 # Usage: scripts/reference_table.sh [--jobs J] [-- extra unfold pose options]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -13,6 +14,7 @@ while [ $# -gt 0 ]; do
     *) echo "unknown argument $1" >&2; exit 2 ;;
   esac
 done
+[[ " ${extra[*]:-} " == *" --solver "* ]] || extra+=(--solver ipopt)
 data=../shared/data
 out=build/reference
 mkdir -p "$out"

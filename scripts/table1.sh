@@ -7,7 +7,7 @@
 # the glasses class overstretch with the usual value of alpha = 5K"); all others the default.
 # Usage: scripts/table1.sh [--jobs J] [--samples N (A's farthest-point samples, default 1000)]
 #                          [--cached-only (no new unfolding: models without a pose are counted missing)]
-#                          [--solver ipopt|newton (for poses not cached yet; the default is unfold's)]
+#                          [--solver ipopt|newton (for poses not cached yet; default ipopt, as measured)]
 #                          [--charge log (the log charge term; poses cached in build/table1-log/ and
 #                           build/scape-poses-log/)]
 set -euo pipefail
@@ -22,7 +22,7 @@ cached_only=0
 # Table I in the README was measured with the defaults before session 12 (linear charge, TetGen
 # -pY meshes); these options keep reproducing it. The log charge's alpha is doubled for its
 # session-12 calibration (kAlphaCalibrationLog), so --charge log reproduces its rows too.
-solver_options=(--quality 0)
+solver=ipopt
 charge_options=(--charge linear)
 alpha_factor=1
 root=build/table1
@@ -32,13 +32,14 @@ while [ $# -gt 0 ]; do
     --jobs) jobs=$2; shift 2 ;;
     --samples) samples=$2; shift 2 ;;
     --cached-only) cached_only=1; shift ;;
-    --solver) solver_options+=(--solver "$2"); shift 2 ;;
+    --solver) solver=$2; shift 2 ;;
     --charge)
       [ "$2" = log ] || { echo "$0: --charge takes log (linear is the default)" >&2; exit 2; }
       charge_options=(--charge log); alpha_factor=2; root=build/table1-log; scape_dir=build/scape-poses-log; shift 2 ;;
     *) echo "usage: $0 [--jobs J] [--samples N] [--cached-only] [--solver ipopt|newton] [--charge log]" >&2; exit 2 ;;
   esac
 done
+solver_options=(--quality 0 --solver "$solver")
 list=$root/models.tsv
 mkdir -p $root/watertight $root/glasses-alpha20000 $root/mcgill
 : > "$list"

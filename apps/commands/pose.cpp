@@ -39,7 +39,8 @@ void add_pose_options(CLI::App& cmd, PoseSettings& s) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   cmd.add_option("--solver", o.solver,
-                 "solver: newton (primal-dual interior-point Newton written for this problem) or ipopt (general-purpose interior point, the reference)")
+                 "solver: newton (primal-dual interior-point Newton written for this problem) or ipopt (general-purpose interior "
+                 "point, the reference; slower, and on some inputs it does not finish)")
       ->capture_default_str()
       ->check(CLI::IsMember({"newton", "ipopt"}));
   cmd.add_option("--guide", o.guide,

@@ -23,7 +23,11 @@ struct CanonicalPoseOptions {
   energy::ChargeForm charge = energy::ChargeForm::log;
   /// Region charge added to Eq. 4 (weight 0 = off, the paper's energy); Newton solver only.
   energy::RegionChargeOptions region;
-  std::string solver = "ipopt";
+  /// "newton" (solve/newton_solver.hpp, written for this problem) or "ipopt" (the reference).
+  /// Default Newton: with the defaults above, Ipopt's first steps leave the constraints far
+  /// behind on some SCAPE poses and it did not finish mesh007 or mesh009 in 30-50 CPU minutes,
+  /// where Newton converged in 98-263 s to the same energies (README, "Pose invariance on SCAPE").
+  std::string solver = "newton";
   tet::TetrahedralizeOptions tet{.quality = kDefaultPoseTetQuality};
   SolveOptions solve;
   /// Pose guide (Newton only, energy/pose_guide.hpp): first solve with the surface pulled toward
