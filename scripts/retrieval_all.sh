@@ -8,6 +8,7 @@
 # Usage: scripts/retrieval_all.sh [--jobs N] [--methods "unfold lsmds cmds"] [--matchers "corr cmbof"]
 #                                [--retry-failed]   (index again shapes stored as failed, after a fix)
 #                                [--charge log]     (our method with the log charge: databases *-unfold-log.db)
+#                                [--charge defaults] (our method with today's defaults: *-unfold-defaults.db)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/lib/retrieval.sh
@@ -23,12 +24,12 @@ while [ $# -gt 0 ]; do
     --matchers) matchers=$2; shift 2 ;;
     --retry-failed) retry=(--retry-failed); shift ;;
     --charge) charge=$2; shift 2 ;;
-    *) echo "usage: $0 [--jobs N] [--methods LIST] [--matchers LIST] [--retry-failed] [--charge log]" >&2; exit 2 ;;
+    *) echo "usage: $0 [--jobs N] [--methods LIST] [--matchers LIST] [--retry-failed] [--charge log|defaults]" >&2; exit 2 ;;
   esac
 done
-[ "$charge" = linear ] || [ "$charge" = log ] || { echo "$0: --charge takes linear or log" >&2; exit 2; }
-# stem METHOD -> the database stem: our method with the log charge has its own databases.
-stem() { if [ "$1" = unfold ] && [ "$charge" = log ]; then echo unfold-log; else echo "$1"; fi; }
+case $charge in linear|log|defaults) ;; *) echo "$0: --charge takes linear, log or defaults" >&2; exit 2 ;; esac
+# stem METHOD -> the database stem: our method with the log charge or the defaults has its own databases.
+stem() { if [ "$1" = unfold ] && [ "$charge" != linear ]; then echo "unfold-$charge"; else echo "$1"; fi; }
 data=../shared/data
 for d in watertight mcgill_articulated scape; do
   [ -d "$data/$d" ] || { echo "skip: $data/$d not found"; exit 0; }
@@ -67,7 +68,7 @@ paper() {  # METHOD MATCHER -> NN 1-tier 2-tier (Table II: corr, Table III: cmbo
     *) echo "- - -" ;;
   esac
 }
-name() { case $1 in unfold) [ "$charge" = log ] && echo "Ours (log charge)" || echo "Our method" ;; lsmds) echo "Least-squares MDS" ;; cmds) echo "Classical MDS" ;; *) echo "$1" ;; esac; }
+name() { case $1 in unfold) case $charge in log) echo "Ours (log charge)" ;; defaults) echo "Ours (defaults)" ;; *) echo "Our method" ;; esac ;; lsmds) echo "Least-squares MDS" ;; cmds) echo "Classical MDS" ;; *) echo "$1" ;; esac; }
 for x in $matchers; do
   [ "$x" = corr ] && t="Table II (506 models, correspondence cost Eq. 10)" || t="Table III (506 models, CM-BOF)"
   echo "$t: ours vs paper"

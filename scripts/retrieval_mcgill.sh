@@ -3,7 +3,9 @@
 # MDS baselines, beside the paper's numbers. Indexes ../shared/data/mcgill_articulated once per
 # method into build/retrieval/mcgill-METHOD.db (resumable: a re-run skips what is indexed), then
 # runs `unfold benchmark` on each. Usage: scripts/retrieval_mcgill.sh [--jobs N] [--methods "unfold lsmds cmds"]
-# [--match cmbof|corr] [--charge log (our method with the log charge term: build/retrieval/mcgill-unfold-log.db)]
+# [--match cmbof|corr] [--charge log (our method with the log charge term: build/retrieval/mcgill-unfold-log.db)
+#  | --charge defaults (our method with today's defaults: ...-unfold-defaults.db; linear and log are the
+#  options the README's older tables were measured with, scripts/lib/retrieval.sh)]
 # [--region-charge W (our method with the region charge and the Newton solver: ...-regionW.db)].
 # Method input indexes the input poses themselves (no canonical form: what CM-BOF alone does).
 # Method hks is the descriptor-only baseline of the paper's Fig. 11 (heat kernel signatures in a bag of
@@ -23,17 +25,17 @@ while [ $# -gt 0 ]; do
     --match) match=$2; shift 2 ;;
     --charge) charge=$2; shift 2 ;;
     --region-charge) region=$2; shift 2 ;;
-    *) echo "usage: $0 [--jobs N] [--methods LIST] [--match cmbof|corr] [--charge log] [--region-charge W]" >&2; exit 2 ;;
+    *) echo "usage: $0 [--jobs N] [--methods LIST] [--match cmbof|corr] [--charge log|defaults] [--region-charge W]" >&2; exit 2 ;;
   esac
 done
-[ "$charge" = linear ] || [ "$charge" = log ] || { echo "$0: --charge takes linear or log" >&2; exit 2; }
+case $charge in linear|log|defaults) ;; *) echo "$0: --charge takes linear, log or defaults" >&2; exit 2 ;; esac
 source scripts/lib/retrieval.sh
 mcgill_setup
 # db: the database stem of a method (our method with the log charge or a region charge has its own).
 db() {
   local stem=$1
   if [ "$1" = unfold ]; then
-    [ "$charge" = log ] && stem=$stem-log
+    [ "$charge" = linear ] || stem=$stem-$charge
     [ "$region" = 0 ] || stem=$stem-region$region
   fi
   echo "$stem"
@@ -58,7 +60,7 @@ paper() {  # NN 1-tier 2-tier of Table IV (CM-BOF only: the paper has no McGill 
     unfold) echo "99.7 92.1 98.6" ;; lsmds) echo "98.1 80.9 86.9" ;; cmds) echo "95.2 75.1 80.9" ;; *) echo "- - -" ;;
   esac
 }
-name() { case $1 in unfold) if [ "$region" != 0 ]; then echo "Ours ($charge, region $region)"; elif [ "$charge" = log ]; then echo "Ours (log charge)"; else echo "Our method"; fi ;; lsmds) echo "Least-squares MDS" ;; input) echo "Input pose (none)" ;; cmds) echo "Classical MDS" ;; hks) echo "HKS BoF (no pose)" ;; *) echo "$1" ;; esac; }
+name() { case $1 in unfold) if [ "$region" != 0 ]; then echo "Ours ($charge, region $region)"; elif [ "$charge" = log ]; then echo "Ours (log charge)"; elif [ "$charge" = defaults ]; then echo "Ours (defaults)"; else echo "Our method"; fi ;; lsmds) echo "Least-squares MDS" ;; input) echo "Input pose (none)" ;; cmds) echo "Classical MDS" ;; hks) echo "HKS BoF (no pose)" ;; *) echo "$1" ;; esac; }
 echo "Table IV (McGill, $match): ours vs paper"
 printf '| %-18s | %6s | %6s | %6s | %6s | %6s | %6s | %8s | %8s | %8s | %6s |\n' method models NN 1-tier 2-tier E DCG "paper NN" "paper 1t" "paper 2t" failed
 printf '|%s|\n' "--------------------|--------|--------|--------|--------|--------|--------|----------|----------|----------|--------"

@@ -3,9 +3,14 @@
 # recorded_unfold_options CHARGE: the `unfold index` options of our method with which the README's
 # retrieval tables were measured (before session 12 changed the defaults to the log charge and a
 # quality tet mesh): TetGen -pY meshes, and for the log charge alpha 10000, which is alpha 5000
-# of its former calibration (kAlphaCalibrationLog).
+# of its former calibration (kAlphaCalibrationLog). CHARGE "defaults" means today's defaults: no
+# options (databases *-unfold-defaults.db; an index of older defaults is refused, see index_settings).
 recorded_unfold_options() {
-  if [ "$1" = log ]; then echo --quality 0 --charge log --alpha 10000; else echo --quality 0 --charge linear; fi
+  case $1 in
+    log) echo --quality 0 --charge log --alpha 10000 ;;
+    defaults) echo ;;
+    *) echo --quality 0 --charge linear ;;
+  esac
 }
 
 # mcgill_setup: sets data (the McGill folder), bin (UNFOLD_BIN, default build/unfold), out
