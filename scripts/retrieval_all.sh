@@ -68,7 +68,7 @@ paper() {  # METHOD MATCHER -> NN 1-tier 2-tier (Table II: corr, Table III: cmbo
     *) echo "- - -" ;;
   esac
 }
-name() { case $1 in unfold) case $charge in log) echo "Ours (log charge)" ;; defaults) echo "Ours (defaults)" ;; *) echo "Our method" ;; esac ;; lsmds) echo "Least-squares MDS" ;; cmds) echo "Classical MDS" ;; *) echo "$1" ;; esac; }
+name() { case $1 in unfold) unfold_row_name "$charge" ;; lsmds) echo "Least-squares MDS" ;; cmds) echo "Classical MDS" ;; *) echo "$1" ;; esac; }
 for x in $matchers; do
   [ "$x" = corr ] && t="Table II (506 models, correspondence cost Eq. 10)" || t="Table III (506 models, CM-BOF)"
   echo "$t: ours vs paper"

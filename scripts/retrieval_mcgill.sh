@@ -60,7 +60,7 @@ paper() {  # NN 1-tier 2-tier of Table IV (CM-BOF only: the paper has no McGill 
     unfold) echo "99.7 92.1 98.6" ;; lsmds) echo "98.1 80.9 86.9" ;; cmds) echo "95.2 75.1 80.9" ;; *) echo "- - -" ;;
   esac
 }
-name() { case $1 in unfold) if [ "$region" != 0 ]; then echo "Ours ($charge, region $region)"; elif [ "$charge" = log ]; then echo "Ours (log charge)"; elif [ "$charge" = defaults ]; then echo "Ours (defaults)"; else echo "Our method"; fi ;; lsmds) echo "Least-squares MDS" ;; input) echo "Input pose (none)" ;; cmds) echo "Classical MDS" ;; hks) echo "HKS BoF (no pose)" ;; *) echo "$1" ;; esac; }
+name() { case $1 in unfold) if [ "$region" != 0 ]; then echo "Ours ($charge, region $region)"; else unfold_row_name "$charge"; fi ;; lsmds) echo "Least-squares MDS" ;; input) echo "Input pose (none)" ;; cmds) echo "Classical MDS" ;; hks) echo "HKS BoF (no pose)" ;; *) echo "$1" ;; esac; }
 echo "Table IV (McGill, $match): ours vs paper"
 printf '| %-18s | %6s | %6s | %6s | %6s | %6s | %6s | %8s | %8s | %8s | %6s |\n' method models NN 1-tier 2-tier E DCG "paper NN" "paper 1t" "paper 2t" failed
 printf '|%s|\n' "--------------------|--------|--------|--------|--------|--------|--------|----------|----------|----------|--------"

@@ -13,6 +13,11 @@ recorded_unfold_options() {
   esac
 }
 
+# unfold_row_name CHARGE: our method's row label in the printed tables.
+unfold_row_name() {
+  case $1 in log) echo "Ours (log charge)" ;; defaults) echo "Ours (defaults)" ;; *) echo "Our method" ;; esac
+}
+
 # mcgill_setup: sets data (the McGill folder), bin (UNFOLD_BIN, default build/unfold), out
 # (build/retrieval, created) and the array files (the 255 models in natural order, b0 b1 ... b254,
 # so shards and logs read like the labels file); exits 0 with a skip message without the data.
