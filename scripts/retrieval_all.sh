@@ -27,9 +27,9 @@ while [ $# -gt 0 ]; do
     *) echo "usage: $0 [--jobs N] [--methods LIST] [--matchers LIST] [--retry-failed] [--charge log|defaults]" >&2; exit 2 ;;
   esac
 done
-case $charge in linear|log|defaults) ;; *) echo "$0: --charge takes linear, log or defaults" >&2; exit 2 ;; esac
+check_unfold_charge "$0" "$charge"
 # stem METHOD -> the database stem: our method with the log charge or the defaults has its own databases.
-stem() { if [ "$1" = unfold ] && [ "$charge" != linear ]; then echo "unfold-$charge"; else echo "$1"; fi; }
+stem() { if [ "$1" = unfold ]; then unfold_db_stem "$charge"; else echo "$1"; fi; }
 data=../shared/data
 for d in watertight mcgill_articulated scape; do
   [ -d "$data/$d" ] || { echo "skip: $data/$d not found"; exit 0; }

@@ -28,14 +28,14 @@ while [ $# -gt 0 ]; do
     *) echo "usage: $0 [--jobs N] [--methods LIST] [--match cmbof|corr] [--charge log|defaults] [--region-charge W]" >&2; exit 2 ;;
   esac
 done
-case $charge in linear|log|defaults) ;; *) echo "$0: --charge takes linear, log or defaults" >&2; exit 2 ;; esac
 source scripts/lib/retrieval.sh
+check_unfold_charge "$0" "$charge"
 mcgill_setup
 # db: the database stem of a method (our method with the log charge or a region charge has its own).
 db() {
   local stem=$1
   if [ "$1" = unfold ]; then
-    [ "$charge" = linear ] || stem=$stem-$charge
+    stem=$(unfold_db_stem "$charge")
     [ "$region" = 0 ] || stem=$stem-region$region
   fi
   echo "$stem"

@@ -13,6 +13,17 @@ recorded_unfold_options() {
   esac
 }
 
+# check_unfold_charge SCRIPT CHARGE: exits 2 with a message unless CHARGE is a mode above.
+check_unfold_charge() {
+  case $2 in linear|log|defaults) ;; *) echo "$1: --charge takes linear, log or defaults" >&2; exit 2 ;; esac
+}
+
+# unfold_db_stem CHARGE: the database stem of our method (the log charge and the defaults have
+# their own databases: unfold-log, unfold-defaults).
+unfold_db_stem() {
+  if [ "$1" = linear ]; then echo unfold; else echo "unfold-$1"; fi
+}
+
 # unfold_row_name CHARGE: our method's row label in the printed tables.
 unfold_row_name() {
   case $1 in log) echo "Ours (log charge)" ;; defaults) echo "Ours (defaults)" ;; *) echo "Our method" ;; esac

@@ -26,7 +26,7 @@ struct CanonicalPoseOptions {
   /// "newton" (solve/newton_solver.hpp, written for this problem) or "ipopt" (the reference).
   /// Default Newton: with the defaults above, Ipopt's first steps leave the constraints far
   /// behind on some SCAPE poses and it did not finish mesh007 or mesh009 in 30-50 CPU minutes,
-  /// where Newton converged in 98-263 s to the same energies (README, "Pose invariance on SCAPE").
+  /// where Newton converged in 98-263 s to the same energies (README, "Default solver since session 13").
   std::string solver = "newton";
   tet::TetrahedralizeOptions tet{.quality = kDefaultPoseTetQuality};
   SolveOptions solve;
