@@ -136,16 +136,35 @@ IndexSettings index_settings_from_json(const nlohmann::json& j, const std::strin
   return s;
 }
 
-void check_index_settings(retrieval::ShapeDatabase& db, const std::string& settings_json, const std::string& context) {
+bool same_poses_other_descriptor(const std::string& a, const std::string& b) {
+  nlohmann::json ja, jb;
+  try {
+    ja = nlohmann::json::parse(a);
+    jb = nlohmann::json::parse(b);
+  } catch (const nlohmann::json::exception&) {
+    return false;
+  }
+  if (!ja.is_object() || !jb.is_object() || ja.value("descriptor", "") == jb.value("descriptor", "")) return false;
+  ja.erase("descriptor");
+  jb.erase("descriptor");
+  return ja == jb;
+}
+
+bool check_index_settings(retrieval::ShapeDatabase& db, const std::string& settings_json, const std::string& context,
+                          bool new_descriptor_ok) {
   const auto stored = db.meta(kIndexSettingsMetaKey);
   if (!stored) {
     db.set_meta(kIndexSettingsMetaKey, settings_json);
-    return;
+    return false;
   }
-  if (*stored != settings_json)
-    throw Error(context.empty() ? db.path().string() : context,
-                fmt::format("indexed with other settings ({}) than these ({}); use another database", *stored,
-                            settings_json));
+  if (*stored == settings_json) return false;
+  if (new_descriptor_ok && same_poses_other_descriptor(*stored, settings_json)) {
+    db.set_meta(kIndexSettingsMetaKey, settings_json);
+    return true;
+  }
+  throw Error(context.empty() ? db.path().string() : context,
+              fmt::format("indexed with other settings ({}) than these ({}); use another database", *stored,
+                          settings_json));
 }
 
 IndexSettings stored_index_settings(const retrieval::ShapeDatabase& db) {

@@ -38,10 +38,16 @@ nlohmann::json index_settings_json(const IndexSettings& settings);
 /// the wrong type.
 IndexSettings index_settings_from_json(const nlohmann::json& json, const std::string& context);
 
+/// true when two settings JSON texts differ in the descriptor version alone: their canonical
+/// poses are the same, only the CM-BOF features have to be computed again.
+bool same_poses_other_descriptor(const std::string& a, const std::string& b);
+
 /// Records `settings_json` as the database's settings when it has none; throws
-/// unfold::Error(context or the db path, "...") when it has different ones.
-void check_index_settings(retrieval::ShapeDatabase& db, const std::string& settings_json,
-                          const std::string& context = "");
+/// unfold::Error(context or the db path, "...") when it has different ones, unless
+/// `new_descriptor_ok` and they differ in the descriptor alone: then `settings_json` replaces
+/// them and the result is true (the caller recomputes the stored shapes' features).
+bool check_index_settings(retrieval::ShapeDatabase& db, const std::string& settings_json,
+                          const std::string& context = "", bool new_descriptor_ok = false);
 
 /// The database's settings (throws when it has none: not an index made by `unfold index`).
 IndexSettings stored_index_settings(const retrieval::ShapeDatabase& db);

@@ -2,7 +2,7 @@
 // SIFT features with the given depth-image size and SIFT contrast threshold, trains a vocabulary
 // of the given size, and prints the retrieval scores. Nothing is written to the database.
 //   cmbof_variants --db build/retrieval/mcgill-unfold.db [--image-size 256] [--words 1500]
-//                  [--contrast 0.04] [--max-training 200000]
+//                  [--contrast 0.04] [--max-training 200000] [--margin 0] [--fit-each-view] [--out DIR]
 #include <CLI/CLI.hpp>
 #include <tbb/parallel_for.h>
 
@@ -12,20 +12,26 @@
 #include "unfold/descriptor/cmbof.hpp"
 #include "unfold/descriptor/sift_features.hpp"
 #include "unfold/descriptor/visual_vocabulary.hpp"
+#include "unfold/retrieval/benchmark_report.hpp"
 #include "unfold/retrieval/pairwise_matrix.hpp"
 #include "unfold/retrieval/retrieval_metrics.hpp"
 #include "unfold/retrieval/shape_database.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"CM-BOF variants on stored canonical poses"};
-  std::string db_path;
+  std::string db_path, out_dir;
   unfold::descriptor::SiftOptions sift;
   int words = 1500, max_training = 200000;
   app.add_option("--db", db_path, "shape database")->required();
   app.add_option("--image-size", sift.image_size, "depth image size (pixels)")->capture_default_str();
   app.add_option("--contrast", sift.contrast_threshold, "SIFT contrast threshold")->capture_default_str();
+  app.add_option("--margin", sift.framing.margin, "empty border around the picture (fraction of the half-width)")
+      ->capture_default_str();
+  app.add_flag("--fit-each-view", sift.framing.fit_each_view, "frame every view on the surface's bounding square");
+  app.add_option("--max-features", sift.max_features_per_view, "features kept per view (0 = all)")->capture_default_str();
   app.add_option("--words", words, "vocabulary size")->capture_default_str();
   app.add_option("--max-training", max_training, "k-means training descriptors")->capture_default_str();
+  app.add_option("--out", out_dir, "also write the benchmark files (as `unfold benchmark --out`) into this folder");
   CLI11_PARSE(app, argc, argv);
   try {
     using Clock = std::chrono::steady_clock;
@@ -50,9 +56,13 @@ int main(int argc, char** argv) {
                       [&](std::size_t i) { h[i] = unfold::descriptor::cmbof_histograms(features[i], vocabulary); });
     const Eigen::MatrixXf D = unfold::retrieval::symmetric_pairwise_matrix(
         static_cast<int>(shapes.size()), [&](int i, int j) { return unfold::descriptor::cmbof_distance(h[i], h[j]); });
-    std::vector<std::string> labels;
-    for (const auto& r : shapes) labels.push_back(r.label);
+    std::vector<std::string> labels, names;
+    for (const auto& r : shapes) labels.push_back(r.label), names.push_back(r.name);
     const auto e = unfold::retrieval::evaluate_retrieval(D, labels);
+    if (!out_dir.empty())
+      unfold::retrieval::write_benchmark_report(out_dir, D, names, labels, "cmbof_variants", nlohmann::json::object());
+    std::printf("margin %.2f  fit %d  max %d  ", sift.framing.margin, int(sift.framing.fit_each_view),
+                sift.max_features_per_view);
     std::printf("image %d  contrast %.3f  words %d  features/view %.1f  NN %.1f  FT %.1f  ST %.1f  E %.1f  DCG %.1f  "
                 "(features %.0f s, total %.0f s)\n",
                 sift.image_size, sift.contrast_threshold, words, double(descriptors) / (66.0 * shapes.size()),

@@ -67,6 +67,32 @@ class IndexProgress {
   bool open_ = false;
 };
 
+/// The CM-BOF features of a shape's canonical pose (V, F), as stored.
+std::string cmbof_feature_bytes(const std::string& path, const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
+  return descriptor::to_bytes(with_file_context(path, [&] { return descriptor::cmbof_features(V, F); }));
+}
+
+/// A stored shape whose settings differ in the descriptor alone: its canonical pose is kept and
+/// its features computed again (its histograms are left to the vocabulary update). Returns the
+/// stored record; a shape whose features fail is recorded as failed.
+ShapeRecord refresh_features(ShapeDatabase& db, const std::string& path, const std::string& name,
+                             const std::string& label, const std::string& settings_json) {
+  ShapeRecord r = db.shape(name, retrieval::Columns::all).value();
+  r.source_path = path;
+  r.label = label;
+  r.settings = settings_json;
+  r.histograms.clear();
+  try {
+    r.features = cmbof_feature_bytes(path, r.V, r.F);
+  } catch (const Error& e) {
+    r.ok = false;
+    r.error = e.what();
+    r.features.clear();
+  }
+  db.put(r);
+  return r;
+}
+
 ShapeRecord index_one_shape(const std::string& path, const std::string& name, const std::string& hash,
                             const std::string& settings_json, const std::string& label, IndexSettings settings) {
   const auto start = Clock::now();
@@ -81,12 +107,10 @@ ShapeRecord index_one_shape(const std::string& path, const std::string& name, co
     io::SurfaceMesh mesh = read_indexed_surface(path, settings, &input_vertices);
     PoseOutput pose = compute_pose(path, mesh, settings.pose);
     pose.report["index"] = {{"input_vertices", input_vertices}, {"indexed_vertices", mesh.V.rows()}};
-    const descriptor::ViewFeatures features =
-        with_file_context(path, [&] { return descriptor::cmbof_features(pose.V, mesh.F); });
+    r.features = cmbof_feature_bytes(path, pose.V, mesh.F);
     r.V = std::move(pose.V);
     r.F = std::move(mesh.F);
     r.pose_report = pose.report.dump();
-    r.features = descriptor::to_bytes(features);
     r.ok = true;
     if (!pose.converged)
       warn(fmt::format("{}: the solver did not converge; indexed its last iterate", path));
@@ -169,12 +193,16 @@ void add_index_command(CLI::App& app) {
     }
 
     ShapeDatabase db = ShapeDatabase::open(args->db, ShapeDatabase::Mode::read_write_create);
-    check_index_settings(db, settings_json);
+    // A new descriptor version keeps the stored canonical poses (the costly part): only their
+    // features are computed again, here and in the rows an interrupted refresh left behind.
+    if (check_index_settings(db, settings_json, "", true))
+      info(fmt::format("{}: the descriptor changed; stored canonical poses are kept, their features recomputed",
+                       args->db));
 
     struct Todo {
       std::string path, name, hash, label;
     };
-    std::vector<Todo> todo;
+    std::vector<Todo> todo, refresh;
     int skipped = 0;
     for (const auto& in : inputs) {
       Todo t{in, retrieval::shape_name(in), retrieval::file_sha256_hex(in), retrieval::label_of(labels, retrieval::shape_name(in))};
@@ -182,9 +210,31 @@ void add_index_command(CLI::App& app) {
         ++skipped;
         continue;
       }
+      const auto stored = db.shape(t.name, retrieval::Columns::summary);
+      if (stored && stored->ok && stored->content_hash == t.hash &&
+          same_poses_other_descriptor(stored->settings, settings_json)) {
+        refresh.push_back(std::move(t));
+        continue;
+      }
       todo.push_back(std::move(t));
     }
-    info(fmt::format("{} shapes to index, {} already in {}", todo.size(), skipped, args->db));
+    info(fmt::format("{} shapes to index, {} to describe again, {} already in {}", todo.size(), refresh.size(),
+                     skipped, args->db));
+    int refreshed = 0;
+    std::vector<std::string> failures;
+    {
+      IndexProgress progress(static_cast<int>(refresh.size()));
+      for (const Todo& t : refresh) {
+        const ShapeRecord r = refresh_features(db, t.path, t.name, t.label, settings_json);
+        if (r.ok) {
+          ++refreshed;
+        } else {
+          failures.push_back(r.error);
+          warn(fmt::format("{} (recorded as failed, the run goes on)", r.error));
+        }
+        progress.update(refreshed + static_cast<int>(failures.size()), static_cast<int>(failures.size()), t.name);
+      }
+    }
 
     int jobs = args->jobs > 0 ? args->jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     jobs = std::min<int>(jobs, std::max<std::size_t>(1, todo.size()));
@@ -211,7 +261,6 @@ void add_index_command(CLI::App& app) {
     std::map<pid_t, Running> running;
     int done = 0, failed = 0;
     double shape_seconds = 0;
-    std::vector<std::string> failures;
     IndexProgress progress(static_cast<int>(todo.size()));
     std::size_t next = 0;
     auto spawn = [&](std::size_t task) {
@@ -286,7 +335,8 @@ void add_index_command(CLI::App& app) {
     nlohmann::json report = {{"db", args->db},
                              {"inputs", inputs.size()},
                              {"indexed", done - failed},
-                             {"failed", failed},
+                             {"described_again", refreshed},
+                             {"failed", static_cast<int>(failures.size())},
                              {"skipped", skipped},
                              {"failures", failures},
                              {"jobs", jobs},
@@ -300,8 +350,9 @@ void add_index_command(CLI::App& app) {
     report["seconds"] = {{"shapes", shape_seconds}, {"total", seconds_since(start)}};
     if (!args->report.empty()) write_json(args->report, report);
     if (!global_options().quiet)
-      std::fprintf(stderr, "indexed %d shapes (%d failed), %d already present, %zu in %s, %.1f s\n", done - failed,
-                   failed, skipped, db.size(), args->db.c_str(), seconds_since(start));
+      std::fprintf(stderr, "indexed %d shapes, described %d again (%zu failed), %d already present, %zu in %s, %.1f s\n",
+                   done - failed, refreshed, failures.size(), skipped, db.size(), args->db.c_str(),
+                   seconds_since(start));
   });
 
   // The worker of `unfold index` (one shape into a one-shape database); not for direct use.

@@ -173,6 +173,41 @@ TEST(DepthImages, RejectsBadInput) {
   EXPECT_THROW(normalize_pose(Vn, F), unfold::Error);
 }
 
+/// Largest side, in pixels, of the bounding box of the covered pixels.
+int covered_extent(const DepthImage& im) {
+  int x0 = im.size, x1 = -1, y0 = im.size, y1 = -1;
+  for (int y = 0; y < im.size; ++y)
+    for (int x = 0; x < im.size; ++x)
+      if (im.at(x, y) > 0) x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+  return x1 < 0 ? 0 : std::max(x1 - x0, y1 - y0) + 1;
+}
+
+TEST(DepthImages, FitEachViewFramesTheSurfaceInEveryView) {
+  // A needle (semi-axes 1, 0.1, 0.1) seen end-on covers a disk of radius 0.1 in the unit
+  // sphere's picture; framed on its own bounding square every view spans 1 - margin of the
+  // picture, end-on views included.
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi F;
+  ellipsoid(3, 1.0, 0.1, 0.1, V, F);
+  const int size = 128;
+  const Eigen::Matrix<double, 66, 3> P = cmbof_viewpoints();
+  std::vector<DepthCamera> cameras;
+  for (int v = 0; v < 66; ++v) cameras.push_back(depth_camera(P.row(v).transpose()));
+  ViewFraming fit;
+  fit.fit_each_view = true;
+  fit.margin = 0.1;
+  const auto unit = render_depth_images(V, F, cameras, size);
+  const auto framed = render_depth_images(V, F, cameras, size, fit);
+  int end_on = -1;
+  for (int v = 0; v < 66; ++v)
+    if (std::abs(P(v, 0)) > 0.99 * P.row(v).norm()) end_on = v;
+  ASSERT_GE(end_on, 0);
+  EXPECT_NEAR(covered_extent(unit[end_on]), 0.1 * size, 3.0);
+  for (int v = 0; v < 66; ++v) EXPECT_NEAR(covered_extent(framed[v]), 0.9 * size, 2.0) << "view " << v;
+  fit.margin = 1.0;
+  EXPECT_THROW(render_depth_images(V, F, cameras, size, fit), unfold::Error);
+}
+
 TEST(DepthImages, FastOnA25kTriangleMesh) {
   Eigen::MatrixXi F;
   const Eigen::MatrixXd N = normalized_example(12500, F);

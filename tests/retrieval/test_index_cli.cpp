@@ -26,6 +26,7 @@ namespace {
 namespace fs = std::filesystem;
 using unfold::retrieval::Columns;
 using unfold::retrieval::ShapeDatabase;
+using unfold::retrieval::ShapeRecord;
 using unfold::testing::run_command;
 
 const std::string cli = UNFOLD_CLI_PATH;
@@ -176,6 +177,47 @@ TEST(IndexCli, KilledAndResumedRunEqualsACleanRun) {
   // The query is itself in the database: its own entry comes first, at distance ~0.
   EXPECT_NE(q.find("1     0.0"), std::string::npos) << q;
   EXPECT_NE(q.find("human2.off"), std::string::npos) << q;
+  fs::remove_all(c.dir);
+}
+
+// A new descriptor version keeps the stored canonical poses: `unfold index` computes only the
+// features again (no shape is posed) and the database ends as a clean run's, also when an earlier
+// refresh was interrupted (settings already new, some rows still old).
+TEST(IndexCli, NewDescriptorKeepsTheStoredPoses) {
+  const Collection c = make_collection("descriptor");
+  const fs::path clean = c.dir / "clean.db";
+  int status = 0;
+  const std::string out = run_command(index_command(c, clean), status);
+  ASSERT_EQ(status, 0) << out;
+  for (const bool interrupted : {false, true}) {
+    SCOPED_TRACE(interrupted ? "interrupted refresh" : "old database");
+    const fs::path old_db = c.dir / (interrupted ? "interrupted.db" : "old.db");
+    fs::copy_file(clean, old_db, fs::copy_options::overwrite_existing);
+    {
+      ShapeDatabase d = ShapeDatabase::open(old_db, ShapeDatabase::Mode::read_write_create);
+      nlohmann::json settings = nlohmann::json::parse(*d.meta("index_settings"));
+      settings["descriptor"] = "cmbof-0: an older descriptor";
+      if (!interrupted) d.set_meta("index_settings", settings.dump());
+      int k = 0;
+      for (ShapeRecord r : d.shapes(Columns::all)) {
+        if (interrupted && k++ % 2 == 0) continue;  // already described again
+        r.settings = settings.dump();
+        r.features = "stale";
+        r.histograms.clear();
+        d.put(r);
+      }
+    }
+    const fs::path report = c.dir / (old_db.stem().string() + ".json");
+    const std::string again = run_command(index_command(c, old_db, "--report " + report.string()), status);
+    ASSERT_EQ(status, 0) << again;
+    const nlohmann::json j = nlohmann::json::parse(std::ifstream(report));
+    EXPECT_EQ(j.at("indexed"), 0) << j.dump();  // no shape was posed again
+    EXPECT_EQ(j.at("described_again"), interrupted ? 3 : 6) << j.dump();
+    EXPECT_EQ(j.at("skipped"), interrupted ? 3 : 0) << j.dump();
+    expect_same_content(clean, old_db);
+    EXPECT_EQ(ShapeDatabase::open(old_db, ShapeDatabase::Mode::read_only).meta("index_settings"),
+              ShapeDatabase::open(clean, ShapeDatabase::Mode::read_only).meta("index_settings"));
+  }
   fs::remove_all(c.dir);
 }
 

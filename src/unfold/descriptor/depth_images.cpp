@@ -21,18 +21,32 @@ constexpr int kSubpixelBits = 8;  // fixed-point screen coordinates: 1/256 pixel
 constexpr std::int64_t kSubpixel = std::int64_t{1} << kSubpixelBits;
 constexpr float kMinDepth = 1.0f / 65536.0f;
 
-/// One view rendered into `out` (size x size, pre-filled with 0).
-void rasterize_view(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const DepthCamera& cam, int size,
-                    std::vector<std::int64_t>& X, std::vector<std::int64_t>& Y, std::vector<float>& Z,
+/// One view rendered into `out` (size x size, pre-filled with 0). fit: the picture is the
+/// surface's bounding square in this view (centred, its half-side mapped to 1 - margin) instead of
+/// the square [-1, 1]^2.
+void rasterize_view(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const DepthCamera& cam, int size, bool fit,
+                    double margin, std::vector<std::int64_t>& X, std::vector<std::int64_t>& Y, std::vector<float>& Z,
                     std::vector<float>& out) {
   const Eigen::Index n = V.rows();
   X.resize(n);
   Y.resize(n);
   Z.resize(n);
   const double half = 0.5 * size * static_cast<double>(kSubpixel);
+  Eigen::Matrix<double, Eigen::Dynamic, 2> P(n, 2);
   for (Eigen::Index i = 0; i < n; ++i) {
-    const double px = V(i, 0) * cam.right.x() + V(i, 1) * cam.right.y() + V(i, 2) * cam.right.z();
-    const double py = V(i, 0) * cam.up.x() + V(i, 1) * cam.up.y() + V(i, 2) * cam.up.z();
+    P(i, 0) = V(i, 0) * cam.right.x() + V(i, 1) * cam.right.y() + V(i, 2) * cam.right.z();
+    P(i, 1) = V(i, 0) * cam.up.x() + V(i, 1) * cam.up.y() + V(i, 2) * cam.up.z();
+  }
+  Eigen::RowVector2d centre = Eigen::RowVector2d::Zero();
+  double scale = 1.0 - margin;
+  if (fit && n > 0) {
+    const Eigen::RowVector2d lo = P.colwise().minCoeff(), hi = P.colwise().maxCoeff();
+    centre = 0.5 * (lo + hi);
+    const double half_side = 0.5 * (hi - lo).maxCoeff();
+    if (half_side > 0.0) scale /= half_side;
+  }
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double px = (P(i, 0) - centre.x()) * scale, py = (P(i, 1) - centre.y()) * scale;
     const double pz = V(i, 0) * cam.towards.x() + V(i, 1) * cam.towards.y() + V(i, 2) * cam.towards.z();
     X[i] = std::llround((px + 1.0) * half);
     Y[i] = std::llround((1.0 - py) * half);
@@ -134,10 +148,12 @@ std::vector<DepthCamera> cmbof_cameras() {
 }
 
 std::vector<DepthImage> render_depth_images(const Eigen::MatrixXd& V_normalized, const Eigen::MatrixXi& F,
-                                            const std::vector<DepthCamera>& cameras, int size) {
+                                            const std::vector<DepthCamera>& cameras, int size,
+                                            const ViewFraming& framing) {
   const std::string context = "render_depth_images";
   render::validate_mesh(V_normalized, F, context);
   if (size < 8 || size > 4096) throw Error(context, "image size must be 8..4096, got " + std::to_string(size));
+  if (!(framing.margin >= 0.0 && framing.margin < 1.0)) throw Error(context, "the margin must be in [0, 1)");
   if (V_normalized.rowwise().squaredNorm().maxCoeff() > 4.0)
     throw Error(context, "a vertex is farther than 2 from the origin (normalize the pose first)");
   for (std::size_t k = 0; k < cameras.size(); ++k) {
@@ -154,7 +170,7 @@ std::vector<DepthImage> render_depth_images(const Eigen::MatrixXd& V_normalized,
     DepthImage& image = images[k];
     image.size = size;
     image.depth.assign(static_cast<std::size_t>(size) * size, 0.0f);
-    rasterize_view(V_normalized, F, cameras[k], size, X, Y, Z, image.depth);
+    rasterize_view(V_normalized, F, cameras[k], size, framing.fit_each_view, framing.margin, X, Y, Z, image.depth);
   });
   return images;
 }

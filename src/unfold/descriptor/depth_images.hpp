@@ -29,6 +29,17 @@ struct DepthImage {
   float at(int x, int y) const { return depth[static_cast<std::size_t>(y) * size + x]; }
 };
 
+/// What each picture shows: by default the square [-1, 1]^2 of the picture plane (the unit
+/// sphere of a normalized pose, at one scale in every view).
+struct ViewFraming {
+  /// Empty border as a fraction of the picture's half-width (the square's half-side maps to
+  /// 1 - margin).
+  double margin = 0.0;
+  /// Frame each view on the surface's own bounding square in that view instead, so thin or
+  /// elongated shapes fill the picture seen end-on as well as side-on.
+  bool fit_each_view = false;
+};
+
 /// The camera of one view: unit vectors, right-handed picture (right = -towards x up).
 struct DepthCamera {
   Eigen::Vector3d towards;  ///< the viewpoint: from the origin towards the camera
@@ -55,7 +66,8 @@ std::vector<DepthCamera> cmbof_cameras();
 /// Throws unfold::Error("render_depth_images", ...) for a mesh validate_mesh rejects, a vertex
 /// farther than 2 from the origin, a camera that is not orthonormal or size outside 8..4096.
 std::vector<DepthImage> render_depth_images(const Eigen::MatrixXd& V_normalized, const Eigen::MatrixXi& F,
-                                            const std::vector<DepthCamera>& cameras, int size = 256);
+                                            const std::vector<DepthCamera>& cameras, int size = 256,
+                                            const ViewFraming& framing = {});
 
 /// Same with depth_camera(viewpoints.row(k)) (default up rule) for each row of viewpoints (k x 3,
 /// e.g. cmbof_viewpoints()). Note: cmbof_features renders with cmbof_cameras() instead, whose up

@@ -31,6 +31,7 @@ struct SiftOptions {
   double edge_threshold = 10.0;       ///< cv::SIFT edgeThreshold (OpenCV default)
   double sigma = 1.6;                 ///< cv::SIFT sigma (OpenCV default)
   int image_size = 256;               ///< depth image size used by cmbof_features (pixels)
+  ViewFraming framing;                ///< what each depth image of cmbof_features shows
 };
 
 /// The 8-bit image SIFT sees: pixel = round(255 * depth), at least 1 on covered pixels

@@ -30,10 +30,12 @@ VocabularyUpdate update_vocabulary(ShapeDatabase& db, const VocabularyOptions& o
     if (r.ok && !r.features.empty()) shapes.push_back(std::move(r));
   if (shapes.empty()) throw Error(db.path().string(), "no indexed shape has CM-BOF features to train a vocabulary on");
 
-  // What the vocabulary depends on: every training shape's identity and the training options.
+  // What the vocabulary depends on: every training shape's identity, its settings (the
+  // descriptor's version among them: features computed again mean another vocabulary) and the
+  // training options.
   std::string training = fmt::format("words {} seed {} max {}\n", options.words, options.seed,
                                      options.max_training_descriptors);
-  for (const ShapeRecord& r : shapes) training += r.name + " " + r.content_hash + "\n";
+  for (const ShapeRecord& r : shapes) training += r.name + " " + r.content_hash + " " + r.settings + "\n";
   const std::string training_key = sha256_hex(training);
 
   VocabularyUpdate update;
