@@ -9,7 +9,8 @@
 namespace unfold::cli {
 
 // Bumped whenever the descriptor computation changes, so old databases are not mixed with new.
-static constexpr const char* kDescriptorVersion = "cmbof-1: 66 views of 256 x 256 depth, OpenCV SIFT";
+static constexpr const char* kDescriptorVersion =
+    "cmbof-2: 66 views of 256 x 256 depth, each framed on the surface's bounding square (5 % border), OpenCV SIFT";
 // Bumped whenever a solver change moves the canonical poses it returns (another iterate, another
 // minimum), for the same reason: a database's poses come from one solver revision.
 static constexpr const char* kSolverRevision = "2: newton short-step shift, log charge option";

@@ -2,7 +2,7 @@
 // SIFT features with the given depth-image size and SIFT contrast threshold, trains a vocabulary
 // of the given size, and prints the retrieval scores. Nothing is written to the database.
 //   cmbof_variants --db build/retrieval/mcgill-unfold.db [--image-size 256] [--words 1500]
-//                  [--contrast 0.04] [--max-training 200000] [--margin 0] [--fit-each-view] [--out DIR]
+//                  [--contrast 0.04] [--max-training 200000] [--margin 0.05] [--framing fit|unit] [--mirror] [--out DIR]
 #include <CLI/CLI.hpp>
 #include <tbb/parallel_for.h>
 
@@ -27,12 +27,20 @@ int main(int argc, char** argv) {
   app.add_option("--contrast", sift.contrast_threshold, "SIFT contrast threshold")->capture_default_str();
   app.add_option("--margin", sift.framing.margin, "empty border around the picture (fraction of the half-width)")
       ->capture_default_str();
-  app.add_flag("--fit-each-view", sift.framing.fit_each_view, "frame every view on the surface's bounding square");
+  std::string framing = "fit";
+  app.add_option("--framing", framing, "fit: every view framed on the surface's bounding square (the default); unit: "
+                                       "the unit sphere's square in every view (with --margin 0: descriptor cmbof-1)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"fit", "unit"}));
   app.add_option("--max-features", sift.max_features_per_view, "features kept per view (0 = all)")->capture_default_str();
   app.add_option("--words", words, "vocabulary size")->capture_default_str();
   app.add_option("--max-training", max_training, "k-means training descriptors")->capture_default_str();
+  bool mirror = false;
+  app.add_flag("--mirror", mirror, "also match every shape's mirror image (distance = the smaller of the two)");
   app.add_option("--out", out_dir, "also write the benchmark files (as `unfold benchmark --out`) into this folder");
   CLI11_PARSE(app, argc, argv);
+  sift.framing.fit_each_view = framing == "fit";
+  if (framing == "unit" && app.count("--margin") == 0) sift.framing.margin = 0.0;  // descriptor cmbof-1 exactly
   try {
     using Clock = std::chrono::steady_clock;
     const auto t0 = Clock::now();
@@ -54,15 +62,23 @@ int main(int argc, char** argv) {
     std::vector<unfold::descriptor::ViewHistograms> h(shapes.size());
     tbb::parallel_for(std::size_t(0), shapes.size(),
                       [&](std::size_t i) { h[i] = unfold::descriptor::cmbof_histograms(features[i], vocabulary); });
-    const Eigen::MatrixXf D = unfold::retrieval::symmetric_pairwise_matrix(
-        static_cast<int>(shapes.size()), [&](int i, int j) { return unfold::descriptor::cmbof_distance(h[i], h[j]); });
+    std::vector<unfold::descriptor::ViewHistograms> hm(mirror ? shapes.size() : 0);
+    tbb::parallel_for(std::size_t(0), hm.size(), [&](std::size_t i) {
+      Eigen::MatrixXd Vm = shapes[i].V;
+      Vm.col(0) *= -1.0;
+      hm[i] = unfold::descriptor::cmbof_histograms(unfold::descriptor::cmbof_features(Vm, shapes[i].F, sift), vocabulary);
+    });
+    const Eigen::MatrixXf D = unfold::retrieval::symmetric_pairwise_matrix(static_cast<int>(shapes.size()), [&](int i, int j) {
+      const double d = unfold::descriptor::cmbof_distance(h[i], h[j]);
+      return mirror ? std::min(d, unfold::descriptor::cmbof_distance(h[i], hm[j])) : d;
+    });
     std::vector<std::string> labels, names;
     for (const auto& r : shapes) labels.push_back(r.label), names.push_back(r.name);
     const auto e = unfold::retrieval::evaluate_retrieval(D, labels);
     if (!out_dir.empty())
       unfold::retrieval::write_benchmark_report(out_dir, D, names, labels, "cmbof_variants", nlohmann::json::object());
-    std::printf("margin %.2f  fit %d  max %d  ", sift.framing.margin, int(sift.framing.fit_each_view),
-                sift.max_features_per_view);
+    std::printf("margin %.2f  fit %d  mirror %d  max %d  ", sift.framing.margin, int(sift.framing.fit_each_view),
+                int(mirror), sift.max_features_per_view);
     std::printf("image %d  contrast %.3f  words %d  features/view %.1f  NN %.1f  FT %.1f  ST %.1f  E %.1f  DCG %.1f  "
                 "(features %.0f s, total %.0f s)\n",
                 sift.image_size, sift.contrast_threshold, words, double(descriptors) / (66.0 * shapes.size()),

@@ -220,31 +220,35 @@ TEST(DepthImages, FastOnA25kTriangleMesh) {
 
 TEST(DepthImages, OctahedralRotationTurnsImagesByQuarterTurns) {
   // The shape turned by R_k, seen by camera perm[k][v], is the shape seen by camera v turned in
-  // the picture by a multiple of 90 degrees: pixel for pixel, up to rasterizer rounding.
+  // the picture by a multiple of 90 degrees: pixel for pixel, up to rasterizer rounding. Also
+  // when every view is framed on its bounding square (which turns with the picture).
   Eigen::MatrixXi F;
   const Eigen::MatrixXd N = normalized_example(1000, F);
   const auto cameras = cmbof_cameras();
   const auto R = cmbof_rotations();
   const auto perms = cmbof_view_permutations();
   const int size = 64;
-  const auto base = render_depth_images(N, F, cameras, size);
-  for (int k : {1, 5, 13, 23}) {
-    const auto turned = render_depth_images((N * R[k].transpose()).eval(), F, cameras, size);
-    for (int v = 0; v < 66; ++v) {
-      const DepthImage& a = base[v];
-      const DepthImage& b = turned[perms[k][v]];
-      int best = 0;
-      for (int quarter = 0; quarter < 4; ++quarter) {
-        int equal = 0;
-        for (int y = 0; y < size; ++y)
-          for (int x = 0; x < size; ++x) {
-            int tx = x, ty = y;
-            for (int q = 0; q < quarter; ++q) std::tie(tx, ty) = std::make_pair(size - 1 - ty, tx);
-            equal += std::abs(a.at(x, y) - b.at(tx, ty)) < 1e-5f;
-          }
-        best = std::max(best, equal);
+  for (const ViewFraming framing : {ViewFraming{}, ViewFraming{0.05, true}}) {
+    SCOPED_TRACE(framing.fit_each_view ? "framed per view" : "unit square");
+    const auto base = render_depth_images(N, F, cameras, size, framing);
+    for (int k : {1, 5, 13, 23}) {
+      const auto turned = render_depth_images((N * R[k].transpose()).eval(), F, cameras, size, framing);
+      for (int v = 0; v < 66; ++v) {
+        const DepthImage& a = base[v];
+        const DepthImage& b = turned[perms[k][v]];
+        int best = 0;
+        for (int quarter = 0; quarter < 4; ++quarter) {
+          int equal = 0;
+          for (int y = 0; y < size; ++y)
+            for (int x = 0; x < size; ++x) {
+              int tx = x, ty = y;
+              for (int q = 0; q < quarter; ++q) std::tie(tx, ty) = std::make_pair(size - 1 - ty, tx);
+              equal += std::abs(a.at(x, y) - b.at(tx, ty)) < 1e-5f;
+            }
+          best = std::max(best, equal);
+        }
+        EXPECT_GE(best, size * size - 8) << "rotation " << k << " view " << v;
       }
-      EXPECT_GE(best, size * size - 8) << "rotation " << k << " view " << v;
     }
   }
 }

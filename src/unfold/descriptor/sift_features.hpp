@@ -31,7 +31,12 @@ struct SiftOptions {
   double edge_threshold = 10.0;       ///< cv::SIFT edgeThreshold (OpenCV default)
   double sigma = 1.6;                 ///< cv::SIFT sigma (OpenCV default)
   int image_size = 256;               ///< depth image size used by cmbof_features (pixels)
-  ViewFraming framing;                ///< what each depth image of cmbof_features shows
+  /// What each depth image of cmbof_features shows: every view framed on the surface's own
+  /// bounding square with a 5 % border. Against the unit sphere's square (ViewFraming{}), on the
+  /// stored canonical poses (bench/cmbof_variants): McGill first tier 79.9 -> 80.5, second tier
+  /// 91.8 -> 92.9; all 506 models 68.6 -> 70.1, 82.7 -> 83.7 (snakes and spectacles seen end-on
+  /// were a few pixels wide).
+  ViewFraming framing{0.05, true};
 };
 
 /// The 8-bit image SIFT sees: pixel = round(255 * depth), at least 1 on covered pixels
