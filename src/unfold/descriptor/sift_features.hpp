@@ -49,7 +49,7 @@ std::vector<std::uint8_t> depth_to_gray8(const DepthImage& image);
 /// or for bad options.
 ViewFeatures sift_features(const std::vector<DepthImage>& images, const SiftOptions& options = {});
 
-/// normalize_pose + render_depth_images(cmbof_cameras(), options.image_size) + sift_features
+/// normalize_pose + render_depth_images(cmbof_cameras(), options.image_size, options.framing) + sift_features
 /// of the surface V (n x 3, units) and F (m x 3): the 66-view CM-BOF features of a shape.
 /// Throws unfold::Error as those do.
 ViewFeatures cmbof_features(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const SiftOptions& options = {});
