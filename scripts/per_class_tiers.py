@@ -1,17 +1,19 @@
 #!/usr/bin/env python3
 """First tier per class of `unfold benchmark` outputs, side by side.
 
-Usage: scripts/per_class_tiers.py DIR_A [DIR_B ...]
+Usage: scripts/per_class_tiers.py [--intruders] DIR_A [DIR_B ...]
 Each DIR is an `unfold benchmark --out` folder (models.tsv, distances.matrix: N x N little-endian
 float32). Prints one row per class (sorted by the first folder's value) with the first tier in
 percent (the query itself excluded, as the benchmark does) for every folder, and the change from
-the first folder to the last.
+the first folder to the last. --intruders: then, per class of the last folder, the other classes
+that fill its queries' first-tier slots (how many slots each, the largest four).
 """
+import collections
 import struct
 import sys
 
 
-def first_tier_per_class(folder):
+def first_tier_per_class(folder, intruders=None):
     with open(folder + "/models.tsv") as f:
         classes = [line.rstrip("\n").split("\t")[2] for line in f][1:]
     n = len(classes)
@@ -24,14 +26,22 @@ def first_tier_per_class(folder):
         if k == 0:
             continue
         hits = sum(1 for _, j in ranked[:k] if classes[j] == classes[i])
+        if intruders is not None:
+            intruders.setdefault(classes[i], collections.Counter()).update(
+                classes[j] for _, j in ranked[:k] if classes[j] != classes[i])
         tiers.setdefault(classes[i], []).append(hits / k)
     return {c: 100.0 * sum(v) / len(v) for c, v in tiers.items()}
 
 
 def main():
-    if len(sys.argv) < 2:
+    args = sys.argv[1:]
+    show_intruders = "--intruders" in args
+    folders = [a for a in args if a != "--intruders"]
+    if not folders:
         sys.exit(__doc__)
-    tables = [first_tier_per_class(folder) for folder in sys.argv[1:]]
+    intruders = {}
+    tables = [first_tier_per_class(folder, intruders if i == len(folders) - 1 else None)
+              for i, folder in enumerate(folders)]
     print("%-12s" % "class" + "".join(" %8s" % ("run %d" % (i + 1)) for i in range(len(tables))) +
           ("   change" if len(tables) > 1 else ""))
     for c in sorted(tables[0], key=lambda c: -tables[0][c]):
@@ -39,6 +49,10 @@ def main():
         if len(tables) > 1:
             row += " %+8.1f" % (tables[-1].get(c, float("nan")) - tables[0][c])
         print(row)
+    if show_intruders:
+        print("first-tier slots taken by other classes (%s):" % folders[-1])
+        for c in sorted(tables[-1], key=lambda c: -tables[-1][c]):
+            print("%-12s %s" % (c, ", ".join("%s %d" % kv for kv in intruders[c].most_common(4))))
 
 
 if __name__ == "__main__":
