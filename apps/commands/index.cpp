@@ -136,6 +136,9 @@ void print_vocabulary_update(const retrieval::VocabularyUpdate& u, int words) {
 
 void add_index_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("index", "index shapes into a shape database (canonical pose, CM-BOF features)");
+  cmd->footer(
+      "Resumable: shapes already stored with the same content hash and settings are skipped. Shapes stored by an "
+      "older descriptor version keep their canonical poses; only their CM-BOF features are computed again.");
   struct Args {
     std::vector<std::string> inputs, labels;
     std::string db, shard, report;
