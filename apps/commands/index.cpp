@@ -77,7 +77,7 @@ std::string cmbof_feature_bytes(const std::string& path, const Eigen::MatrixXd& 
 /// stored record; a shape whose features fail is recorded as failed.
 ShapeRecord refresh_features(ShapeDatabase& db, const std::string& path, const std::string& name,
                              const std::string& label, const std::string& settings_json) {
-  ShapeRecord r = db.shape(name, retrieval::Columns::all).value();
+  ShapeRecord r = db.shape(name, retrieval::Columns::geometry | retrieval::Columns::pose_report).value();
   r.source_path = path;
   r.label = label;
   r.settings = settings_json;
@@ -225,16 +225,18 @@ void add_index_command(CLI::App& app) {
                      skipped, args->db));
     int refreshed = 0;
     std::vector<std::string> failures;
+    auto record_failure = [&](const std::string& error) {
+      failures.push_back(error);
+      warn(fmt::format("{} (recorded as failed, the run goes on)", error));
+    };
     {
       IndexProgress progress(static_cast<int>(refresh.size()));
       for (const Todo& t : refresh) {
         const ShapeRecord r = refresh_features(db, t.path, t.name, t.label, settings_json);
-        if (r.ok) {
+        if (r.ok)
           ++refreshed;
-        } else {
-          failures.push_back(r.error);
-          warn(fmt::format("{} (recorded as failed, the run goes on)", r.error));
-        }
+        else
+          record_failure(r.error);
         progress.update(refreshed + static_cast<int>(failures.size()), static_cast<int>(failures.size()), t.name);
       }
     }
@@ -315,8 +317,7 @@ void add_index_command(CLI::App& app) {
       shape_seconds += r.seconds;
       if (!r.ok) {
         ++failed;
-        failures.push_back(r.error);
-        warn(fmt::format("{} (recorded as failed, the run goes on)", r.error));
+        record_failure(r.error);
       }
       progress.update(done, failed, t.name);
     };

@@ -32,21 +32,26 @@ void rasterize_view(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const De
   Y.resize(n);
   Z.resize(n);
   const double half = 0.5 * size * static_cast<double>(kSubpixel);
-  Eigen::Matrix<double, Eigen::Dynamic, 2> P(n, 2);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    P(i, 0) = V(i, 0) * cam.right.x() + V(i, 1) * cam.right.y() + V(i, 2) * cam.right.z();
-    P(i, 1) = V(i, 0) * cam.up.x() + V(i, 1) * cam.up.y() + V(i, 2) * cam.up.z();
-  }
-  Eigen::RowVector2d centre = Eigen::RowVector2d::Zero();
+  auto picture = [&](Eigen::Index i) {  // (right, up) coordinates of vertex i
+    return Eigen::Vector2d(V(i, 0) * cam.right.x() + V(i, 1) * cam.right.y() + V(i, 2) * cam.right.z(),
+                           V(i, 0) * cam.up.x() + V(i, 1) * cam.up.y() + V(i, 2) * cam.up.z());
+  };
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
   double scale = 1.0 - margin;
   if (fit && n > 0) {
-    const Eigen::RowVector2d lo = P.colwise().minCoeff(), hi = P.colwise().maxCoeff();
+    Eigen::Vector2d lo = picture(0), hi = lo;
+    for (Eigen::Index i = 1; i < n; ++i) {
+      const Eigen::Vector2d p = picture(i);
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
     centre = 0.5 * (lo + hi);
     const double half_side = 0.5 * (hi - lo).maxCoeff();
     if (half_side > 0.0) scale /= half_side;
   }
   for (Eigen::Index i = 0; i < n; ++i) {
-    const double px = (P(i, 0) - centre.x()) * scale, py = (P(i, 1) - centre.y()) * scale;
+    const Eigen::Vector2d p = (picture(i) - centre) * scale;
+    const double px = p.x(), py = p.y();
     const double pz = V(i, 0) * cam.towards.x() + V(i, 1) * cam.towards.y() + V(i, 2) * cam.towards.z();
     X[i] = std::llround((px + 1.0) * half);
     Y[i] = std::llround((1.0 - py) * half);
