@@ -66,7 +66,7 @@ int main(int argc, char** argv) {
     tbb::parallel_for(std::size_t(0), hm.size(), [&](std::size_t i) {
       Eigen::MatrixXd Vm = shapes[i].V;
       Vm.col(0) *= -1.0;
-      hm[i] = unfold::descriptor::cmbof_histograms(unfold::descriptor::cmbof_features(Vm, shapes[i].F, sift), vocabulary);
+      hm[i] = unfold::descriptor::cmbof_descriptor(Vm, shapes[i].F, vocabulary, sift);
     });
     const Eigen::MatrixXf D = unfold::retrieval::symmetric_pairwise_matrix(static_cast<int>(shapes.size()), [&](int i, int j) {
       const double d = unfold::descriptor::cmbof_distance(h[i], h[j]);
