@@ -4,6 +4,8 @@
 // own, and prints one Markdown row per mesh and solver plus the fitted time exponent.
 //   solver_bench [--cli build/unfold] [--data ../shared/data] [--out build/solver-bench]
 //                [--solvers newton,ipopt] [--generated-only] [--cached]
+// A --solvers entry is a solver name (run with --solver NAME) or LABEL=OPTIONS, a labelled
+// configuration run with those `unfold pose` options, e.g. "coarse=--solver newton --coarse-start 2000".
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
@@ -46,16 +48,28 @@ std::string shell_quote(const std::string& s) {
   return out + "'";
 }
 
-Run run_pose(const std::string& cli, const Mesh& mesh, const std::string& solver, const std::string& pose_options,
+// A --solvers entry: its label and the `unfold pose` options that select it.
+struct SolverConfig {
+  std::string label, options;
+};
+
+SolverConfig solver_config(const std::string& entry) {
+  const size_t eq = entry.find('=');
+  if (eq == std::string::npos) return {entry, "--solver " + entry};
+  return {entry.substr(0, eq), entry.substr(eq + 1)};
+}
+
+Run run_pose(const std::string& cli, const Mesh& mesh, const SolverConfig& solver, const std::string& pose_options,
              const fs::path& out, bool cached) {
-  const fs::path report = out / fmt::format("{}-{}.json", mesh.name, solver);
-  const fs::path pose = out / fmt::format("{}-{}.off", mesh.name, solver);
+  const fs::path report = out / fmt::format("{}-{}.json", mesh.name, solver.label);
+  const fs::path pose = out / fmt::format("{}-{}.off", mesh.name, solver.label);
   if (!cached || !fs::exists(report)) {
-    const std::string cmd = fmt::format("{} -q pose {} --solver {} {} -o {} --report {}", shell_quote(cli),
-                                        shell_quote(mesh.path.string()), solver, pose_options,
+    const std::string cmd = fmt::format("{} -q pose {} {} {} -o {} --report {}", shell_quote(cli),
+                                        shell_quote(mesh.path.string()), solver.options, pose_options,
                                         shell_quote(pose.string()), shell_quote(report.string()));
     std::fprintf(stderr, "solver_bench: %s\n", cmd.c_str());
-    if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "solver_bench: %s with %s failed\n", mesh.name.c_str(), solver.c_str());
+    if (std::system(cmd.c_str()) != 0)
+      std::fprintf(stderr, "solver_bench: %s with %s failed\n", mesh.name.c_str(), solver.label.c_str());
   }
   Run r;
   std::ifstream in(report);
@@ -101,17 +115,17 @@ int main(int argc, char** argv) {
   app.add_option("--cli", cli, "the unfold executable")->capture_default_str();
   app.add_option("--data", data, "the shared benchmark data")->capture_default_str();
   app.add_option("--out", out, "directory for generated meshes, poses and reports")->capture_default_str();
-  app.add_option("--solvers", solver_list, "comma-separated solvers; the last is the reference for the speed-up")
+  app.add_option("--solvers", solver_list, "comma-separated solvers (NAME, or LABEL=pose options); the last is the reference for the speed-up")
       ->capture_default_str();
   app.add_flag("--generated-only", generated_only, "skip SCAPE mesh000 and McGill b60");
   app.add_flag("--cached", cached, "reuse reports already in --out");
   app.add_option("--pose-options", pose_options, "more `unfold pose` options for every run (\"\" = its defaults)")
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
-  std::vector<std::string> solvers;
+  std::vector<SolverConfig> solvers;
   for (size_t start = 0; start <= solver_list.size();) {
     const size_t comma = std::min(solver_list.find(',', start), solver_list.size());
-    if (comma > start) solvers.push_back(solver_list.substr(start, comma - start));
+    if (comma > start) solvers.push_back(solver_config(solver_list.substr(start, comma - start)));
     start = comma + 1;
   }
   fs::create_directories(out);
@@ -145,25 +159,26 @@ int main(int argc, char** argv) {
   std::printf("|---|---|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|\n");
   for (const Mesh& m : meshes) {
     std::vector<Run> runs;
-    for (const std::string& s : solvers) runs.push_back(run_pose(cli, m, s, pose_options, out, cached));
+    for (const SolverConfig& s : solvers) runs.push_back(run_pose(cli, m, s, pose_options, out, cached));
     const Run& ref = runs.back();
     for (size_t k = 0; k < solvers.size(); ++k) {
       const Run& r = runs[k];
       if (!r.ok) {
-        std::printf("| %s | %s | failed | | | | | | | | | |\n", m.name.c_str(), solvers[k].c_str());
+        std::printf("| %s | %s | failed | | | | | | | | | |\n", m.name.c_str(), solvers[k].label.c_str());
         continue;
       }
-      if (m.generated) series[solvers[k]].push_back({static_cast<double>(r.tets), r.seconds});
+      if (m.generated) series[solvers[k].label].push_back({static_cast<double>(r.tets), r.seconds});
       const std::string speedup = ref.ok && r.seconds > 0 ? fmt::format("{:.1f}x", ref.seconds / r.seconds) : "";
       std::printf("%s\n", fmt::format("| {} | {} | {} | {:.2f} | {} | {} | {} | {:.7f} | {:.1e} | {:.3f} | {:.0f} | {} |", m.name,
-                                      solvers[k], r.tets, r.seconds, r.iterations,
+                                      solvers[k].label, r.tets, r.seconds, r.iterations,
                                       r.factorizations > 0 ? std::to_string(r.factorizations) : "n/a", r.converged ? "yes" : "**no**",
                                       r.energy, r.volume_error, r.min_vol_over_eps, r.rss_mb, speedup)
                               .c_str());
     }
   }
   std::printf("\n");
-  for (const std::string& s : solvers)
-    std::printf("%s: seconds grow as tets^%.2f over the generated series\n", s.c_str(), fitted_exponent(series[s]));
+  for (const SolverConfig& s : solvers)
+    std::printf("%s: seconds grow as tets^%.2f over the generated series\n", s.label.c_str(),
+                fitted_exponent(series[s.label]));
   return 0;
 }

@@ -52,6 +52,19 @@ void add_pose_options(CLI::App& cmd, PoseSettings& s) {
   cmd.add_flag("--guide-keep", o.guide_keep,
                "keep the --guide pull in the final solve (the pose then minimizes Eq. 4 plus the guide, not the paper's "
                "energy alone)");
+  cmd.add_option("--coarse-start", o.coarse_start,
+                 "newton solver: first unfold a simplification of the surface to about this many vertices, then "
+                 "start the solve from that pose carried through the coarse tets (0 = start from the input pose)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cmd.add_option("--coarse-barrier", o.coarse_start_barrier,
+                 "barrier parameter the solve starts with after --coarse-start")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd.add_flag("--convex-first-stage", o.solve.convex_first_stage,
+               "newton solver: in the first barrier stage, factorize a convexified Newton matrix (compressive "
+               "spring curvature and tet-volume Hessians dropped) instead of shifting the exact one far "
+               "(--coarse-start turns it on for the solve it starts)");
   cmd.add_option("--max-iterations", o.solve.max_iterations, "solver iteration limit")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
@@ -88,6 +101,12 @@ solve::CanonicalPoseResult run_canonical_pose(const Eigen::MatrixXd& V, const Ei
     info(fmt::format("guided stage: {} after {} iterations, {:.2f} s (MDS {:.2f} s)",
                      r.guide.converged ? "converged" : "not converged", r.guide.iterations, r.guide.seconds_solve,
                      r.guide.seconds_mds));
+  if (r.coarse.used)
+    info(fmt::format("coarse start: {} vertices, {} tets, {} after {} iterations, {:.2f} s; {} tets thin when "
+                     "carried over, {} after smoothing: {}",
+                     r.coarse.vertices, r.coarse.tets, r.coarse.converged ? "converged" : "not converged",
+                     r.coarse.iterations, r.coarse.seconds, r.coarse.thin_tets, r.coarse.thin_tets_left,
+                     r.coarse.started_there ? "started there" : "started from the input pose"));
   info(fmt::format("solved: {} after {} iterations in {:.2f} s", r.solve.status, r.solve.iterations, r.seconds_solve));
   if (!r.solve.converged)
     warn(fmt::format("the solver did not converge ({}) after {} iterations; the output is its last iterate",
@@ -120,6 +139,20 @@ nlohmann::json pose_report(const std::string& input, const PoseSettings& s, cons
                   {"iterations", r.guide.iterations},
                   {"converged", r.guide.converged},
                   {"seconds", {{"mds", r.guide.seconds_mds}, {"solve", r.guide.seconds_solve}}}};
+  if (r.coarse.used)
+    j["coarse_start"] = {{"target_vertices", s.options.coarse_start},
+                         {"vertices", r.coarse.vertices},
+                         {"tets", r.coarse.tets},
+                         {"iterations", r.coarse.iterations},
+                         {"factorizations", r.coarse.factorizations},
+                         {"converged", r.coarse.converged},
+                         {"vertices_outside_coarse_tets", r.coarse.outside},
+                         {"thin_tets", r.coarse.thin_tets},
+                         {"thin_tets_after_smoothing", r.coarse.thin_tets_left},
+                         {"started_there", r.coarse.started_there},
+                         {"barrier", s.options.coarse_start_barrier},
+                         {"seconds", r.coarse.seconds}};
+  if (s.options.solve.convex_first_stage) j["convex_first_stage"] = true;
   j["volume"] = {{"vertices", r.V_tets.rows()},
                  {"tets", r.T.rows()},
                  {"path", r.tet_path},

@@ -36,3 +36,41 @@ TEST(CanonicalPose, ScalingTheInputScalesTheOutputExactly) {
   EXPECT_LT((b.V - s * a.V).norm(), 1e-6 * (s * a.V).norm());
   EXPECT_NEAR(a.stretch_percent, b.stretch_percent, 1e-4);
 }
+
+// The coarse-to-fine start solves a 400-vertex simplification first and carries its pose to the
+// fine tets: the final solve starts there, needs fewer fine iterations than from the input pose,
+// and reaches the same energy (issue 9's quality bar, 0.1 %) under the same constraints.
+TEST(CanonicalPose, CoarseStartReachesTheSameEnergyInFewerFineIterations) {
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi F;
+  articulated_example(2000, 3, V, F);
+  unfold::solve::CanonicalPoseOptions options;
+  const auto cold = canonical_pose(V, F, options);
+  options.coarse_start = 400;
+  const auto warm = canonical_pose(V, F, options);
+  ASSERT_TRUE(cold.solve.converged) << cold.solve.status;
+  ASSERT_TRUE(warm.solve.converged) << warm.solve.status;
+  ASSERT_TRUE(warm.coarse.used);
+  EXPECT_TRUE(warm.coarse.converged);
+  EXPECT_TRUE(warm.coarse.started_there) << warm.coarse.thin_tets_left << " tets left thin";
+  EXPECT_GT(warm.coarse.tets, 0);
+  EXPECT_LT(warm.coarse.tets, cold.T.rows() / 2);
+  const int fine_iterations = warm.solve.iterations - warm.coarse.iterations;
+  EXPECT_LT(fine_iterations, cold.solve.iterations);
+  EXPECT_LE(warm.solve.energy_final, cold.solve.energy_final + 1e-3 * std::abs(cold.solve.energy_final));
+  EXPECT_LE(warm.max_relative_volume_error, 1e-6);
+  EXPECT_EQ(warm.inverted_tets, 0);
+  EXPECT_GE(warm.min_tet_volume_over_eps, 1.0 - 1e-6);
+}
+
+// Small surfaces (at most twice the coarse size) are solved directly.
+TEST(CanonicalPose, CoarseStartSkipsSmallSurfaces) {
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi F;
+  articulated_example(600, 2, V, F);
+  unfold::solve::CanonicalPoseOptions options;
+  options.coarse_start = 400;
+  const auto r = canonical_pose(V, F, options);
+  EXPECT_FALSE(r.coarse.used);
+  EXPECT_TRUE(r.solve.converged);
+}

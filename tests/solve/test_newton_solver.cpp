@@ -82,3 +82,24 @@ TEST(NewtonSolver, ConvergesOnSpectaclesWithNearlyFlatHinges) {
   EXPECT_LE(r.max_relative_volume_error, 1e-6);
   EXPECT_EQ(r.inverted_tets, 0);
 }
+
+// The convexified first stage changes the path, not the problem: same energy (0.1 % bar) and
+// constraints as the exact-matrix solve, on an articulated shape with either charge form.
+TEST(NewtonSolver, ConvexFirstStageReachesTheSameEnergy) {
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi F;
+  unfold::testing::articulated_example(900, 4, V, F);
+  for (auto form : {unfold::energy::ChargeForm::linear, unfold::energy::ChargeForm::log}) {
+    SCOPED_TRACE(unfold::energy::charge_form_name(form));
+    unfold::solve::CanonicalPoseOptions options;
+    options.charge = form;
+    const auto exact = unfold::solve::canonical_pose(V, F, options);
+    options.solve.convex_first_stage = true;
+    const auto convex = unfold::solve::canonical_pose(V, F, options);
+    ASSERT_TRUE(exact.solve.converged) << exact.solve.status;
+    ASSERT_TRUE(convex.solve.converged) << convex.solve.status;
+    EXPECT_LE(convex.solve.energy_final, exact.solve.energy_final + 1e-3 * std::abs(exact.solve.energy_final));
+    EXPECT_LE(convex.max_relative_volume_error, 1e-6);
+    EXPECT_EQ(convex.inverted_tets, 0);
+  }
+}

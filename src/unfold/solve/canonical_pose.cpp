@@ -2,14 +2,17 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/Dense>
 #include <chrono>
 
 #include "unfold/common/error.hpp"
 #include "unfold/energy/unfolding_problem.hpp"
 #include "unfold/mds/mds_canonical_form.hpp"
+#include "unfold/mesh/simplify_surface.hpp"
 #include "unfold/metrics/surface_measures.hpp"
 #include "unfold/solve/ipopt_solver.hpp"
 #include "unfold/solve/newton_solver.hpp"
+#include "unfold/tet/tet_embedding.hpp"
 
 namespace unfold::solve {
 namespace {
@@ -19,6 +22,107 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 // Landmarks of the guide's MDS form (`unfold pose --method lmds`'s default).
 constexpr int kGuideLandmarks = 100;
 constexpr int kGuideIterations = 40;  // of the guided stage
+
+// Fine tets whose volume is at most eps (Eq. 6 violated or active) in state x.
+int thin_tets(const energy::UnfoldingProblem& problem, const Eigen::VectorXd& x, std::vector<char>* touched = nullptr) {
+  const Eigen::VectorXd vol = problem.tet_volumes_of(x);
+  int thin = 0;
+  for (Eigen::Index t = 0; t < vol.size(); ++t)
+    if (vol[t] <= problem.epsilon()) {
+      ++thin;
+      if (touched)
+        for (int k = 0; k < 4; ++k) (*touched)[problem.tets()(t, k)] = 1;
+    }
+  return thin;
+}
+
+// A fine tet that straddles coarse tets (or lies outside them) can come out thinner than eps where
+// the piecewise-linear map kinks. Around such tets (a neighbourhood that grows by one ring per
+// round) every vertex moves to where the affine map that best carries its neighbours' rest
+// positions to their current ones takes it: a locally affine map keeps a tet's orientation, and
+// unlike a uniform Laplacian it does not pull vertices off an affine map (which folded more tets
+// on SCAPE mesh000). Returns the tets still thin at the end (0 = x is a feasible start).
+int unfold_thin_tets(const energy::UnfoldingProblem& problem, const Eigen::VectorXd& x_rest, Eigen::VectorXd& x) {
+  constexpr int kRounds = 8, kSweeps = 10;
+  const int n = problem.num_vertices();
+  const Eigen::MatrixXi& E = problem.edges();
+  const int tet_edges = problem.num_edges() - problem.num_virtual_edges();
+  std::vector<int> start(n + 1, 0), neighbours(2 * tet_edges);
+  for (int e = 0; e < tet_edges; ++e) ++start[E(e, 0) + 1], ++start[E(e, 1) + 1];
+  for (int i = 0; i < n; ++i) start[i + 1] += start[i];
+  {
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    for (int e = 0; e < tet_edges; ++e) neighbours[fill[E(e, 0)]++] = E(e, 1), neighbours[fill[E(e, 1)]++] = E(e, 0);
+  }
+  std::vector<char> marked(n, 0);
+  int thin = thin_tets(problem, x, &marked);
+  for (int round = 0; round < kRounds && thin > 0; ++round) {
+    std::vector<char> grown = marked;
+    for (int e = 0; e < tet_edges; ++e)
+      if (marked[E(e, 0)] || marked[E(e, 1)]) grown[E(e, 0)] = grown[E(e, 1)] = 1;
+    marked = std::move(grown);
+    for (int sweep = 0; sweep < kSweeps; ++sweep)
+      for (int i = 0; i < n; ++i) {
+        const int degree = start[i + 1] - start[i];
+        if (!marked[i] || degree < 4) continue;
+        Eigen::Vector3d p_mean = Eigen::Vector3d::Zero(), x_mean = Eigen::Vector3d::Zero();
+        for (int s = start[i]; s < start[i + 1]; ++s) {
+          p_mean += x_rest.segment<3>(3 * neighbours[s]);
+          x_mean += x.segment<3>(3 * neighbours[s]);
+        }
+        p_mean /= degree;
+        x_mean /= degree;
+        Eigen::Matrix3d PP = Eigen::Matrix3d::Zero(), XP = Eigen::Matrix3d::Zero();
+        for (int s = start[i]; s < start[i + 1]; ++s) {
+          const Eigen::Vector3d p = x_rest.segment<3>(3 * neighbours[s]) - p_mean;
+          PP += p * p.transpose();
+          XP += (x.segment<3>(3 * neighbours[s]) - x_mean) * p.transpose();
+        }
+        const Eigen::LDLT<Eigen::Matrix3d> ldlt(PP);
+        if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 1e-12 * PP.trace())) continue;
+        const Eigen::Matrix3d A = ldlt.solve(XP.transpose()).transpose();  // A PP = XP
+        x.segment<3>(3 * i) = x_mean + A * (x_rest.segment<3>(3 * i) - p_mean);
+      }
+    thin = thin_tets(problem, x, &marked);
+  }
+  return thin;
+}
+
+// Normalized start for `problem` (rest positions V_used) from the canonical pose of a
+// simplification of the surface (CanonicalPoseOptions::coarse_start); empty when the coarse level
+// gives none (it did not converge, or tets stay thin). Fills `stage`.
+Eigen::VectorXd coarse_start_dofs(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::MatrixXd& V_used,
+                                  const energy::UnfoldingProblem& problem, const CanonicalPoseOptions& options,
+                                  CoarseStage& stage) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Eigen::MatrixXd Vc;
+  Eigen::MatrixXi Fc;
+  mesh::simplify_surface(V, F, options.coarse_start, Vc, Fc);
+  CanonicalPoseOptions coarse_options = options;
+  coarse_options.coarse_start = 0;
+  coarse_options.solve.on_iteration = nullptr;
+  coarse_options.solve.verbosity = 0;
+  coarse_options.virtual_edges.resize(0, 2);  // they name vertices of the fine surface
+  const CanonicalPoseResult coarse = canonical_pose(Vc, Fc, coarse_options);
+  stage.used = true;
+  stage.vertices = static_cast<int>(coarse.V_tets.rows());
+  stage.tets = static_cast<int>(coarse.T.rows());
+  stage.iterations = coarse.solve.iterations;
+  stage.factorizations = coarse.solve.factorizations;
+  stage.converged = coarse.solve.converged;
+  Eigen::VectorXd x;
+  if (coarse.solve.converged) {
+    const tet::TetEmbedding embedding = tet::embed_in_tets(coarse.V_tets_rest, coarse.T, V_used);
+    stage.outside = embedding.outside;
+    x = problem.dofs(tet::map_embedded_points(embedding, coarse.T, coarse.V_tets));
+    stage.thin_tets = thin_tets(problem, x);
+    stage.thin_tets_left = unfold_thin_tets(problem, problem.rest_dofs(), x);
+    if (stage.thin_tets_left > 0) x.resize(0);
+  }
+  stage.started_there = x.size() > 0;
+  stage.seconds = seconds_since(t0);
+  return x;
+}
 
 }  // namespace
 
@@ -30,6 +134,7 @@ CanonicalPoseResult canonical_pose(const Eigen::MatrixXd& V, const Eigen::Matrix
   if (options.region.weight > 0 && options.solver != "newton") throw Error("the region charge needs --solver newton");
   if (options.guide > 0 && options.solver != "newton") throw Error("the pose guide needs --solver newton");
   if (options.guide_keep && !(options.guide > 0)) throw Error("--guide-keep needs --guide W with W > 0");
+  if (options.coarse_start > 0 && options.solver != "newton") throw Error("the coarse start needs --solver newton");
   CanonicalPoseResult out;
   auto t0 = std::chrono::steady_clock::now();
   tet::TetrahedralizeResult tets = tet::tetrahedralize(V, F, options.tet);
@@ -39,6 +144,7 @@ CanonicalPoseResult canonical_pose(const Eigen::MatrixXd& V, const Eigen::Matrix
   out.repaired_vertices = tets.repaired_vertices;
   out.dropped_flat_tets = tets.dropped_flat_tets;
   out.T = tets.T;
+  out.V_tets_rest = tets.V;
 
   // Vertices of the tet mesh that no tet uses (unreferenced input vertices) are not part of the
   // elastic body: solve on the used ones and leave the others in place.
@@ -93,6 +199,16 @@ CanonicalPoseResult canonical_pose(const Eigen::MatrixXd& V, const Eigen::Matrix
     problem.set_pose_guide(energy::PoseGuide(used, surface, targets / problem.length_unit(), options.guide));
     out.guide.used = true;
   }
+  if (options.coarse_start > 0 && V.rows() > 2 * options.coarse_start && options.guide == 0) {
+    const Eigen::VectorXd x0 = coarse_start_dofs(V, F, V_used, problem, options, out.coarse);
+    if (x0.size() > 0) {
+      solve_options.initial_dofs = x0;
+      solve_options.initial_barrier = options.coarse_start_barrier;
+      // From the carried pose the exact matrix needed shifts of 1e16 and the solve stalled
+      // (SCAPE mesh000); the convexified fallback made it converge.
+      solve_options.convex_first_stage = true;
+    }
+  }
   if (options.guide > 0 && !options.guide_keep) {
     // The guided stage only has to bring the limbs near the form, not to converge (run to the end
     // it took 369 iterations on SCAPE mesh000).
@@ -109,6 +225,11 @@ CanonicalPoseResult canonical_pose(const Eigen::MatrixXd& V, const Eigen::Matrix
   if (options.solver == "newton") out.solve = solve_with_newton(problem, solve_options);
   else out.solve = solve_with_ipopt(problem, options.solve);
   out.seconds_solve = seconds_since(t0);
+  if (out.coarse.used) {
+    out.solve.iterations += out.coarse.iterations;
+    out.solve.factorizations += out.coarse.factorizations;
+    out.solve.seconds += out.coarse.seconds;
+  }
   if (out.guide.used) {
     out.solve.iterations += out.guide.iterations;
     out.solve.factorizations += out.guide.factorizations;

@@ -42,6 +42,28 @@ struct CanonicalPoseOptions {
   /// Topological noise (Sec. 4.3): m x 2 pairs of surface vertices joined by extra springs (see
   /// energy::UnfoldingProblem); empty = none.
   Eigen::MatrixXi virtual_edges = Eigen::MatrixXi(0, 2);
+  /// Coarse-to-fine start (Newton only): when the surface has more than twice this many vertices,
+  /// first unfold its simplification to about this many vertices (same options), carry that
+  /// canonical pose to the tet mesh through the coarse tets (tet::embed_in_tets), and start the
+  /// solve there with barrier coarse_start_barrier and SolveOptions::convex_first_stage. When the
+  /// carried pose leaves tets below eps even after smoothing (TetGen -pY slivers), or the coarse
+  /// solve does not converge, the solve starts from the input pose (CoarseStage says which).
+  /// 0 = off: start from the input pose.
+  int coarse_start = 0;
+  double coarse_start_barrier = 1e-4;
+};
+
+/// The coarse level of CanonicalPoseOptions::coarse_start.
+struct CoarseStage {
+  bool used = false;
+  int vertices = 0, tets = 0;  ///< of the coarse tet mesh
+  int iterations = 0, factorizations = 0;
+  bool converged = false;
+  int outside = 0;         ///< fine tet-mesh vertices outside the coarse tets (extrapolated)
+  int thin_tets = 0;       ///< fine tets the carried pose leaves at or below eps
+  int thin_tets_left = 0;  ///< of those, still thin after local affine smoothing
+  bool started_there = false;  ///< the final solve started from the carried pose (else from the input pose)
+  double seconds = 0;      ///< simplify, tetrahedralize, solve and carry over; in seconds_solve
 };
 
 /// The guided first stage (CanonicalPoseOptions::guide). With guide_keep there is no separate
@@ -56,6 +78,7 @@ struct GuideStage {
 struct CanonicalPoseResult {
   Eigen::MatrixXd V;       ///< n x 3 canonical pose of the input surface vertices, same order
   Eigen::MatrixXd V_tets;  ///< canonical pose of the whole tet mesh (surface vertices first)
+  Eigen::MatrixXd V_tets_rest;  ///< the tet mesh's vertices before unfolding (same rows as V_tets)
   Eigen::MatrixXi T;       ///< the tet mesh used
   std::string tet_path;    ///< which tetrahedralization path was taken
   double max_repair_displacement = 0;
@@ -64,6 +87,7 @@ struct CanonicalPoseResult {
   int vertices_outside_tets = 0;  ///< surface vertices in no tet: left where they were
   SolveResult solve;  ///< the final solve; iterations, factorizations and seconds include the guided stage
   GuideStage guide;
+  CoarseStage coarse;
   double max_relative_volume_error = 0, min_tet_volume_over_eps = 0;
   int inverted_tets = 0;
   double stretch_percent = 0;  ///< Eq. 7 with edge-graph geodesics

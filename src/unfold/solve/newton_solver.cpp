@@ -63,10 +63,11 @@ class NewtonSolver {
     Point pt = evaluate(centered(warm ? o_.initial_dofs : p_.rest_dofs()));
     if (!pt.interior) throw Error(warm ? "the initial state violates Eq. 6" : "the rest state violates Eq. 6");
     Eigen::VectorXd y = Eigen::VectorXd::Zero(n_);
-    double mu = kInitialBarrier;
+    double mu = o_.initial_barrier;
     Eigen::VectorXd z = mu * pt.s.cwiseInverse();
     Eigen::VectorXd nu = Eigen::VectorXd::Zero(n_);  // per-constraint l1 penalties of the merit function
     double shift_last = 0;  // Hessian shift that gave the right inertia last time
+    double convex_shift_last = 0;  // the same for the convexified matrix
     int factorizations = 0;
     std::string status = "maximum number of iterations exceeded";
     bool converged = false;
@@ -106,18 +107,26 @@ class NewtonSolver {
       Eigen::VectorXd dx, dy;
       double shift = 0;
       bool step_ok = false;
+      // Convexified fallback (SolveOptions::convex_first_stage): only in the first barrier stage,
+      // where the shape unfolds; later stages converge quadratically only with the exact matrix.
+      const bool convex_allowed = o_.convex_first_stage && mu == o_.initial_barrier;
+      bool convex = false;
       set_low_rank(pt);  // the charge's dense part depends on the point only, not on the shift
+      auto decayed = [](double s) { return s / kShiftDecrease < kMinShift ? 0.0 : s / kShiftDecrease; };
       for (int attempt = 0; attempt < 30 && !step_ok; ++attempt) {
         // Start from a third of the last working shift (0 once it has decayed), then grow it.
         if (attempt == 0) {
-          shift = shift_last / kShiftDecrease < kMinShift ? 0.0 : shift_last / kShiftDecrease;
+          shift = decayed(shift_last);
+        } else if (!convex && convex_allowed) {
+          convex = true;
+          shift = decayed(convex_shift_last);
         } else if (shift == 0) {
           shift = kFirstShift;
         } else {
-          shift *= shift_last == 0 ? 100.0 : 8.0;
+          shift *= (convex ? convex_shift_last : shift_last) == 0 ? 100.0 : 8.0;
         }
         auto t_a = Clock::now();
-        assemble(pt, y, z, shift);
+        assemble(pt, y, z, shift, convex);
         auto t_f = Clock::now();
         const bool factorized = kkt_->factorize(values_);
         ++factorizations;
@@ -131,7 +140,8 @@ class NewtonSolver {
         status = "could not make the Newton matrix positive on the constraints' tangent space";
         break;
       }
-      shift_last = shift;
+      (convex ? convex_shift_last : shift_last) = shift;
+      if (o_.verbosity >= 2) std::fprintf(stderr, "  step with the %s matrix, shift %.2e\n", convex ? "convexified" : "exact", shift);
       Eigen::VectorXd rhs(4 * n_);
       {
         const Eigen::VectorXd r = dual_residual(pt, grad_f, y, mu * pt.s.cwiseInverse());
@@ -239,7 +249,6 @@ class NewtonSolver {
   }
 
  private:
-  static constexpr double kInitialBarrier = 0.1;     // Ipopt's mu_init
   static constexpr double kBarrierTolFactor = 10.0;  // Ipopt's barrier_tol_factor
   static constexpr double kFirstShift = 1e-4, kMinShift = 1e-8;
   static constexpr double kMultiplierRegularization = 1e-8;
@@ -413,7 +422,7 @@ class NewtonSolver {
   }
 
   // W + shift I in the dof rows, J in the multiplier rows, pinned dofs decoupled.
-  void assemble(const Point& pt, const Eigen::VectorXd& y, const Eigen::VectorXd& z, double shift) {
+  void assemble(const Point& pt, const Eigen::VectorXd& y, const Eigen::VectorXd& z, double shift, bool convex) {
     std::fill(values_.begin(), values_.end(), 0.0);
     const double charge_diagonal = -charge_curvature(pt);  // charge: 2 phi'(I) I
     for (int i = 0; i < n_; ++i)
@@ -429,8 +438,8 @@ class NewtonSolver {
       const Eigen::Vector3d u = d / len;
       // Exact spring curvature, compressive (negative) part included: dropping it (projected
       // Newton) made the final convergence linear, 150 iterations instead of 24 on McGill b60.
-      const Eigen::Matrix3d K = n_ * w[e] *
-          ((1.0 - r[e] / len) * Eigen::Matrix3d::Identity() + (r[e] / len) * u * u.transpose());
+      const double transverse = convex ? std::max(0.0, 1.0 - r[e] / len) : 1.0 - r[e] / len;
+      const Eigen::Matrix3d K = n_ * w[e] * (transverse * Eigen::Matrix3d::Identity() + (r[e] / len) * u * u.transpose());
       add_vertex_block(i, K);
       add_vertex_block(j, K);
       add_pair_block(i, j, e, -K);
@@ -442,6 +451,7 @@ class NewtonSolver {
       const Vec12 g = energy::tet_volume_gradient(X[0], X[1], X[2], X[3]);
       double m = -z[t] / vol0_[t];  // Lagrangian weight of this tet's volume Hessian
       for (int q = 0; q < 4; ++q) m += y_over_l[T_(t, q)];
+      if (convex) m = 0;  // the volume Hessian is indefinite whatever its weight
       const double sigma = z[t] / (pt.s[t] * vol0_[t] * vol0_[t]);  // barrier: sigma g g^T
       const Eigen::Matrix<double, 12, 12> Hv = energy::tet_volume_hessian(X[0], X[1], X[2], X[3]);
       for (int q = 0; q < 4; ++q) add_vertex_block(T_(t, q), sigma * g.segment<3>(3 * q) * g.segment<3>(3 * q).transpose());

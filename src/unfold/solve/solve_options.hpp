@@ -25,6 +25,17 @@ struct SolveOptions {
   /// Start (normalized dofs, 3n, every tet above eps) instead of the rest state; empty = rest.
   /// The reported initial energy stays the rest state's. Newton solver only.
   Eigen::VectorXd initial_dofs;
+  /// Barrier parameter of the first iteration (Ipopt's mu_init). A start near the solution (a
+  /// coarse level's canonical pose) wants a small one: a large one first pushes every tet away
+  /// from eps and the solver then spends a barrier stage per decade coming back. Newton only.
+  double initial_barrier = 0.1;
+  /// Newton only: while the barrier is at initial_barrier, when the exact Newton matrix has the
+  /// wrong inertia at the last working shift, factorize a convexified one (compressive spring
+  /// curvature and the tet-volume Hessians dropped, so only the charge is concave) instead of
+  /// raising the shift. The exact matrix near the rest state needs shifts of up to 1e6 (the
+  /// barrier's own concavity on thin tets), which turn the first dozen steps into tiny gradient
+  /// steps. Off by default: it changes the iterates, hence the poses of stored databases.
+  bool convex_first_stage = false;
   /// Called after every iteration; return false to stop.
   std::function<bool(const IterationInfo&)> on_iteration;
 };

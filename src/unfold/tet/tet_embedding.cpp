@@ -1,0 +1,96 @@
+#include "unfold/tet/tet_embedding.hpp"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <limits>
+#include <vector>
+
+#include "unfold/align/closest_points.hpp"
+#include "unfold/common/error.hpp"
+
+namespace unfold::tet {
+namespace {
+
+Eigen::Vector4d barycentric_in(const Eigen::MatrixXd& V, const Eigen::MatrixXi& T, int t, const Eigen::Vector3d& p) {
+  const Eigen::Vector3d a = V.row(T(t, 0)).transpose();
+  Eigen::Matrix3d M;
+  for (int k = 0; k < 3; ++k) M.col(k) = V.row(T(t, k + 1)).transpose() - a;
+  const Eigen::Vector3d w = M.partialPivLu().solve(p - a);
+  return {1.0 - w.sum(), w[0], w[1], w[2]};
+}
+
+constexpr double kInsideTolerance = -1e-9;
+
+}  // namespace
+
+TetEmbedding embed_in_tets(const Eigen::MatrixXd& V, const Eigen::MatrixXi& T, const Eigen::MatrixXd& P) {
+  if (T.rows() == 0) throw Error("cannot embed points in an empty tet mesh");
+  // Vertex -> incident tets (CSR).
+  const Eigen::Index n = V.rows();
+  std::vector<int> start(n + 1, 0), incident(4 * T.rows());
+  for (Eigen::Index t = 0; t < T.rows(); ++t)
+    for (int k = 0; k < 4; ++k) ++start[T(t, k) + 1];
+  for (Eigen::Index i = 0; i < n; ++i) start[i + 1] += start[i];
+  {
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    for (Eigen::Index t = 0; t < T.rows(); ++t)
+      for (int k = 0; k < 4; ++k) incident[fill[T(t, k)]++] = static_cast<int>(t);
+  }
+  // Only vertices that some tet uses can be the starting vertex.
+  std::vector<int> used;
+  for (Eigen::Index i = 0; i < n; ++i)
+    if (start[i + 1] > start[i]) used.push_back(static_cast<int>(i));
+  Eigen::MatrixXd V_used(used.size(), 3);
+  for (size_t i = 0; i < used.size(); ++i) V_used.row(static_cast<Eigen::Index>(i)) = V.row(used[i]);
+  const align::ClosestPoints tree(V_used);
+
+  TetEmbedding out;
+  out.tet.resize(P.rows());
+  out.barycentric.resize(P.rows(), 4);
+  tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, P.rows(), 256), [&](const auto& range) {
+    std::vector<int> ring;
+    for (Eigen::Index q = range.begin(); q < range.end(); ++q) {
+      const Eigen::Vector3d p = P.row(q).transpose();
+      const int v = used[tree.nearest(Eigen::RowVector3d(P.row(q)))];
+      int best = -1;
+      double best_min = -std::numeric_limits<double>::infinity();
+      Eigen::Vector4d best_w;
+      auto consider = [&](int t) {
+        const Eigen::Vector4d w = barycentric_in(V, T, t, p);
+        if (w.minCoeff() > best_min) best_min = w.minCoeff(), best = t, best_w = w;
+      };
+      for (int s = start[v]; s < start[v + 1]; ++s) consider(incident[s]);
+      if (best_min < kInsideTolerance) {
+        // Not in the one-ring of the nearest vertex: try the tets around its tets' vertices.
+        ring.clear();
+        for (int s = start[v]; s < start[v + 1]; ++s)
+          for (int k = 0; k < 4; ++k) {
+            const int u = T(incident[s], k);
+            for (int r = start[u]; r < start[u + 1]; ++r) ring.push_back(incident[r]);
+          }
+        std::sort(ring.begin(), ring.end());
+        ring.erase(std::unique(ring.begin(), ring.end()), ring.end());
+        for (int t : ring) consider(t);
+      }
+      out.tet[q] = best;
+      out.barycentric.row(q) = best_w.transpose();
+    }
+  });
+  for (Eigen::Index q = 0; q < P.rows(); ++q) out.outside += out.barycentric.row(q).minCoeff() < kInsideTolerance;
+  return out;
+}
+
+Eigen::MatrixXd map_embedded_points(const TetEmbedding& embedding, const Eigen::MatrixXi& T, const Eigen::MatrixXd& X) {
+  Eigen::MatrixXd out(embedding.tet.size(), 3);
+  for (Eigen::Index q = 0; q < out.rows(); ++q) {
+    Eigen::RowVector3d p = Eigen::RowVector3d::Zero();
+    for (int k = 0; k < 4; ++k) p += embedding.barycentric(q, k) * X.row(T(embedding.tet[q], k));
+    out.row(q) = p;
+  }
+  return out;
+}
+
+}  // namespace unfold::tet
