@@ -103,6 +103,7 @@ Eigen::VectorXd coarse_start_dofs(const Eigen::MatrixXd& V, const Eigen::MatrixX
   coarse_options.solve.on_iteration = nullptr;
   coarse_options.solve.verbosity = 0;
   coarse_options.virtual_edges.resize(0, 2);  // they name vertices of the fine surface
+  coarse_options.solve.convex_first_stage = true;  // only a start: the cheapest path will do
   const CanonicalPoseResult coarse = canonical_pose(Vc, Fc, coarse_options);
   stage.used = true;
   stage.vertices = static_cast<int>(coarse.V_tets.rows());
@@ -135,6 +136,9 @@ CanonicalPoseResult canonical_pose(const Eigen::MatrixXd& V, const Eigen::Matrix
   if (options.guide > 0 && options.solver != "newton") throw Error("the pose guide needs --solver newton");
   if (options.guide_keep && !(options.guide > 0)) throw Error("--guide-keep needs --guide W with W > 0");
   if (options.coarse_start > 0 && options.solver != "newton") throw Error("the coarse start needs --solver newton");
+  if (options.solve.convex_first_stage && options.solver != "newton")
+    throw Error("the convexified first stage needs --solver newton");
+  if (options.coarse_start > 0 && options.guide > 0) throw Error("--coarse-start and --guide are two different starts: pick one");
   CanonicalPoseResult out;
   auto t0 = std::chrono::steady_clock::now();
   tet::TetrahedralizeResult tets = tet::tetrahedralize(V, F, options.tet);
@@ -199,15 +203,16 @@ CanonicalPoseResult canonical_pose(const Eigen::MatrixXd& V, const Eigen::Matrix
     problem.set_pose_guide(energy::PoseGuide(used, surface, targets / problem.length_unit(), options.guide));
     out.guide.used = true;
   }
-  if (options.coarse_start > 0 && V.rows() > 2 * options.coarse_start && options.guide == 0) {
+  if (options.coarse_start > 0 && V.rows() > 2 * options.coarse_start) {
     const Eigen::VectorXd x0 = coarse_start_dofs(V, F, V_used, problem, options, out.coarse);
     if (x0.size() > 0) {
       solve_options.initial_dofs = x0;
       solve_options.initial_barrier = options.coarse_start_barrier;
-      // From the carried pose the exact matrix needed shifts of 1e16 and the solve stalled
-      // (SCAPE mesh000); the convexified fallback made it converge.
-      solve_options.convex_first_stage = true;
     }
+    // From the carried pose the exact matrix needed shifts of 1e16 and the solve stalled (SCAPE
+    // mesh000); the convexified fallback made it converge. From the input pose it is the faster
+    // path too (README, "Coarse-to-fine start").
+    solve_options.convex_first_stage = true;
   }
   if (options.guide > 0 && !options.guide_keep) {
     // The guided stage only has to bring the limbs near the form, not to converge (run to the end

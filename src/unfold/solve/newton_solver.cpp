@@ -68,6 +68,7 @@ class NewtonSolver {
     Eigen::VectorXd nu = Eigen::VectorXd::Zero(n_);  // per-constraint l1 penalties of the merit function
     double shift_last = 0;  // Hessian shift that gave the right inertia last time
     double convex_shift_last = 0;  // the same for the convexified matrix
+    bool convex_next = false;      // start the next step with the convexified matrix
     int factorizations = 0;
     std::string status = "maximum number of iterations exceeded";
     bool converged = false;
@@ -110,13 +111,13 @@ class NewtonSolver {
       // Convexified fallback (SolveOptions::convex_first_stage): only in the first barrier stage,
       // where the shape unfolds; later stages converge quadratically only with the exact matrix.
       const bool convex_allowed = o_.convex_first_stage && mu == o_.initial_barrier;
-      bool convex = false;
+      bool convex = convex_allowed && convex_next;
       set_low_rank(pt);  // the charge's dense part depends on the point only, not on the shift
       auto decayed = [](double s) { return s / kShiftDecrease < kMinShift ? 0.0 : s / kShiftDecrease; };
       for (int attempt = 0; attempt < 30 && !step_ok; ++attempt) {
         // Start from a third of the last working shift (0 once it has decayed), then grow it.
         if (attempt == 0) {
-          shift = decayed(shift_last);
+          shift = decayed(convex ? convex_shift_last : shift_last);
         } else if (!convex && convex_allowed) {
           convex = true;
           shift = decayed(convex_shift_last);
@@ -232,7 +233,14 @@ class NewtonSolver {
       // the gradient in those directions; the usual decay brings it back once full steps pass.
       // (Ipopt keeps the shift at the smallest that gives the right inertia; on McGill snakes and
       // spectacles that meant hundreds of steps of alpha = 2^-9.)
-      if (alpha < kShortStep) shift_last = std::max(10.0 * shift_last, charge_curvature(pt));
+      if (alpha < kShortStep) {
+        double& s = convex ? convex_shift_last : shift_last;
+        s = std::max(10.0 * s, charge_curvature(pt));
+      }
+      // After a convexified step that was cut, start the next one convexified as well (trying the
+      // exact matrix first cost a second factorization per step); a full step means the model
+      // was good, so the exact matrix gets its chance again.
+      convex_next = convex && alpha < 1.0;
       y += alpha * dy;
       z += alpha_z * dz;
       // Keep the bound multipliers within a factor 1e10 of their primal-dual estimate (Ipopt).

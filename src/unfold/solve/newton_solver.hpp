@@ -17,7 +17,9 @@
 //    first trial step at the linearized fraction to the boundary, backtracking that never lets a
 //    tet's slack drop below 1 % of its current value, and second-order corrections against the
 //    Maratos effect (one back-solve each);
-//  - Ipopt's monotone barrier update (mu_init 0.1, kappa 0.2, theta 1.5).
+//  - Ipopt's monotone barrier update (mu_init 0.1, kappa 0.2, theta 1.5; SolveOptions::initial_barrier);
+//  - optionally (SolveOptions::convex_first_stage) a convexified matrix instead of large shifts in
+//    the first barrier stage.
 // Same problem, start and stopping rule as solve_with_ipopt: the scaled first-order optimality
 // (objective scaled by n, dual residual divided by Ipopt's multiplier scaling s_d, complementarity
 // by s_c) below options.optimality_tolerance and the largest relative volume error below

@@ -34,7 +34,9 @@ struct SolveOptions {
   /// curvature and the tet-volume Hessians dropped, so only the charge is concave) instead of
   /// raising the shift. The exact matrix near the rest state needs shifts of up to 1e6 (the
   /// barrier's own concavity on thin tets), which turn the first dozen steps into tiny gradient
-  /// steps. Off by default: it changes the iterates, hence the poses of stored databases.
+  /// steps. After a convexified step the line search cut, the next step starts convexified; after
+  /// a full one, with the exact matrix. Off by default: it changes the iterates, hence the poses
+  /// of stored databases.
   bool convex_first_stage = false;
   /// Called after every iteration; return false to stop.
   std::function<bool(const IterationInfo&)> on_iteration;
