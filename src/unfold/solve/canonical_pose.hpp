@@ -45,9 +45,10 @@ struct CanonicalPoseOptions {
   /// Coarse-to-fine start (Newton only): when the surface has more than twice this many vertices,
   /// first unfold its simplification to about this many vertices (same options), carry that
   /// canonical pose to the tet mesh through the coarse tets (tet::embed_in_tets), and start the
-  /// solve there with barrier coarse_start_barrier; every level uses SolveOptions::convex_first_stage. When the
-  /// carried pose leaves tets below eps even after smoothing (TetGen -pY slivers), or the coarse
-  /// solve does not converge, the solve starts from the input pose (CoarseStage says which).
+  /// solve there with barrier coarse_start_barrier; both levels use SolveOptions::
+  /// convex_first_stage. When the carried pose leaves tets below eps even after smoothing (TetGen
+  /// -pY slivers, fingers close together), or the coarse solve does not converge, the solve
+  /// starts from the input pose (CoarseStage says which).
   /// 0 = off: start from the input pose.
   int coarse_start = 0;
   double coarse_start_barrier = 1e-4;
