@@ -10,14 +10,16 @@
 #include <vector>
 
 #include "unfold/common/error.hpp"
+#include "unfold/common/incidence.hpp"
 
 namespace unfold::energy {
 namespace {
 
-/// Shortest-path distances along the weighted edge graph (CSR adjacency) from `source`.
-Eigen::VectorXd graph_distances(const std::vector<int>& offsets, const std::vector<int>& neighbours,
-                                const std::vector<double>& lengths, int source) {
-  const int n = static_cast<int>(offsets.size()) - 1;
+/// Shortest-path distances from `source` along the edges E (e x 2) of lengths `lengths` (e), with
+/// edges_of = vertex_incidence(n, E).
+Eigen::VectorXd graph_distances(const Incidence& edges_of, const Eigen::MatrixXi& E, const Eigen::VectorXd& lengths,
+                                int source) {
+  const int n = static_cast<int>(edges_of.offsets.size()) - 1;
   Eigen::VectorXd d = Eigen::VectorXd::Constant(n, std::numeric_limits<double>::infinity());
   using Item = std::pair<double, int>;
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
@@ -27,11 +29,13 @@ Eigen::VectorXd graph_distances(const std::vector<int>& offsets, const std::vect
     const auto [di, i] = queue.top();
     queue.pop();
     if (di > d[i]) continue;
-    for (int s = offsets[i]; s < offsets[i + 1]; ++s) {
-      const double dj = di + lengths[s];
-      if (dj < d[neighbours[s]]) {
-        d[neighbours[s]] = dj;
-        queue.push({dj, neighbours[s]});
+    for (int s = edges_of.begin(i); s < edges_of.end(i); ++s) {
+      const int e = edges_of.elements[s];
+      const int j = E(e, 0) == i ? E(e, 1) : E(e, 0);
+      const double dj = di + lengths[e];
+      if (dj < d[j]) {
+        d[j] = dj;
+        queue.push({dj, j});
       }
     }
   }
@@ -55,21 +59,12 @@ RegionCharge::RegionCharge(const Eigen::VectorXd& x_rest, const Eigen::MatrixXi&
     throw Error(context, "sizes of rest dofs, edges, lengths and masses disagree");
   if (weight_ == 0.0) return;
 
-  std::vector<int> offsets(n + 1, 0);
-  for (Eigen::Index e = 0; e < edges.rows(); ++e) ++offsets[edges(e, 0) + 1], ++offsets[edges(e, 1) + 1];
-  for (int i = 0; i < n; ++i) offsets[i + 1] += offsets[i];
-  std::vector<int> fill(offsets.begin(), offsets.end() - 1), neighbours(offsets[n]);
-  std::vector<double> edge_length(offsets[n]);
-  for (Eigen::Index e = 0; e < edges.rows(); ++e) {
-    const int i = edges(e, 0), j = edges(e, 1);
-    neighbours[fill[i]] = j, edge_length[fill[i]++] = lengths[e];
-    neighbours[fill[j]] = i, edge_length[fill[j]++] = lengths[e];
-  }
+  const Incidence edges_of = vertex_incidence(n, edges);
 
   // Farthest-point centres, starting from the vertex farthest from vertex 0 (deterministic).
   const int K = std::min(options.regions, n);
   std::vector<Eigen::VectorXd> distance;
-  Eigen::VectorXd nearest = graph_distances(offsets, neighbours, edge_length, 0);
+  Eigen::VectorXd nearest = graph_distances(edges_of, edges, lengths, 0);
   centres_.resize(K);
   double largest = 0.0;
   for (int k = 0; k < K; ++k) {
@@ -78,7 +73,7 @@ RegionCharge::RegionCharge(const Eigen::VectorXd& x_rest, const Eigen::MatrixXi&
       if (std::isfinite(nearest[i]) && nearest[i] > nearest[c]) c = i;
     if (k == 0) nearest.setConstant(std::numeric_limits<double>::infinity());
     centres_[k] = c;
-    distance.push_back(graph_distances(offsets, neighbours, edge_length, c));
+    distance.push_back(graph_distances(edges_of, edges, lengths, c));
     for (int i = 0; i < n; ++i)
       if (std::isfinite(distance.back()[i])) largest = std::max(largest, distance.back()[i]);
     nearest = nearest.cwiseMin(distance.back());

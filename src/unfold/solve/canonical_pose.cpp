@@ -6,6 +6,7 @@
 #include <chrono>
 
 #include "unfold/common/error.hpp"
+#include "unfold/common/incidence.hpp"
 #include "unfold/energy/unfolding_problem.hpp"
 #include "unfold/mds/mds_canonical_form.hpp"
 #include "unfold/mesh/simplify_surface.hpp"
@@ -45,15 +46,13 @@ int thin_tets(const energy::UnfoldingProblem& problem, const Eigen::VectorXd& x,
 int unfold_thin_tets(const energy::UnfoldingProblem& problem, const Eigen::VectorXd& x_rest, Eigen::VectorXd& x) {
   constexpr int kRounds = 8, kSweeps = 10;
   const int n = problem.num_vertices();
-  const Eigen::MatrixXi& E = problem.edges();
   const int tet_edges = problem.num_edges() - problem.num_virtual_edges();
-  std::vector<int> start(n + 1, 0), neighbours(2 * tet_edges);
-  for (int e = 0; e < tet_edges; ++e) ++start[E(e, 0) + 1], ++start[E(e, 1) + 1];
-  for (int i = 0; i < n; ++i) start[i + 1] += start[i];
-  {
-    std::vector<int> fill(start.begin(), start.end() - 1);
-    for (int e = 0; e < tet_edges; ++e) neighbours[fill[E(e, 0)]++] = E(e, 1), neighbours[fill[E(e, 1)]++] = E(e, 0);
-  }
+  const Eigen::MatrixXi E = problem.edges().topRows(tet_edges);
+  const Incidence edges_of = vertex_incidence(n, E);
+  auto neighbour = [&](int i, int s) {
+    const int e = edges_of.elements[s];
+    return E(e, 0) == i ? E(e, 1) : E(e, 0);
+  };
   std::vector<char> marked(n, 0);
   int thin = thin_tets(problem, x, &marked);
   for (int round = 0; round < kRounds && thin > 0; ++round) {
@@ -63,20 +62,20 @@ int unfold_thin_tets(const energy::UnfoldingProblem& problem, const Eigen::Vecto
     marked = std::move(grown);
     for (int sweep = 0; sweep < kSweeps; ++sweep)
       for (int i = 0; i < n; ++i) {
-        const int degree = start[i + 1] - start[i];
+        const int degree = edges_of.count(i);
         if (!marked[i] || degree < 4) continue;
         Eigen::Vector3d p_mean = Eigen::Vector3d::Zero(), x_mean = Eigen::Vector3d::Zero();
-        for (int s = start[i]; s < start[i + 1]; ++s) {
-          p_mean += x_rest.segment<3>(3 * neighbours[s]);
-          x_mean += x.segment<3>(3 * neighbours[s]);
+        for (int s = edges_of.begin(i); s < edges_of.end(i); ++s) {
+          p_mean += x_rest.segment<3>(3 * neighbour(i, s));
+          x_mean += x.segment<3>(3 * neighbour(i, s));
         }
         p_mean /= degree;
         x_mean /= degree;
         Eigen::Matrix3d PP = Eigen::Matrix3d::Zero(), XP = Eigen::Matrix3d::Zero();
-        for (int s = start[i]; s < start[i + 1]; ++s) {
-          const Eigen::Vector3d p = x_rest.segment<3>(3 * neighbours[s]) - p_mean;
+        for (int s = edges_of.begin(i); s < edges_of.end(i); ++s) {
+          const Eigen::Vector3d p = x_rest.segment<3>(3 * neighbour(i, s)) - p_mean;
           PP += p * p.transpose();
-          XP += (x.segment<3>(3 * neighbours[s]) - x_mean) * p.transpose();
+          XP += (x.segment<3>(3 * neighbour(i, s)) - x_mean) * p.transpose();
         }
         const Eigen::LDLT<Eigen::Matrix3d> ldlt(PP);
         if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 1e-12 * PP.trace())) continue;

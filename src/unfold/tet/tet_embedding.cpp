@@ -10,6 +10,7 @@
 
 #include "unfold/align/closest_points.hpp"
 #include "unfold/common/error.hpp"
+#include "unfold/common/incidence.hpp"
 
 namespace unfold::tet {
 namespace {
@@ -28,21 +29,12 @@ constexpr double kInsideTolerance = -1e-9;
 
 TetEmbedding embed_in_tets(const Eigen::MatrixXd& V, const Eigen::MatrixXi& T, const Eigen::MatrixXd& P) {
   if (T.rows() == 0) throw Error("cannot embed points in an empty tet mesh");
-  // Vertex -> incident tets (CSR).
-  const Eigen::Index n = V.rows();
-  std::vector<int> start(n + 1, 0), incident(4 * T.rows());
-  for (Eigen::Index t = 0; t < T.rows(); ++t)
-    for (int k = 0; k < 4; ++k) ++start[T(t, k) + 1];
-  for (Eigen::Index i = 0; i < n; ++i) start[i + 1] += start[i];
-  {
-    std::vector<int> fill(start.begin(), start.end() - 1);
-    for (Eigen::Index t = 0; t < T.rows(); ++t)
-      for (int k = 0; k < 4; ++k) incident[fill[T(t, k)]++] = static_cast<int>(t);
-  }
+  const int n = static_cast<int>(V.rows());
+  const Incidence tets_of = vertex_incidence(n, T);
   // Only vertices that some tet uses can be the starting vertex.
   std::vector<int> used;
-  for (Eigen::Index i = 0; i < n; ++i)
-    if (start[i + 1] > start[i]) used.push_back(static_cast<int>(i));
+  for (int i = 0; i < n; ++i)
+    if (tets_of.count(i) > 0) used.push_back(i);
   Eigen::MatrixXd V_used(used.size(), 3);
   for (size_t i = 0; i < used.size(); ++i) V_used.row(static_cast<Eigen::Index>(i)) = V.row(used[i]);
   const align::ClosestPoints tree(V_used);
@@ -62,14 +54,14 @@ TetEmbedding embed_in_tets(const Eigen::MatrixXd& V, const Eigen::MatrixXi& T, c
         const Eigen::Vector4d w = barycentric_in(V, T, t, p);
         if (w.minCoeff() > best_min) best_min = w.minCoeff(), best = t, best_w = w;
       };
-      for (int s = start[v]; s < start[v + 1]; ++s) consider(incident[s]);
+      for (int s = tets_of.begin(v); s < tets_of.end(v); ++s) consider(tets_of.elements[s]);
       if (best_min < kInsideTolerance) {
         // Not in the one-ring of the nearest vertex: try the tets around its tets' vertices.
         ring.clear();
-        for (int s = start[v]; s < start[v + 1]; ++s)
+        for (int s = tets_of.begin(v); s < tets_of.end(v); ++s)
           for (int k = 0; k < 4; ++k) {
-            const int u = T(incident[s], k);
-            for (int r = start[u]; r < start[u + 1]; ++r) ring.push_back(incident[r]);
+            const int u = T(tets_of.elements[s], k);
+            for (int r = tets_of.begin(u); r < tets_of.end(u); ++r) ring.push_back(tets_of.elements[r]);
           }
         std::sort(ring.begin(), ring.end());
         ring.erase(std::unique(ring.begin(), ring.end()), ring.end());
