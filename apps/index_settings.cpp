@@ -10,7 +10,8 @@ namespace unfold::cli {
 
 // Bumped whenever the descriptor computation changes, so old databases are not mixed with new.
 static constexpr const char* kDescriptorVersion =
-    "cmbof-2: 66 views of 256 x 256 depth, each framed on the surface's bounding square (5 % border), OpenCV SIFT";
+    "cmbof-3: 66 views of 256 x 256 depth, each framed on the surface's bounding square (5 % border), OpenCV SIFT "
+    "(contrast threshold 0, edge threshold 5)";
 // Bumped whenever a solver change moves the canonical poses it returns (another iterate, another
 // minimum), for the same reason: a database's poses come from one solver revision.
 static constexpr const char* kSolverRevision = "2: newton short-step shift, log charge option";

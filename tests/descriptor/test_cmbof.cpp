@@ -6,6 +6,7 @@
 
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -187,6 +188,36 @@ TEST(Vocabulary, AssignIsTheNearestWord) {
     const double got = (voc.centers().row(word(i)).cast<double>() - d).squaredNorm();
     EXPECT_LE(got, best * (1 + 1e-5) + 1e-2) << i;
   }
+}
+
+TEST(Vocabulary, AssignNearestListsTheKNearestWordsInOrder) {
+  const Shapes& s = shapes();
+  const VisualVocabulary& voc = s.vocabulary;
+  constexpr int k = 3;
+  const Eigen::MatrixXi words = voc.assign_nearest(s.human_moved, k);
+  ASSERT_EQ(words.rows(), s.human_moved.rows());
+  ASSERT_EQ(words.cols(), k);
+  EXPECT_EQ(Eigen::VectorXi(words.col(0)), voc.assign(s.human_moved));
+  for (int i = 0; i < s.human_moved.rows(); ++i) {
+    const Eigen::RowVectorXd d = s.human_moved.descriptors.row(i).cast<double>();
+    std::vector<double> all;
+    for (int w = 0; w < voc.size(); ++w) all.push_back((voc.centers().row(w).cast<double>() - d).squaredNorm());
+    std::vector<double> sorted = all;
+    std::sort(sorted.begin(), sorted.end());
+    for (int c = 0; c < k; ++c) {
+      // The c-th listed word is (up to float rounding) the c-th nearest, and no word repeats.
+      EXPECT_LE(all[words(i, c)], sorted[c] * (1 + 1e-5) + 1e-2) << i << " " << c;
+      for (int e = 0; e < c; ++e) EXPECT_NE(words(i, c), words(i, e)) << i;
+    }
+  }
+  EXPECT_THROW(voc.assign_nearest(s.human_moved, 0), unfold::Error);
+  EXPECT_THROW(voc.assign_nearest(s.human_moved, voc.size() + 1), unfold::Error);
+  // Counted in its k nearest words, every feature adds k to its view's total.
+  const ViewHistograms h = cmbof_histograms(s.human_moved, voc, k);
+  std::vector<int> per_view(66, 0);
+  for (int v : s.human_moved.view) ++per_view[v];
+  for (int v = 0; v < 66; ++v) EXPECT_EQ(h.total(v), k * per_view[v]);
+  EXPECT_THROW(cmbof_histograms(s.human_moved, voc, 0), unfold::Error);
 }
 
 TEST(Vocabulary, SerializationRoundTripAndMalformedBytes) {

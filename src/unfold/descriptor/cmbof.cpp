@@ -145,16 +145,21 @@ ViewHistograms::ViewHistograms(int vocabulary_size, const std::vector<std::vecto
   }
 }
 
-ViewHistograms cmbof_histograms(const ViewFeatures& features, const VisualVocabulary& vocabulary) {
+ViewHistograms cmbof_histograms(const ViewFeatures& features, const VisualVocabulary& vocabulary,
+                                int words_per_feature) {
   const std::string c = "cmbof_histograms";
   if (vocabulary.size() == 0) throw Error(c, "the vocabulary is empty");
   if (static_cast<std::size_t>(features.descriptors.rows()) != features.view.size())
     throw Error(c, "descriptors and view have different numbers of rows");
   for (int v : features.view)
     if (v < 0 || v >= kCmbofViews) throw Error(c, "view id " + std::to_string(v) + " outside 0..65");
-  const Eigen::VectorXi word = vocabulary.assign(features);
+  if (words_per_feature < 1 || words_per_feature > vocabulary.size())
+    throw Error(c, "words per feature must be in 1.." + std::to_string(vocabulary.size()));
+  const Eigen::MatrixXi word = vocabulary.assign_nearest(features, words_per_feature);
   std::vector<std::vector<int>> per_view(kCmbofViews);
-  for (std::size_t i = 0; i < features.view.size(); ++i) per_view[features.view[i]].push_back(word(static_cast<Eigen::Index>(i)));
+  for (std::size_t i = 0; i < features.view.size(); ++i)
+    for (int k = 0; k < words_per_feature; ++k)
+      per_view[features.view[i]].push_back(word(static_cast<Eigen::Index>(i), k));
   std::vector<std::vector<int>> words(kCmbofViews), counts(kCmbofViews);
   for (int v = 0; v < kCmbofViews; ++v) {
     std::vector<int>& ids = per_view[v];

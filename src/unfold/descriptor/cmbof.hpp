@@ -50,9 +50,12 @@ class ViewHistograms {
   std::vector<int> excess_offsets_, excess_word_, excess_count_;
 };
 
-/// The histograms of features (view ids 0..65) with every descriptor assigned to its nearest word.
-/// Throws unfold::Error("cmbof_histograms", ...) for a view id outside 0..65 or an empty vocabulary.
-ViewHistograms cmbof_histograms(const ViewFeatures& features, const VisualVocabulary& vocabulary);
+/// The histograms of features (view ids 0..65) with every descriptor counted once in each of its
+/// words_per_feature nearest words (1 = hard assignment, Lian et al.).
+/// Throws unfold::Error("cmbof_histograms", ...) for a view id outside 0..65, an empty vocabulary
+/// or words_per_feature outside 1..vocabulary size.
+ViewHistograms cmbof_histograms(const ViewFeatures& features, const VisualVocabulary& vocabulary,
+                                int words_per_feature = 1);
 
 /// cmbof_features + cmbof_histograms: the CM-BOF descriptor of the surface V (n x 3), F (m x 3).
 ViewHistograms cmbof_descriptor(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,

@@ -27,8 +27,14 @@ struct SiftOptions {
   /// 0 = all that OpenCV finds.
   int max_features_per_view = 0;
   int octave_layers = 3;              ///< cv::SIFT nOctaveLayers (Lowe: 3)
-  double contrast_threshold = 0.04;   ///< cv::SIFT contrastThreshold (OpenCV default)
-  double edge_threshold = 10.0;       ///< cv::SIFT edgeThreshold (OpenCV default)
+  /// cv::SIFT contrastThreshold. 0 keeps every scale-space extremum, like VLFeat's default peak
+  /// threshold (0), which the public CM-BOF re-implementation runs with; OpenCV's default is 0.04.
+  double contrast_threshold = 0.0;
+  /// cv::SIFT edgeThreshold: extrema whose principal curvature ratio exceeds it are dropped as
+  /// edge-like. 5 (OpenCV and VLFeat default 10) keeps the blob- and corner-like ones (limb ends,
+  /// junctions) and drops most points along a silhouette's straight edges, which all look alike.
+  /// Descriptor cmbof-3; the choice and its cost are in the README (bench/cmbof_variants).
+  double edge_threshold = 5.0;
   double sigma = 1.6;                 ///< cv::SIFT sigma (OpenCV default)
   int image_size = 256;               ///< depth image size used by cmbof_features (pixels)
   /// What each depth image of cmbof_features shows: every view framed on the surface's own

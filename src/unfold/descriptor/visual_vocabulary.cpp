@@ -11,6 +11,8 @@
 #include <cmath>
 #include <cstring>
 #include <random>
+#include <utility>
+#include <vector>
 
 #include "unfold/common/error.hpp"
 #include "unfold/descriptor/byte_format.hpp"
@@ -74,9 +76,14 @@ VisualVocabulary VisualVocabulary::train(const std::vector<const ViewFeatures*>&
 }
 
 Eigen::VectorXi VisualVocabulary::assign(const ViewFeatures& features) const {
+  return assign_nearest(features, 1).col(0);
+}
+
+Eigen::MatrixXi VisualVocabulary::assign_nearest(const ViewFeatures& features, int k) const {
   if (size() == 0) throw Error(kContext, "the vocabulary is empty");
+  if (k < 1 || k > size()) throw Error(kContext, "k must be in 1.." + std::to_string(size()));
   const Eigen::Index n = features.descriptors.rows();
-  Eigen::VectorXi out(n);
+  Eigen::MatrixXi out(n, k);
   constexpr Eigen::Index kBlock = 128;
   const Eigen::Index blocks = (n + kBlock - 1) / kBlock;
   tbb::parallel_for(Eigen::Index{0}, blocks, [&](Eigen::Index b) {
@@ -85,14 +92,18 @@ Eigen::VectorXi VisualVocabulary::assign(const ViewFeatures& features) const {
         features.descriptors.middleRows(r0, rows).cast<float>();
     // ||d - c||^2 = ||d||^2 - 2 d.c + ||c||^2; ||d||^2 does not change the argmin.
     const Eigen::MatrixXf G = centers_ * D.transpose();  // words x rows: column j = d_j . c_w
+    // The k best (value, word) pairs in increasing order; insertion keeps ties to the lower word.
+    std::vector<std::pair<float, int>> best(static_cast<std::size_t>(k));
     for (Eigen::Index j = 0; j < rows; ++j) {
-      int best = 0;
-      float best_value = squared_norms_(0) - 2.0f * G(0, j);
-      for (Eigen::Index w = 1; w < G.rows(); ++w) {
+      int kept = 0;
+      for (Eigen::Index w = 0; w < G.rows(); ++w) {
         const float value = squared_norms_(w) - 2.0f * G(w, j);
-        if (value < best_value) best_value = value, best = static_cast<int>(w);
+        if (kept == k && !(value < best[k - 1].first)) continue;
+        int p = kept < k ? kept++ : k - 1;
+        while (p > 0 && value < best[p - 1].first) best[p] = best[p - 1], --p;
+        best[p] = {value, static_cast<int>(w)};
       }
-      out(r0 + j) = best;
+      for (int c = 0; c < k; ++c) out(r0 + j, c) = best[c].second;
     }
   });
   return out;

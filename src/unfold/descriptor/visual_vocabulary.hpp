@@ -41,6 +41,12 @@ class VisualVocabulary {
   /// Throws unfold::Error("visual vocabulary", ...) for an empty vocabulary.
   Eigen::VectorXi assign(const ViewFeatures& features) const;
 
+  /// The k nearest words of every descriptor row, nearest first (same metric and tie rule as
+  /// assign; column 0 equals assign): features.rows() x k word ids. Multiple assignment lets two
+  /// similar descriptors that fall on either side of a Voronoi border still share a word.
+  /// Throws unfold::Error("visual vocabulary", ...) for an empty vocabulary or k outside 1..size().
+  Eigen::MatrixXi assign_nearest(const ViewFeatures& features, int k) const;
+
  private:
   Centers centers_;
   Eigen::VectorXf squared_norms_;  // ||c||^2 per word
