@@ -1,24 +1,44 @@
 #!/usr/bin/env python3
 """First tier per class of `unfold benchmark` outputs, side by side.
 
-Usage: scripts/per_class_tiers.py [--intruders] DIR_A [DIR_B ...]
+Usage: scripts/per_class_tiers.py [--intruders] [--nn-errors] DIR_A [DIR_B ...]
 Each DIR is an `unfold benchmark --out` folder (models.tsv, distances.matrix: N x N little-endian
 float32). Prints one row per class (sorted by the first folder's value) with the first tier in
 percent (the query itself excluded, as the benchmark does) for every folder, and the change from
 the first folder to the last. --intruders: then, per class of the last folder, the other classes
-that fill its queries' first-tier slots (how many slots each, the largest four).
+that fill its queries' first-tier slots (how many slots each, the largest four). --nn-errors:
+then, for the last folder, the queries whose nearest neighbour is of another class, counted per
+(query class, neighbour class) pair.
 """
 import collections
 import struct
 import sys
 
 
-def first_tier_per_class(folder, intruders=None):
+def read_benchmark(folder):
+    """The class of every model (matrix order) and the N x N distances, row-major."""
     with open(folder + "/models.tsv") as f:
         classes = [line.rstrip("\n").split("\t")[2] for line in f][1:]
     n = len(classes)
     with open(folder + "/distances.matrix", "rb") as f:
         d = struct.unpack("<%df" % (n * n), f.read())
+    return classes, d
+
+
+def nearest_neighbour_errors(folder):
+    classes, d = read_benchmark(folder)
+    n = len(classes)
+    errors = collections.Counter()
+    for i in range(n):
+        nearest = min((d[i * n + j], j) for j in range(n) if j != i)[1]
+        if classes[nearest] != classes[i]:
+            errors[(classes[i], classes[nearest])] += 1
+    return errors
+
+
+def first_tier_per_class(folder, intruders=None):
+    classes, d = read_benchmark(folder)
+    n = len(classes)
     tiers = {}
     for i in range(n):
         ranked = sorted((d[i * n + j], j) for j in range(n) if j != i)
@@ -36,7 +56,8 @@ def first_tier_per_class(folder, intruders=None):
 def main():
     args = sys.argv[1:]
     show_intruders = "--intruders" in args
-    folders = [a for a in args if a != "--intruders"]
+    show_nn_errors = "--nn-errors" in args
+    folders = [a for a in args if a not in ("--intruders", "--nn-errors")]
     if not folders:
         sys.exit(__doc__)
     intruders = {}
@@ -53,6 +74,11 @@ def main():
         print("first-tier slots taken by other classes (%s):" % folders[-1])
         for c in sorted(tables[-1], key=lambda c: -tables[-1][c]):
             print("%-12s %s" % (c, ", ".join("%s %d" % kv for kv in intruders[c].most_common(4))))
+    if show_nn_errors:
+        errors = nearest_neighbour_errors(folders[-1])
+        print("nearest neighbour of another class (%s): %d queries" % (folders[-1], sum(errors.values())))
+        for (query, neighbour), count in errors.most_common():
+            print("%-12s -> %-12s %d" % (query, neighbour, count))
 
 
 if __name__ == "__main__":
