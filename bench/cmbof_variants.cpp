@@ -63,7 +63,9 @@ int main(int argc, char** argv) {
     for (auto& r : db.shapes(unfold::retrieval::Columns::geometry))
       if (r.ok) shapes.push_back(std::move(r));
     std::vector<unfold::descriptor::ViewFeatures> features(shapes.size());
-    // The cache file names the database and every SIFT setting, so a stale file cannot be reused.
+    // The cache file names the database and every SIFT setting, and is used only when it holds as
+    // many shapes as the database; it cannot tell that a database was re-indexed with new poses
+    // (delete the folder then).
     std::string cache_file;
     if (!cache_dir.empty()) {
       char key[512];
@@ -122,7 +124,8 @@ int main(int argc, char** argv) {
     tbb::parallel_for(std::size_t(0), hm.size(), [&](std::size_t i) {
       Eigen::MatrixXd Vm = shapes[i].V;
       Vm.col(0) *= -1.0;
-      hm[i] = unfold::descriptor::cmbof_descriptor(Vm, shapes[i].F, vocabulary, sift);
+      hm[i] = unfold::descriptor::cmbof_histograms(unfold::descriptor::cmbof_features(Vm, shapes[i].F, sift), vocabulary,
+                                                   words_per_feature);
     });
     const Eigen::MatrixXf D = unfold::retrieval::symmetric_pairwise_matrix(static_cast<int>(shapes.size()), [&](int i, int j) {
       const double d = unfold::descriptor::cmbof_distance(h[i], h[j]);
