@@ -9,8 +9,8 @@ runs=()
 add() {  # NAME DIR
   if [ -f "$2/precision_recall.csv" ]; then runs+=("$1=$2"); else echo "figure11: no $2 (left out)" >&2; fi
 }
-add "Ours" build/retrieval/mcgill-unfold-cmbof
-add "Ours log charge" build/retrieval/mcgill-unfold-log-cmbof
+add "Ours" build/retrieval/mcgill-unfold-defaults-cmbof
+add "Ours (session 4, linear charge)" build/retrieval/mcgill-unfold-cmbof
 add "LS-MDS" build/retrieval/mcgill-lsmds-full-cmbof
 add "HKS BoF" build/retrieval/mcgill-hks-cmbof
 [ ${#runs[@]} -gt 0 ] || { echo "figure11: no benchmark folders yet; run scripts/retrieval_mcgill.sh first" >&2; exit 1; }

@@ -1,24 +1,29 @@
 #!/usr/bin/env python3
 """First tier per class of `unfold benchmark` outputs, side by side.
 
-Usage: scripts/per_class_tiers.py [--intruders] [--nn-errors] DIR_A [DIR_B ...]
+Usage: scripts/per_class_tiers.py [--intruders] [--nn-errors] [--merge A=B,C=D] DIR_A [DIR_B ...]
 Each DIR is an `unfold benchmark --out` folder (models.tsv, distances.matrix: N x N little-endian
 float32). Prints one row per class (sorted by the first folder's value) with the first tier in
 percent (the query itself excluded, as the benchmark does) for every folder, and the change from
 the first folder to the last. --intruders: then, per class of the last folder, the other classes
 that fill its queries' first-tier slots (how many slots each, the largest four). --nn-errors:
 then, for the last folder, the queries whose nearest neighbour is of another class, counted per
-(query class, neighbour class) pair.
+(query class, neighbour class) pair. --merge A=B,...: class A is counted as class B everywhere
+(e.g. the same kind of shape under two folders' names), and the overall NN, first and second tier
+(per query, averaged, the query excluded, as `unfold benchmark` does) are printed per folder.
 """
 import collections
 import struct
 import sys
 
 
+MERGE = {}  # class -> the class it is counted as (--merge)
+
+
 def read_benchmark(folder):
-    """The class of every model (matrix order) and the N x N distances, row-major."""
+    """The class of every model (matrix order, after --merge) and the N x N distances, row-major."""
     with open(folder + "/models.tsv") as f:
-        classes = [line.rstrip("\n").split("\t")[2] for line in f][1:]
+        classes = [MERGE.get(c, c) for c in (line.rstrip("\n").split("\t")[2] for line in f)][1:]
     n = len(classes)
     with open(folder + "/distances.matrix", "rb") as f:
         d = struct.unpack("<%df" % (n * n), f.read())
@@ -34,6 +39,24 @@ def nearest_neighbour_errors(folder):
         if classes[nearest] != classes[i]:
             errors[(classes[i], classes[nearest])] += 1
     return errors
+
+
+def overall_tiers(folder):
+    """NN, first tier and second tier in percent, averaged over the queries of classes of >= 2."""
+    classes, d = read_benchmark(folder)
+    n = len(classes)
+    nn = ft = st = queries = 0
+    for i in range(n):
+        k = classes.count(classes[i]) - 1
+        if k == 0:
+            continue
+        ranked = [j for _, j in sorted((d[i * n + j], j) for j in range(n) if j != i)]
+        relevant = [classes[j] == classes[i] for j in ranked]
+        nn += relevant[0]
+        ft += sum(relevant[:k]) / k
+        st += sum(relevant[:2 * k]) / k
+        queries += 1
+    return 100.0 * nn / queries, 100.0 * ft / queries, 100.0 * st / queries
 
 
 def first_tier_per_class(folder, intruders=None):
@@ -57,6 +80,12 @@ def main():
     args = sys.argv[1:]
     show_intruders = "--intruders" in args
     show_nn_errors = "--nn-errors" in args
+    if "--merge" in args:
+        at = args.index("--merge")
+        for pair in args[at + 1].split(","):
+            a, b = pair.split("=")
+            MERGE[a] = b
+        del args[at:at + 2]
     folders = [a for a in args if a not in ("--intruders", "--nn-errors")]
     if not folders:
         sys.exit(__doc__)
@@ -74,6 +103,10 @@ def main():
         print("first-tier slots taken by other classes (%s):" % folders[-1])
         for c in sorted(tables[-1], key=lambda c: -tables[-1][c]):
             print("%-12s %s" % (c, ", ".join("%s %d" % kv for kv in intruders[c].most_common(4))))
+    if MERGE:
+        for folder in folders:
+            print("overall with %s (%s): NN %.1f  FT %.1f  ST %.1f" % (
+                ", ".join("%s=%s" % kv for kv in MERGE.items()), folder, *overall_tiers(folder)))
     if show_nn_errors:
         errors = nearest_neighbour_errors(folders[-1])
         print("nearest neighbour of another class (%s): %d queries" % (folders[-1], sum(errors.values())))

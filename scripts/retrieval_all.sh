@@ -9,6 +9,8 @@
 #                                [--retry-failed]   (index again shapes stored as failed, after a fix)
 #                                [--charge log]     (our method with the log charge: databases *-unfold-log.db)
 #                                [--charge defaults] (our method with today's defaults: *-unfold-defaults.db)
+#                                [--word-weights none] (CM-BOF's view distance of Lian et al.; the default,
+#                                 idf, weighs words by the database's inverse view frequency)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/lib/retrieval.sh
@@ -17,6 +19,7 @@ methods="unfold lsmds cmds"
 matchers="corr cmbof"
 retry=()
 charge=linear
+weights=idf
 while [ $# -gt 0 ]; do
   case $1 in
     --jobs) jobs=$2; shift 2 ;;
@@ -24,7 +27,8 @@ while [ $# -gt 0 ]; do
     --matchers) matchers=$2; shift 2 ;;
     --retry-failed) retry=(--retry-failed); shift ;;
     --charge) charge=$2; shift 2 ;;
-    *) echo "usage: $0 [--jobs N] [--methods LIST] [--matchers LIST] [--retry-failed] [--charge log|defaults]" >&2; exit 2 ;;
+    --word-weights) weights=$2; shift 2 ;;
+    *) echo "usage: $0 [--jobs N] [--methods LIST] [--matchers LIST] [--retry-failed] [--charge log|defaults] [--word-weights idf|none]" >&2; exit 2 ;;
   esac
 done
 check_unfold_charge "$0" "$charge"
@@ -57,7 +61,8 @@ for m in $methods; do
   rm -f "$out/all-$s.db" "$out/all-$s.db-wal" "$out/all-$s.db-shm"
   "$bin" merge -q "$out/watertight-$s.db" "$out/mcgill-$s.db" "$out/scape-$s.db" --db "$out/all-$s.db"
   for x in $matchers; do
-    "$bin" benchmark -q --db "$out/all-$s.db" --match "$x" --out "$out/all-$s-$x" --name "$m" --json > /dev/null
+    "$bin" benchmark -q --db "$out/all-$s.db" --match "$x" --word-weights "$weights" \
+      --out "$out/all-$s-$(bench_folder "$x" "$weights")" --name "$m" --json > /dev/null
   done
 done
 
@@ -76,7 +81,7 @@ for x in $matchers; do
   printf '|%s|\n' "--------------------|--------|--------|--------|--------|--------|--------|----------|----------|----------"
   for m in $methods; do
     read -r pnn pft pst <<< "$(paper "$m" "$x")"
-    python3 - "$out/all-$(stem "$m")-$x/metrics.json" "$(name "$m")" "$pnn" "$pft" "$pst" <<'PY'
+    python3 - "$out/all-$(stem "$m")-$(bench_folder "$x" "$weights")/metrics.json" "$(name "$m")" "$pnn" "$pft" "$pst" <<'PY'
 import json, sys
 m = json.load(open(sys.argv[1]))
 print("| %-18s | %6d | %6.1f | %6.1f | %6.1f | %6.1f | %6.1f | %8s | %8s | %8s |" % (

@@ -3,7 +3,8 @@
 # MDS baselines, beside the paper's numbers. Indexes ../shared/data/mcgill_articulated once per
 # method into build/retrieval/mcgill-METHOD.db (resumable: a re-run skips what is indexed), then
 # runs `unfold benchmark` on each. Usage: scripts/retrieval_mcgill.sh [--jobs N] [--methods "unfold lsmds cmds"]
-# [--match cmbof|corr] [--charge log (our method with the log charge term: build/retrieval/mcgill-unfold-log.db)
+# [--match cmbof|corr] [--word-weights idf|none (CM-BOF's view distance; none: Lian et al.'s, into
+#  build/retrieval/mcgill-DB-cmbof-unweighted)] [--charge log (our method with the log charge term: build/retrieval/mcgill-unfold-log.db)
 #  | --charge defaults (our method with today's defaults: ...-unfold-defaults.db; linear and log are the
 #  options the README's older tables were measured with, scripts/lib/retrieval.sh)]
 # [--region-charge W (our method with the region charge and the Newton solver: ...-regionW.db)].
@@ -18,14 +19,16 @@ methods="unfold lsmds cmds"
 match=cmbof
 charge=linear
 region=0
+weights=idf
 while [ $# -gt 0 ]; do
   case $1 in
     --jobs) jobs=$2; shift 2 ;;
     --methods) methods=$2; shift 2 ;;
     --match) match=$2; shift 2 ;;
+    --word-weights) weights=$2; shift 2 ;;
     --charge) charge=$2; shift 2 ;;
     --region-charge) region=$2; shift 2 ;;
-    *) echo "usage: $0 [--jobs N] [--methods LIST] [--match cmbof|corr] [--charge log|defaults] [--region-charge W]" >&2; exit 2 ;;
+    *) echo "usage: $0 [--jobs N] [--methods LIST] [--match cmbof|corr] [--word-weights idf|none] [--charge log|defaults] [--region-charge W]" >&2; exit 2 ;;
   esac
 done
 source scripts/lib/retrieval.sh
@@ -50,7 +53,8 @@ for m in $methods; do
   [ "$m" = unfold ] && [ "$region" != 0 ] && extra+=(--solver newton --region-charge "$region")
   "$bin" index -q "${files[@]}" --db "$out/mcgill-$(db "$m").db" --labels "$data/labels.tsv" --method "$m" \
     --jobs "$jobs" --report "$out/mcgill-$(db "$m")-index.json" "${extra[@]}"
-  "$bin" benchmark -q --db "$out/mcgill-$(db "$m").db" --match "$match" --out "$out/mcgill-$(db "$m")-$match" \
+  "$bin" benchmark -q --db "$out/mcgill-$(db "$m").db" --match "$match" --word-weights "$weights" \
+    --out "$out/mcgill-$(db "$m")-$(bench_folder "$match" "$weights")" \
     --name "$m" --json > /dev/null
 done
 
@@ -61,12 +65,13 @@ paper() {  # NN 1-tier 2-tier of Table IV (CM-BOF only: the paper has no McGill 
   esac
 }
 name() { case $1 in unfold) if [ "$region" != 0 ]; then echo "Ours ($charge, region $region)"; else unfold_row_name "$charge"; fi ;; lsmds) echo "Least-squares MDS" ;; input) echo "Input pose (none)" ;; cmds) echo "Classical MDS" ;; hks) echo "HKS BoF (no pose)" ;; *) echo "$1" ;; esac; }
-echo "Table IV (McGill, $match): ours vs paper"
+echo "Table IV (McGill, $(bench_folder "$match" "$weights")): ours vs paper"
 printf '| %-18s | %6s | %6s | %6s | %6s | %6s | %6s | %8s | %8s | %8s | %6s |\n' method models NN 1-tier 2-tier E DCG "paper NN" "paper 1t" "paper 2t" failed
 printf '|%s|\n' "--------------------|--------|--------|--------|--------|--------|--------|----------|----------|----------|--------"
 for m in $methods; do
   read -r pnn pft pst <<< "$(paper "$m")"
-  python3 - "$out/mcgill-$(db "$m")-$match/metrics.json" "$out/mcgill-$(db "$m")-index.json" "$(name "$m")" "$pnn" "$pft" "$pst" <<'PY'
+  folder=$(bench_folder "$match" "$weights"); [ "$m" = hks ] && folder=$match
+  python3 - "$out/mcgill-$(db "$m")-$folder/metrics.json" "$out/mcgill-$(db "$m")-index.json" "$(name "$m")" "$pnn" "$pft" "$pst" <<'PY'
 import json, os, sys
 m = json.load(open(sys.argv[1])); idx = json.load(open(sys.argv[2])) if os.path.exists(sys.argv[2]) else {}
 failed = m.get("failed_left_out", idx.get("failed", 0))

@@ -13,7 +13,7 @@ namespace unfold::cli {
 void add_benchmark_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("benchmark", "retrieval benchmark of a database: NN, tiers, E, DCG, precision-recall");
   struct Args {
-    std::string db, match = "cmbof", out, name;
+    std::string db, match = "cmbof", word_weights = "idf", out, name;
     int min_class_size = 2;
     bool json = false;
   };
@@ -22,6 +22,11 @@ void add_benchmark_command(CLI::App& app) {
   cmd->add_option("--match", args->match, "cmbof (CM-BOF histograms) or corr (correspondence cost, Eq. 10)")
       ->capture_default_str()
       ->check(CLI::IsMember({"cmbof", "corr"}));
+  cmd->add_option("--word-weights", args->word_weights,
+                  "CM-BOF view distance: idf (words weighted by the database's inverse view frequency) or "
+                  "none (every word 1, as Lian et al. 2010)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"idf", "none"}));
   cmd->add_option("--out", args->out, "output folder: distances.matrix, models.tsv, metrics.json, ranks.tsv, "
                                       "precision_recall.csv, precision_recall.png")
       ->required();
@@ -34,7 +39,8 @@ void add_benchmark_command(CLI::App& app) {
     const auto limit = apply_thread_limit();
     const retrieval::Matcher matcher = retrieval::matcher_from_string(args->match);
     const auto db = retrieval::ShapeDatabase::open(args->db, retrieval::ShapeDatabase::Mode::read_only);
-    const retrieval::MatchableShapes shapes = retrieval::load_matchable_shapes(db, matcher);
+    const retrieval::MatchableShapes shapes = retrieval::load_matchable_shapes(
+        db, matcher, retrieval::word_weighting_from_string(args->word_weights));
     if (shapes.failed > 0) warn(fmt::format("{}: {} shapes failed to index and are left out", args->db, shapes.failed));
     const int n = static_cast<int>(shapes.names.size());
     if (n < 2) throw Error(args->db, fmt::format("{} matchable shapes; a benchmark needs at least 2", n));
@@ -44,7 +50,7 @@ void add_benchmark_command(CLI::App& app) {
     if (unlabelled > 0) warn(fmt::format("{}: {} shapes have no class label (never relevant, not queries)", args->db, unlabelled));
     const auto start = std::chrono::steady_clock::now();
     bool progress_open = false;
-    const Eigen::MatrixXf D = retrieval::distance_matrix(shapes.descriptors, matcher, [&](std::int64_t done, std::int64_t total) {
+    const Eigen::MatrixXf D = retrieval::distance_matrix(shapes.descriptors, matcher, shapes.word_weights, [&](std::int64_t done, std::int64_t total) {
       if (!show_progress()) return;
       std::fprintf(stderr, "\rmatching: %lld/%lld pairs", static_cast<long long>(done), static_cast<long long>(total));
       progress_open = true;
@@ -55,6 +61,7 @@ void add_benchmark_command(CLI::App& app) {
     options.min_class_size = args->min_class_size;
     const std::string curve_name = args->name.empty() ? std::filesystem::path(args->db).stem().string() : args->name;
     const nlohmann::json extra = {{"failed_left_out", shapes.failed}, {"match", args->match}, {"db", args->db},
+                                  {"word_weights", matcher == retrieval::Matcher::cmbof ? args->word_weights : "n/a"},
                                   {"seconds_matching", seconds}};
     const auto report =
         retrieval::write_benchmark_report(args->out, D, shapes.names, shapes.labels, curve_name, extra, options);

@@ -22,7 +22,7 @@ using Clock = std::chrono::steady_clock;
 void add_query_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("query", "rank the shapes of a database by similarity to a query shape");
   struct Args {
-    std::string input, db, match = "cmbof", report;
+    std::string input, db, match = "cmbof", word_weights = "idf", report;
     int k = 10;
     bool json = false;
   };
@@ -32,6 +32,11 @@ void add_query_command(CLI::App& app) {
   cmd->add_option("--match", args->match, "cmbof (CM-BOF histograms) or corr (correspondence cost, Eq. 10)")
       ->capture_default_str()
       ->check(CLI::IsMember({"cmbof", "corr"}));
+  cmd->add_option("--word-weights", args->word_weights,
+                  "CM-BOF view distance: idf (words weighted by the database's inverse view frequency) or "
+                  "none (every word 1, as Lian et al. 2010)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"idf", "none"}));
   cmd->add_option("-k", args->k, "how many shapes to list (0 = all)")->capture_default_str()->check(CLI::NonNegativeNumber);
   cmd->add_flag("--json", args->json, "print the ranking as JSON instead of a table");
   cmd->add_option("--report", args->report, "also write the JSON to this file");
@@ -44,7 +49,8 @@ void add_query_command(CLI::App& app) {
     descriptor::VisualVocabulary vocabulary;
     if (matcher == retrieval::Matcher::cmbof) vocabulary = retrieval::stored_vocabulary(db);
     const auto load_start = Clock::now();
-    const retrieval::MatchableShapes models = retrieval::load_matchable_shapes(db, matcher);
+    const retrieval::MatchableShapes models = retrieval::load_matchable_shapes(
+        db, matcher, retrieval::word_weighting_from_string(args->word_weights));
     const double load_seconds = seconds_since(load_start);
     if (models.names.empty()) throw Error(args->db, "no successfully indexed shape to match against");
 
@@ -63,7 +69,7 @@ void add_query_command(CLI::App& app) {
       else
         query.samples = retrieval::correspondence_samples(pose.V, mesh.F);
     });
-    const std::vector<double> d = retrieval::query_distances(query, models.descriptors, matcher);
+    const std::vector<double> d = retrieval::query_distances(query, models.descriptors, matcher, models.word_weights);
     std::vector<int> order(d.size());
     std::iota(order.begin(), order.end(), 0);
     std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return d[a] < d[b]; });
@@ -74,6 +80,7 @@ void add_query_command(CLI::App& app) {
     j["query"] = args->input;
     j["db"] = args->db;
     j["match"] = args->match;
+    if (matcher == retrieval::Matcher::cmbof) j["word_weights"] = args->word_weights;
     j["models"] = models.names.size();
     j["results"] = nlohmann::json::array();
     for (std::size_t r = 0; r < shown; ++r) {

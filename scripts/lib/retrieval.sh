@@ -1,5 +1,12 @@
 # Sourced by the retrieval scripts.
 
+# bench_folder MATCH WEIGHTS: the suffix of a benchmark's output folder: the matcher, and
+# "-unweighted" for CM-BOF with --word-weights none (the view distance of Lian et al.; the default
+# weighs words by the database's inverse view frequency).
+bench_folder() {
+  if [ "$1" = cmbof ] && [ "$2" = none ]; then echo "$1-unweighted"; else echo "$1"; fi
+}
+
 # recorded_unfold_options CHARGE: the `unfold index` options of our method with which the README's
 # retrieval tables were measured (before session 12 changed the defaults to the log charge and a
 # quality tet mesh): TetGen -pY meshes, and for the log charge alpha 10000, which is alpha 5000

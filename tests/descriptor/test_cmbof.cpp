@@ -125,6 +125,44 @@ TEST(Sift, FeaturesPerViewAreSortedAndDeterministic) {
   EXPECT_GT(c.rows(), 0);
 }
 
+TEST(Sift, OctavesAndTheExperimentalSamplingOptions) {
+  // A depth image of a bumpy disc.
+  DepthImage image{128, std::vector<float>(128 * 128, 0.0f)};
+  int covered_grid_points = 0;
+  for (int y = 0; y < 128; ++y)
+    for (int x = 0; x < 128; ++x) {
+      const double u = (x - 63.5) / 50.0, v = (y - 63.5) / 50.0;
+      if (u * u + v * v >= 1.0) continue;
+      image.depth[y * 128 + x] = static_cast<float>(0.5 + 0.3 * std::sqrt(1.0 - u * u - v * v) + 0.05 * std::sin(9 * u) * std::cos(7 * v));
+      covered_grid_points += (x % 8 == 4 && y % 8 == 4);
+    }
+  SiftOptions o;
+  const ViewFeatures all = sift_features({image}, o);
+  ASSERT_GT(all.rows(), 5);
+  ASSERT_EQ(all.octave.size(), all.view.size());
+  int doubled = 0;
+  for (auto k : all.octave) {
+    EXPECT_GE(k, -1);
+    EXPECT_LE(k, 6);
+    doubled += (k == -1);
+  }
+  EXPECT_GT(doubled, 0);
+  // Without the doubled image's octave: exactly the other keypoints.
+  o.upsampled_octave = false;
+  const ViewFeatures coarse = sift_features({image}, o);
+  EXPECT_EQ(coarse.rows(), all.rows() - doubled);
+  for (auto k : coarse.octave) EXPECT_GE(k, 0);
+  // Dense sampling: one feature per grid point on the disc, at the octave of its size.
+  o.upsampled_octave = true;
+  o.dense_step = 8;
+  o.dense_size = 24.0;
+  const ViewFeatures dense = sift_features({image}, o);
+  EXPECT_EQ(dense.rows(), covered_grid_points);
+  for (auto k : dense.octave) EXPECT_EQ(k, 2);  // 24 / (2 x 1.6) = 2^2.9: octave 2, layer 3
+  // to_bytes does not keep the octaves.
+  EXPECT_TRUE(view_features_from_bytes(to_bytes(all)).octave.empty());
+}
+
 TEST(Sift, SerializationRoundTripAndMalformedBytes) {
   const ViewFeatures& f = shapes().human;
   const std::string bytes = to_bytes(f);
@@ -303,6 +341,64 @@ TEST(Cmbof, ClockMatchingFindsTheRotation) {
   const CmbofMatch m = cmbof_match(a, rotated);
   EXPECT_EQ(m.distance, 0.0);
   EXPECT_EQ(m.rotation, k);
+}
+
+TEST(Cmbof, WeightedClockMatchingAgainstBruteForce) {
+  const ViewHistograms a = random_histograms(300, 40, 31), b = random_histograms(300, 40, 32);
+  // All weights 1: exactly the unweighted distance.
+  const WordWeights ones(300, 1.0);
+  EXPECT_NEAR(cmbof_distance(a, b, ones), cmbof_distance(a, b), 1e-12);
+  EXPECT_EQ(cmbof_match(a, b, ones).rotation, cmbof_match(a, b).rotation);
+  // Random weights against a dense reference.
+  std::mt19937 rng(33);
+  WordWeights g(300);
+  for (double& w : g) w = std::uniform_real_distribution<double>(0.0, 3.0)(rng);
+  const auto perms = cmbof_view_permutations();
+  double brute = 1e9;
+  for (const auto& p : perms) {
+    double sum = 0;
+    for (int v = 0; v < 66; ++v) {
+      std::vector<double> ha(300, 0), hb(300, 0);
+      for (std::size_t k = 0; k < a.words(v).size(); ++k) ha[a.words(v)[k]] = a.counts(v)[k];
+      for (std::size_t k = 0; k < b.words(p[v]).size(); ++k) hb[b.words(p[v])[k]] = b.counts(p[v])[k];
+      double inter = 0, sa = 0, sb = 0;
+      for (int w = 0; w < 300; ++w) inter += g[w] * std::min(ha[w], hb[w]), sa += g[w] * ha[w], sb += g[w] * hb[w];
+      const double d = (sa == 0 && sb == 0) ? 0.0 : (sa == 0 || sb == 0) ? 1.0 : 1.0 - inter / std::max(sa, sb);
+      if (v == 5 && &p == &perms[3]) EXPECT_NEAR(cmbof_view_distance(a, 5, b, p[5], g), d, 1e-12);
+      sum += d;
+    }
+    brute = std::min(brute, sum / 66);
+  }
+  EXPECT_NEAR(cmbof_distance(a, b, g), brute, 1e-12);
+  EXPECT_NEAR(cmbof_distance(b, a, g), brute, 1e-12);
+  EXPECT_EQ(cmbof_distance(a, a, g), 0.0);
+  EXPECT_THROW(cmbof_distance(a, b, WordWeights(299, 1.0)), unfold::Error);
+  g[7] = -1.0;
+  EXPECT_THROW(cmbof_distance(a, b, g), unfold::Error);
+  g[7] = std::nan("");
+  EXPECT_THROW(cmbof_match(a, b, g), unfold::Error);
+}
+
+TEST(Cmbof, InverseViewFrequencyCountsTheViewsHoldingEachWord) {
+  // Word 0 in every view of both shapes, word 1 in one view of one, word 2 in none.
+  std::vector<std::vector<int>> w(66, std::vector<int>{0}), c(66, std::vector<int>{3});
+  const ViewHistograms plain(3, w, c);
+  w[10] = {0, 1};
+  c[10] = {1, 2};
+  const ViewHistograms with_rare(3, w, c);
+  const WordWeights g = inverse_view_frequency({&plain, &with_rare});
+  ASSERT_EQ(g.size(), 3u);
+  EXPECT_NEAR(g[0], 0.0, 1e-15);
+  EXPECT_NEAR(g[1], std::log(132.0), 1e-12);
+  EXPECT_NEAR(g[2], std::log(132.0), 1e-12);  // held by no view: counted as 1
+  EXPECT_THROW(inverse_view_frequency({}), unfold::Error);
+  const ViewHistograms other = random_histograms(4, 5, 1);
+  EXPECT_THROW(inverse_view_frequency({&plain, &other}), unfold::Error);
+  // A word in every view weighs 0: two shapes that differ only in how often they hold it match.
+  std::vector<std::vector<int>> c2(66, std::vector<int>{9});
+  const ViewHistograms more_of_word_0(3, std::vector<std::vector<int>>(66, std::vector<int>{0}), c2);
+  EXPECT_NEAR(cmbof_distance(plain, more_of_word_0), 1.0 - 3.0 / 9.0, 1e-12);
+  EXPECT_EQ(cmbof_distance(plain, more_of_word_0, g), 0.0);
 }
 
 TEST(Cmbof, HistogramsSerializationRoundTripAndMalformedBytes) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <bit>
+#include <cmath>
 #include <map>
 #include <utility>
 
@@ -46,6 +47,20 @@ const PairTable& pair_table() {
   return table;
 }
 
+using PairDistances = std::array<double, 66 * 66>;  // indexed like PairTable::pairs (the rest unused)
+
+/// Clock matching's last step: the rotation whose 66 view pairs have the smallest mean distance.
+CmbofMatch best_rotation(const PairTable& t, const PairDistances& d) {
+  CmbofMatch best{2.0, 0};
+  for (std::size_t r = 0; r < t.pair_of.size(); ++r) {
+    double sum = 0.0;
+    for (int v = 0; v < 66; ++v) sum += d[t.pair_of[r][v]];
+    const double mean = sum / 66.0;
+    if (mean < best.distance) best = {mean, static_cast<int>(r)};
+  }
+  return best;
+}
+
 }  // namespace
 
 /// The view-distance kernel, with access to the bit sets. Built twice: with the POPCNT
@@ -78,16 +93,9 @@ struct CmbofKernel {
 
   [[gnu::always_inline]] static inline CmbofMatch match_body(const ViewHistograms& a, const ViewHistograms& b) {
     const PairTable& t = pair_table();
-    std::array<double, 66 * 66> d;  // only the first t.pairs.size() entries are used
+    PairDistances d;
     for (std::size_t p = 0; p < t.pairs.size(); ++p) d[p] = view_distance(a, t.pairs[p].first, b, t.pairs[p].second);
-    CmbofMatch best{2.0, 0};
-    for (std::size_t r = 0; r < t.pair_of.size(); ++r) {
-      double sum = 0.0;
-      for (int v = 0; v < 66; ++v) sum += d[t.pair_of[r][v]];
-      const double mean = sum / 66.0;
-      if (mean < best.distance) best = {mean, static_cast<int>(r)};
-    }
-    return best;
+    return best_rotation(t, d);
   }
 
 #if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
@@ -201,6 +209,93 @@ CmbofMatch cmbof_match(const ViewHistograms& a, const ViewHistograms& b) {
 }
 
 double cmbof_distance(const ViewHistograms& a, const ViewHistograms& b) { return cmbof_match(a, b).distance; }
+
+namespace {
+
+void check_pair(const ViewHistograms& a, const ViewHistograms& b, const WordWeights& g) {
+  if (a.views() != kCmbofViews || b.views() != kCmbofViews) throw Error(kDistContext, "histograms are not built");
+  if (a.vocabulary_size() != b.vocabulary_size())
+    throw Error(kDistContext, "vocabulary sizes differ (" + std::to_string(a.vocabulary_size()) + " and " +
+                                  std::to_string(b.vocabulary_size()) + ")");
+  if (static_cast<int>(g.size()) != a.vocabulary_size())
+    throw Error(kDistContext, std::to_string(g.size()) + " word weights for a vocabulary of " +
+                                  std::to_string(a.vocabulary_size()) + " words");
+  for (double w : g)
+    if (!(w >= 0.0) || !std::isfinite(w)) throw Error(kDistContext, "word weights must be finite and >= 0");
+}
+
+double weighted_mass(const ViewHistograms& h, int v, const WordWeights& g) {
+  double m = 0.0;
+  const auto words = h.words(v), counts = h.counts(v);
+  for (std::size_t k = 0; k < words.size(); ++k) m += g[words[k]] * counts[k];
+  return m;
+}
+
+double weighted_view_distance(const ViewHistograms& a, int va, double mass_a, const ViewHistograms& b, int vb,
+                              double mass_b, const WordWeights& g) {
+  const double larger = std::max(mass_a, mass_b);
+  if (!(larger > 0.0)) return 0.0;  // both empty (or only weight-0 words)
+  const auto wa = a.words(va), ca = a.counts(va), wb = b.words(vb), cb = b.counts(vb);
+  double common = 0.0;
+  for (std::size_t i = 0, j = 0; i < wa.size() && j < wb.size();) {
+    if (wa[i] == wb[j]) {
+      common += g[wa[i]] * std::min(ca[i], cb[j]);
+      ++i, ++j;
+    } else if (wa[i] < wb[j]) {
+      ++i;
+    } else {
+      ++j;
+    }
+  }
+  return std::clamp(1.0 - common / larger, 0.0, 1.0);
+}
+
+}  // namespace
+
+WordWeights inverse_view_frequency(const std::vector<const ViewHistograms*>& shapes) {
+  if (shapes.empty()) throw Error(kDistContext, "inverse view frequency of no shapes");
+  const int words = shapes.front()->vocabulary_size();
+  std::vector<std::int64_t> holding(static_cast<std::size_t>(words), 0);
+  for (const ViewHistograms* h : shapes) {
+    if (h->views() != kCmbofViews) throw Error(kDistContext, "histograms are not built");
+    if (h->vocabulary_size() != words) throw Error(kDistContext, "vocabulary sizes differ");
+    for (int v = 0; v < kCmbofViews; ++v)
+      for (int w : h->words(v)) ++holding[w];
+  }
+  const double views = static_cast<double>(kCmbofViews) * static_cast<double>(shapes.size());
+  WordWeights g(static_cast<std::size_t>(words));
+  for (int w = 0; w < words; ++w) g[w] = std::log(views / static_cast<double>(std::max<std::int64_t>(1, holding[w])));
+  return g;
+}
+
+double cmbof_view_distance(const ViewHistograms& a, int view_a, const ViewHistograms& b, int view_b,
+                           const WordWeights& word_weights) {
+  check_pair(a, b, word_weights);
+  if (view_a < 0 || view_a >= kCmbofViews || view_b < 0 || view_b >= kCmbofViews)
+    throw Error(kDistContext, "view index outside 0..65");
+  return weighted_view_distance(a, view_a, weighted_mass(a, view_a, word_weights), b, view_b,
+                                weighted_mass(b, view_b, word_weights), word_weights);
+}
+
+CmbofMatch cmbof_match(const ViewHistograms& a, const ViewHistograms& b, const WordWeights& word_weights) {
+  check_pair(a, b, word_weights);
+  std::array<double, kCmbofViews> mass_a, mass_b;
+  for (int v = 0; v < kCmbofViews; ++v) {
+    mass_a[v] = weighted_mass(a, v, word_weights);
+    mass_b[v] = weighted_mass(b, v, word_weights);
+  }
+  const PairTable& t = pair_table();
+  PairDistances d;
+  for (std::size_t p = 0; p < t.pairs.size(); ++p) {
+    const auto [va, vb] = t.pairs[p];
+    d[p] = weighted_view_distance(a, va, mass_a[va], b, vb, mass_b[vb], word_weights);
+  }
+  return best_rotation(t, d);
+}
+
+double cmbof_distance(const ViewHistograms& a, const ViewHistograms& b, const WordWeights& word_weights) {
+  return cmbof_match(a, b, word_weights).distance;
+}
 
 std::string to_bytes(const ViewHistograms& h) {
   if (h.views() != kCmbofViews) throw Error(kHistContext, "histograms are not built");

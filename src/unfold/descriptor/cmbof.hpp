@@ -80,6 +80,29 @@ CmbofMatch cmbof_match(const ViewHistograms& a, const ViewHistograms& b);
 /// cmbof_match(a, b).distance.
 double cmbof_distance(const ViewHistograms& a, const ViewHistograms& b);
 
+/// Per-word weights of the view distance: vocabulary-size entries, each finite and >= 0.
+using WordWeights = std::vector<double>;
+
+/// Inverse view frequency (the idf of tf-idf [Sivic and Zisserman 2003]) of every word over the 66
+/// views of every histogram set in `shapes`: log(V / V_w), V = 66 x shapes, V_w = the views holding
+/// word w (at least 1, so an unused word weighs log V). Words in most views (the silhouette's
+/// straight edges, flat patches) say little about the shape and weigh little. Throws
+/// unfold::Error("cmbof distance", ...) for no shapes, unbuilt histograms or mixed vocabulary sizes.
+WordWeights inverse_view_frequency(const std::vector<const ViewHistograms*>& shapes);
+
+/// The view distance with each word weighted: 1 - sum_w g_w min(h_a(w), h_b(w)) /
+/// max(sum_w g_w h_a(w), sum_w g_w h_b(w)), in [0, 1]; 0 if both weighted sums are 0, 1 if one is.
+/// With every g_w = 1 it is cmbof_view_distance. Throws unfold::Error("cmbof distance", ...) as
+/// cmbof_view_distance does and for weights of the wrong size or negative or non-finite entries.
+double cmbof_view_distance(const ViewHistograms& a, int view_a, const ViewHistograms& b, int view_b,
+                           const WordWeights& word_weights);
+
+/// Clock matching with the weighted view distance (cmbof_match with every g_w = 1).
+/// About 5x slower than the unweighted kernel. Throws as the two above.
+CmbofMatch cmbof_match(const ViewHistograms& a, const ViewHistograms& b, const WordWeights& word_weights);
+/// cmbof_match(a, b, word_weights).distance.
+double cmbof_distance(const ViewHistograms& a, const ViewHistograms& b, const WordWeights& word_weights);
+
 /// Little-endian binary form: "UFVH", u32 version (1), u32 vocabulary size, u32 views (66),
 /// views x u32 entry count, then per entry u32 word, u32 count.
 std::string to_bytes(const ViewHistograms& histograms);

@@ -18,7 +18,8 @@ namespace {
 using detail::get_u32;
 using detail::put_u32;
 
-using DescriptorRow = std::array<std::uint8_t, 128>;
+// 128 descriptor bytes, then the keypoint's octave + 1 (so rows sort by descriptor first).
+using DescriptorRow = std::array<std::uint8_t, 129>;
 
 void check_options(const SiftOptions& o) {
   const std::string c = "sift_features";
@@ -30,6 +31,51 @@ void check_options(const SiftOptions& o) {
     throw Error(c, "edge_threshold must be finite and > 0");
   if (!(o.sigma > 0.0) || !std::isfinite(o.sigma)) throw Error(c, "sigma must be finite and > 0");
   if (o.image_size < 8 || o.image_size > 4096) throw Error(c, "image_size must be 8..4096");
+  if (o.dense_step < 0) throw Error(c, "dense_step must be >= 0");
+  if (!(o.dense_size > 0.0) || !std::isfinite(o.dense_size)) throw Error(c, "dense_size must be finite and > 0");
+}
+
+/// Keypoints on a grid of `step` pixels over the covered pixels of gray, of diameter `size`, in
+/// cv::SIFT's conventions: the octave and layer of its pyramid whose blur matches the size (SIFT's
+/// size = 2 sigma 2^(octave + layer / layers)), and the angle of the peak of a 36-bin
+/// Gaussian-weighted gradient-orientation histogram around the point, as SIFT's detector assigns it.
+std::vector<cv::KeyPoint> dense_keypoints(const cv::Mat& gray, const SiftOptions& o) {
+  const double t = std::log2(o.dense_size / (2.0 * o.sigma));
+  int octave = static_cast<int>(std::floor(t));
+  int layer = static_cast<int>(std::lround(o.octave_layers * (t - octave)));
+  if (layer == 0) octave -= 1, layer = o.octave_layers;
+  if (octave < 0) octave = 0, layer = 1;
+  cv::Mat f, blurred, gx, gy;
+  gray.convertTo(f, CV_32F, 1.0 / 255.0);
+  const double window_sigma = 1.5 * o.dense_size / 4.0;  // SIFT: 1.5 x the keypoint's scale (size / 2 / 2)
+  cv::GaussianBlur(f, blurred, cv::Size(), o.dense_size / 8.0);
+  cv::Sobel(blurred, gx, CV_32F, 1, 0);
+  cv::Sobel(blurred, gy, CV_32F, 0, 1);
+  const int radius = static_cast<int>(std::lround(3.0 * window_sigma));
+  std::vector<cv::KeyPoint> points;
+  for (int y = o.dense_step / 2; y < gray.rows; y += o.dense_step)
+    for (int x = o.dense_step / 2; x < gray.cols; x += o.dense_step) {
+      if (gray.at<std::uint8_t>(y, x) == 0) continue;
+      double hist[36] = {};
+      for (int dy = -radius; dy <= radius; ++dy)
+        for (int dx = -radius; dx <= radius; ++dx) {
+          const int yy = y + dy, xx = x + dx;
+          if (yy < 0 || xx < 0 || yy >= gray.rows || xx >= gray.cols) continue;
+          const double u = gx.at<float>(yy, xx), v = -gy.at<float>(yy, xx);  // v: upwards, as SIFT's dy
+          const double m = std::hypot(u, v);
+          if (m == 0.0) continue;
+          double deg = std::atan2(v, u) * 180.0 / M_PI;
+          if (deg < 0) deg += 360.0;
+          hist[static_cast<int>(deg / 10.0) % 36] += m * std::exp(-(dx * dx + dy * dy) / (2.0 * window_sigma * window_sigma));
+        }
+      const int peak = static_cast<int>(std::max_element(hist, hist + 36) - hist);
+      cv::KeyPoint kp(static_cast<float>(x), static_cast<float>(y), static_cast<float>(o.dense_size));
+      const float angle = 360.0f - 10.0f * static_cast<float>(peak) - 5.0f;
+      kp.angle = angle >= 360.0f ? angle - 360.0f : angle;
+      kp.octave = octave | (layer << 8);
+      points.push_back(kp);
+    }
+  return points;
 }
 
 /// The descriptors of one image, sorted lexicographically.
@@ -40,11 +86,31 @@ std::vector<DescriptorRow> image_descriptors(const DepthImage& image, const Sift
       cv::SIFT::create(o.max_features_per_view, o.octave_layers, o.contrast_threshold, o.edge_threshold, o.sigma, CV_8U);
   std::vector<cv::KeyPoint> keypoints;
   cv::Mat desc;
-  sift->detectAndCompute(mat, cv::noArray(), keypoints, desc);
+  if (o.dense_step > 0) {
+    keypoints = dense_keypoints(mat, o);
+    sift->detectAndCompute(mat, cv::noArray(), keypoints, desc, /*useProvidedKeypoints=*/true);
+  } else {
+    sift->detectAndCompute(mat, cv::noArray(), keypoints, desc);
+  }
+  if (!o.upsampled_octave) {
+    // The low byte of cv::KeyPoint::octave is the signed octave index; -1 is the doubled image.
+    std::vector<cv::KeyPoint> kept_points;
+    cv::Mat kept_desc;
+    for (int i = 0; i < desc.rows; ++i)
+      if (static_cast<std::int8_t>(keypoints[i].octave & 255) >= 0) {
+        kept_points.push_back(keypoints[i]);
+        kept_desc.push_back(desc.row(i));
+      }
+    keypoints = std::move(kept_points);
+    desc = kept_desc;
+  }
   std::vector<DescriptorRow> rows(static_cast<std::size_t>(desc.rows));
   if (desc.rows > 0 && (desc.cols != 128 || desc.type() != CV_8U))
     throw Error("sift_features", "unexpected OpenCV descriptor layout");
-  for (int i = 0; i < desc.rows; ++i) std::memcpy(rows[i].data(), desc.ptr<std::uint8_t>(i), 128);
+  for (int i = 0; i < desc.rows; ++i) {
+    std::memcpy(rows[i].data(), desc.ptr<std::uint8_t>(i), 128);
+    rows[i][128] = static_cast<std::uint8_t>(static_cast<std::int8_t>(keypoints[i].octave & 255) + 1);
+  }
   if (o.max_features_per_view > 0 && static_cast<int>(rows.size()) > o.max_features_per_view) {
     // OpenCV keeps ties at the cut; keep exactly the strongest max_features_per_view.
     std::vector<int> order(rows.size());
@@ -94,11 +160,13 @@ ViewFeatures sift_features(const std::vector<DepthImage>& images, const SiftOpti
   for (const auto& rows : per_view) total += rows.size();
   ViewFeatures out;
   out.view.reserve(total);
+  out.octave.reserve(total);
   out.descriptors.resize(static_cast<Eigen::Index>(total), 128);
   Eigen::Index r = 0;
   for (std::size_t k = 0; k < per_view.size(); ++k)
     for (const DescriptorRow& row : per_view[k]) {
       out.view.push_back(static_cast<int>(k));
+      out.octave.push_back(static_cast<std::int8_t>(int(row[128]) - 1));
       std::memcpy(out.descriptors.row(r++).data(), row.data(), 128);
     }
   return out;

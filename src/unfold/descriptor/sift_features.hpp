@@ -18,6 +18,10 @@ namespace unfold::descriptor {
 struct ViewFeatures {
   std::vector<int> view;
   Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 128, Eigen::RowMajor> descriptors;
+  /// The octave of each row's keypoint in cv::SIFT's pyramid (-1 = the doubled image, 0 = the
+  /// image, k = 2^k times coarser): its scale relative to the view. Empty when unknown: to_bytes
+  /// does not store it.
+  std::vector<std::int8_t> octave;
 
   int rows() const { return static_cast<int>(view.size()); }
 };
@@ -36,6 +40,16 @@ struct SiftOptions {
   /// Descriptor cmbof-3; the choice and its cost are in the README (bench/cmbof_variants).
   double edge_threshold = 5.0;
   double sigma = 1.6;                 ///< cv::SIFT sigma (OpenCV default)
+  /// Keep the keypoints of the octave at twice the image's resolution, which cv::SIFT always
+  /// builds (its first octave is -1). false drops them, as VLFeat's default first octave (0) never
+  /// builds that octave.
+  bool upsampled_octave = true;
+  /// Dense sampling [Furuya and Ohbuchi 2009] when > 0: instead of scale-space extrema, a keypoint
+  /// every dense_step pixels (grid) on the covered pixels, of diameter dense_size pixels, each
+  /// turned to the dominant gradient direction around it (so that a feature turns with the
+  /// picture, as clock matching needs).
+  int dense_step = 0;
+  double dense_size = 32.0;  ///< keypoint diameter of dense sampling (pixels)
   int image_size = 256;               ///< depth image size used by cmbof_features (pixels)
   /// What each depth image of cmbof_features shows: every view framed on the surface's own
   /// bounding square with a 5 % border. Against the unit sphere's square (ViewFraming{}), on the

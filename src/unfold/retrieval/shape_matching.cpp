@@ -15,6 +15,14 @@ Matcher matcher_from_string(const std::string& name) {
 
 std::string to_string(Matcher matcher) { return matcher == Matcher::cmbof ? "cmbof" : "corr"; }
 
+WordWeighting word_weighting_from_string(const std::string& name) {
+  if (name == "idf") return WordWeighting::idf;
+  if (name == "none") return WordWeighting::none;
+  throw Error("--word-weights", "unknown word weighting '" + name + "' (expected idf or none)");
+}
+
+std::string to_string(WordWeighting weighting) { return weighting == WordWeighting::idf ? "idf" : "none"; }
+
 Columns matcher_columns(Matcher matcher) {
   return matcher == Matcher::cmbof ? Columns::histograms : Columns::geometry;
 }
@@ -34,26 +42,30 @@ MatchingDescriptor matching_descriptor(const ShapeRecord& record, Matcher matche
   return d;
 }
 
-double matching_distance(const MatchingDescriptor& a, const MatchingDescriptor& b, Matcher matcher) {
-  return matcher == Matcher::cmbof ? descriptor::cmbof_distance(a.histograms, b.histograms)
-                                   : correspondence_cost(a.samples, b.samples);
+double matching_distance(const MatchingDescriptor& a, const MatchingDescriptor& b, Matcher matcher,
+                         const descriptor::WordWeights& word_weights) {
+  if (matcher == Matcher::correspondence) return correspondence_cost(a.samples, b.samples);
+  return word_weights.empty() ? descriptor::cmbof_distance(a.histograms, b.histograms)
+                              : descriptor::cmbof_distance(a.histograms, b.histograms, word_weights);
 }
 
 std::vector<double> query_distances(const MatchingDescriptor& query, const std::vector<MatchingDescriptor>& models,
-                                    Matcher matcher) {
+                                    Matcher matcher, const descriptor::WordWeights& word_weights) {
   std::vector<double> d(models.size());
-  tbb::parallel_for(std::size_t(0), models.size(), [&](std::size_t j) { d[j] = matching_distance(query, models[j], matcher); });
+  tbb::parallel_for(std::size_t(0), models.size(),
+                    [&](std::size_t j) { d[j] = matching_distance(query, models[j], matcher, word_weights); });
   return d;
 }
 
 Eigen::MatrixXf distance_matrix(const std::vector<MatchingDescriptor>& shapes, Matcher matcher,
+                                const descriptor::WordWeights& word_weights,
                                 const std::function<void(std::int64_t, std::int64_t)>& progress) {
   return symmetric_pairwise_matrix(
-      static_cast<int>(shapes.size()), [&](int i, int j) { return matching_distance(shapes[i], shapes[j], matcher); },
-      progress);
+      static_cast<int>(shapes.size()),
+      [&](int i, int j) { return matching_distance(shapes[i], shapes[j], matcher, word_weights); }, progress);
 }
 
-MatchableShapes load_matchable_shapes(const ShapeDatabase& db, Matcher matcher) {
+MatchableShapes load_matchable_shapes(const ShapeDatabase& db, Matcher matcher, WordWeighting weighting) {
   MatchableShapes m;
   std::vector<ShapeRecord> records;
   for (ShapeRecord& r : db.shapes(matcher_columns(matcher))) {
@@ -69,6 +81,11 @@ MatchableShapes load_matchable_shapes(const ShapeDatabase& db, Matcher matcher) 
   m.descriptors.resize(records.size());
   tbb::parallel_for(std::size_t(0), records.size(),
                     [&](std::size_t i) { m.descriptors[i] = matching_descriptor(records[i], matcher); });
+  if (matcher == Matcher::cmbof && weighting == WordWeighting::idf && !m.descriptors.empty()) {
+    std::vector<const descriptor::ViewHistograms*> histograms;
+    for (const auto& d : m.descriptors) histograms.push_back(&d.histograms);
+    m.word_weights = descriptor::inverse_view_frequency(histograms);
+  }
   return m;
 }
 

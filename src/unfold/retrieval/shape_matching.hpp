@@ -18,6 +18,13 @@ enum class Matcher { cmbof, correspondence };
 Matcher matcher_from_string(const std::string& name);
 std::string to_string(Matcher matcher);
 
+/// How CM-BOF weighs the words of its view distance: idf = the database's inverse view
+/// frequencies (descriptor::inverse_view_frequency), none = every word 1, as Lian et al.
+enum class WordWeighting { idf, none };
+/// "idf" or "none"; throws unfold::Error otherwise.
+WordWeighting word_weighting_from_string(const std::string& name);
+std::string to_string(WordWeighting weighting);
+
 /// What a matcher needs of one shape: its CM-BOF histograms or its correspondence samples.
 struct MatchingDescriptor {
   descriptor::ViewHistograms histograms;  ///< Matcher::cmbof
@@ -31,28 +38,37 @@ Columns matcher_columns(Matcher matcher);
 /// unfold::Error(record name, ...) when the record lacks it (CM-BOF histograms not computed).
 MatchingDescriptor matching_descriptor(const ShapeRecord& record, Matcher matcher);
 
-/// Distance of one descriptor to another (CM-BOF clock-matching distance in [0, 1], or the
-/// correspondence cost).
-double matching_distance(const MatchingDescriptor& a, const MatchingDescriptor& b, Matcher matcher);
+/// Distance of one descriptor to another (CM-BOF clock-matching distance in [0, 1], with the
+/// view distance's words weighted by word_weights, or unweighted when it is empty; or the
+/// correspondence cost, which ignores word_weights).
+double matching_distance(const MatchingDescriptor& a, const MatchingDescriptor& b, Matcher matcher,
+                         const descriptor::WordWeights& word_weights);
 
 /// Distances from the query to every model, in parallel (oneTBB).
 std::vector<double> query_distances(const MatchingDescriptor& query, const std::vector<MatchingDescriptor>& models,
-                                    Matcher matcher);
+                                    Matcher matcher, const descriptor::WordWeights& word_weights);
 
 /// The N x N matrix of matching_distance(i, j), diagonal 0. CM-BOF distances are symmetric and
 /// computed once per pair; correspondence costs likewise (correspondence_cost_matrix). `progress`
 /// gets (pairs done, pairs in all).
 Eigen::MatrixXf distance_matrix(const std::vector<MatchingDescriptor>& shapes, Matcher matcher,
+                                const descriptor::WordWeights& word_weights,
                                 const std::function<void(std::int64_t, std::int64_t)>& progress = {});
 
 /// The successfully indexed shapes of a database, ready to match, in the database's order.
 struct MatchableShapes {
   std::vector<std::string> names, labels, sources;
   std::vector<MatchingDescriptor> descriptors;
+  /// CM-BOF with WordWeighting::idf: the inverse view frequencies of these shapes' histograms;
+  /// empty otherwise (unweighted). A property of the database, like its vocabulary: a query is
+  /// matched with the weights of the database it is matched against.
+  descriptor::WordWeights word_weights;
   int failed = 0;  ///< shapes recorded as failed, left out
 };
 
-/// Loads and decodes (in parallel) what `matcher` needs of every ok shape of db.
-MatchableShapes load_matchable_shapes(const ShapeDatabase& db, Matcher matcher);
+/// Loads and decodes (in parallel) what `matcher` needs of every ok shape of db, and the word
+/// weights `weighting` asks for (CM-BOF only).
+MatchableShapes load_matchable_shapes(const ShapeDatabase& db, Matcher matcher,
+                                      WordWeighting weighting = WordWeighting::idf);
 
 }  // namespace unfold::retrieval
