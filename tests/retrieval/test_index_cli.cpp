@@ -171,6 +171,14 @@ TEST(IndexCli, KilledAndResumedRunEqualsACleanRun) {
                         "precision_recall.png"})
     EXPECT_TRUE(fs::exists(c.dir / "bench" / f)) << f;
   EXPECT_EQ(fs::file_size(c.dir / "bench" / "distances.matrix"), 6u * 6u * 4u);
+  EXPECT_NE(bench.find("\"word_weights\": \"idf\""), std::string::npos) << bench;
+  // Lian et al.'s unweighted view distance ranks these shapes as well.
+  const std::string plain = run_command(cli + " -q benchmark --db " + clean.string() + " --word-weights none --out " +
+                                            (c.dir / "bench-plain").string() + " --json",
+                                        status, false);
+  ASSERT_EQ(status, 0) << plain;
+  EXPECT_NE(plain.find("\"NN\": 100.0"), std::string::npos) << plain;
+  EXPECT_NE(plain.find("\"word_weights\": \"none\""), std::string::npos) << plain;
 
   const std::string q = run_command(cli + " -q query " + c.files[1] + " --db " + clean.string() + " -k 3", status, false);
   ASSERT_EQ(status, 0) << q;
@@ -316,6 +324,11 @@ TEST(IndexCli, BadUsesFailWithOneLine) {
   EXPECT_NE(out.find("unfold: error: " + (c.dir / "none.db").string()), std::string::npos) << out;
   out = run_command(cli + " benchmark --db " + (c.dir / "none.db").string() + " --out " + (c.dir / "b").string(), status);
   EXPECT_NE(status, 0);
+  EXPECT_FALSE(fs::exists(c.dir / "b"));
+  out = run_command(cli + " benchmark --db " + db.string() + " --word-weights tfidf --out " + (c.dir / "b").string(),
+                    status);
+  EXPECT_NE(status, 0);
+  EXPECT_NE(out.find("--word-weights"), std::string::npos) << out;
   EXPECT_FALSE(fs::exists(c.dir / "b"));
   // A broken input is recorded as failed, the others are indexed.
   const fs::path broken = c.dir / "broken.off";
