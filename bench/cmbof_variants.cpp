@@ -34,6 +34,15 @@
 #include "unfold/retrieval/retrieval_metrics.hpp"
 #include "unfold/retrieval/shape_database.hpp"
 
+namespace {
+/// %g of x (cache file names).
+std::string fmt_number(double x) {
+  char s[32];
+  std::snprintf(s, sizeof s, "%g", x);
+  return s;
+}
+}  // namespace
+
 int main(int argc, char** argv) {
   CLI::App app{"CM-BOF variants on stored canonical poses"};
   std::string db_path, out_dir;
@@ -95,6 +104,10 @@ int main(int argc, char** argv) {
   app.add_option("--out", out_dir, "also write the benchmark files (as `unfold benchmark --out`) into this folder");
   CLI11_PARSE(app, argc, argv);
   sift.upsampled_octave = !no_upsampled;
+  if (trim < 0 || trim > 65) {
+    std::fprintf(stderr, "cmbof_variants: error: --trim must be 0..65\n");
+    return 2;
+  }
   if (scale_bins < 1 || (scale_bins > 1 && (spins > 1 || mirror || words_per_feature > 1))) {
     std::fprintf(stderr, "cmbof_variants: error: --scale-bins must be >= 1 and > 1 only without --spins, --mirror and "
                          "--words-per-feature\n");
@@ -124,7 +137,7 @@ int main(int argc, char** argv) {
                       int(sift.framing.fit_each_view), sift.max_features_per_view,
                       (std::string(sift.upsampled_octave ? "" : "-u0") +
                        (sift.dense_step > 0 ? "-d" + std::to_string(sift.dense_step) + "x" +
-                                                  std::to_string(int(sift.dense_size)) : "") +
+                                                  fmt_number(sift.dense_size) + "w" : "") +
                        (scale_bins > 1 ? "-oct" : "") + spin_key).c_str());
         std::filesystem::create_directories(cache_dir);
         cache_file = (std::filesystem::path(cache_dir) / key).string();

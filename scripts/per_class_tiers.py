@@ -48,7 +48,7 @@ def overall_tiers(folder):
     nn = ft = st = queries = 0
     for i in range(n):
         k = classes.count(classes[i]) - 1
-        if k == 0:
+        if k == 0 or not classes[i]:  # unlabelled shapes are never queries (nor relevant)
             continue
         ranked = [j for _, j in sorted((d[i * n + j], j) for j in range(n) if j != i)]
         relevant = [classes[j] == classes[i] for j in ranked]
@@ -82,6 +82,8 @@ def main():
     show_nn_errors = "--nn-errors" in args
     if "--merge" in args:
         at = args.index("--merge")
+        if at + 1 >= len(args) or "=" not in args[at + 1]:
+            sys.exit("per_class_tiers.py: error: --merge needs A=B[,C=D...]")
         for pair in args[at + 1].split(","):
             a, b = pair.split("=")
             MERGE[a] = b

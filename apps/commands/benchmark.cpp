@@ -60,9 +60,9 @@ void add_benchmark_command(CLI::App& app) {
     retrieval::RetrievalOptions options;
     options.min_class_size = args->min_class_size;
     const std::string curve_name = args->name.empty() ? std::filesystem::path(args->db).stem().string() : args->name;
-    const nlohmann::json extra = {{"failed_left_out", shapes.failed}, {"match", args->match}, {"db", args->db},
-                                  {"word_weights", matcher == retrieval::Matcher::cmbof ? args->word_weights : "n/a"},
-                                  {"seconds_matching", seconds}};
+    nlohmann::json extra = {{"failed_left_out", shapes.failed}, {"match", args->match}, {"db", args->db},
+                            {"seconds_matching", seconds}};
+    if (matcher == retrieval::Matcher::cmbof) extra["word_weights"] = args->word_weights;
     const auto report =
         retrieval::write_benchmark_report(args->out, D, shapes.names, shapes.labels, curve_name, extra, options);
     const nlohmann::json& metrics = report.metrics;

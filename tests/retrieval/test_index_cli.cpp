@@ -185,6 +185,12 @@ TEST(IndexCli, KilledAndResumedRunEqualsACleanRun) {
   // The query is itself in the database: its own entry comes first, at distance ~0.
   EXPECT_NE(q.find("1     0.0"), std::string::npos) << q;
   EXPECT_NE(q.find("human2.off"), std::string::npos) << q;
+  const std::string qj = run_command(cli + " -q query " + c.files[1] + " --db " + clean.string() +
+                                         " -k 1 --word-weights none --json",
+                                     status, false);
+  ASSERT_EQ(status, 0) << qj;
+  EXPECT_NE(qj.find("\"word_weights\": \"none\""), std::string::npos) << qj;
+  EXPECT_NE(qj.find("human2.off"), std::string::npos) << qj;
   fs::remove_all(c.dir);
 }
 

@@ -32,23 +32,28 @@ void check_options(const SiftOptions& o) {
   if (!(o.sigma > 0.0) || !std::isfinite(o.sigma)) throw Error(c, "sigma must be finite and > 0");
   if (o.image_size < 8 || o.image_size > 4096) throw Error(c, "image_size must be 8..4096");
   if (o.dense_step < 0) throw Error(c, "dense_step must be >= 0");
-  if (!(o.dense_size > 0.0) || !std::isfinite(o.dense_size)) throw Error(c, "dense_size must be finite and > 0");
+  if (!(o.dense_size >= 2.0 * o.sigma) || !std::isfinite(o.dense_size))
+    throw Error(c, "dense_size must be finite and >= 2 sigma (the image's own blur)");
+  if (o.max_features_per_view > 0 && (o.dense_step > 0 || !o.upsampled_octave))
+    throw Error(c, "max_features_per_view works only with SIFT's detector and its upsampled octave (cv::SIFT cuts "
+                   "before the octave filter, and dense keypoints have no response)");
 }
 
 /// Keypoints on a grid of `step` pixels over the covered pixels of gray, of diameter `size`, in
 /// cv::SIFT's conventions: the octave and layer of its pyramid whose blur matches the size (SIFT's
 /// size = 2 sigma 2^(octave + layer / layers)), and the angle of the peak of a 36-bin
-/// Gaussian-weighted gradient-orientation histogram around the point, as SIFT's detector assigns it.
+/// gradient-orientation histogram around the point with SIFT's window (Gaussian of 1.5 x the
+/// keypoint's blur size / 2, on the image blurred by size / 2); unlike SIFT's detector, without
+/// smoothing the histogram, interpolating the peak or adding keypoints for secondary peaks, so the
+/// angle is a 10-degree bin's centre.
 std::vector<cv::KeyPoint> dense_keypoints(const cv::Mat& gray, const SiftOptions& o) {
   const double t = std::log2(o.dense_size / (2.0 * o.sigma));
   int octave = static_cast<int>(std::floor(t));
-  int layer = static_cast<int>(std::lround(o.octave_layers * (t - octave)));
-  if (layer == 0) octave -= 1, layer = o.octave_layers;
-  if (octave < 0) octave = 0, layer = 1;
+  const int layer = static_cast<int>(std::lround(o.octave_layers * (t - octave)));  // 0..layers: all in the pyramid
   cv::Mat f, blurred, gx, gy;
   gray.convertTo(f, CV_32F, 1.0 / 255.0);
-  const double window_sigma = 1.5 * o.dense_size / 4.0;  // SIFT: 1.5 x the keypoint's scale (size / 2 / 2)
-  cv::GaussianBlur(f, blurred, cv::Size(), o.dense_size / 8.0);
+  const double window_sigma = 1.5 * o.dense_size / 2.0;  // cv::SIFT: 1.5 x the keypoint's blur, size / 2
+  cv::GaussianBlur(f, blurred, cv::Size(), o.dense_size / 2.0);
   cv::Sobel(blurred, gx, CV_32F, 1, 0);
   cv::Sobel(blurred, gy, CV_32F, 0, 1);
   const int radius = static_cast<int>(std::lround(3.0 * window_sigma));

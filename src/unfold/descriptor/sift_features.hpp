@@ -42,14 +42,15 @@ struct SiftOptions {
   double sigma = 1.6;                 ///< cv::SIFT sigma (OpenCV default)
   /// Keep the keypoints of the octave at twice the image's resolution, which cv::SIFT always
   /// builds (its first octave is -1). false drops them, as VLFeat's default first octave (0) never
-  /// builds that octave.
+  /// builds that octave (only with max_features_per_view 0). Experimental (bench/cmbof_variants).
   bool upsampled_octave = true;
   /// Dense sampling [Furuya and Ohbuchi 2009] when > 0: instead of scale-space extrema, a keypoint
   /// every dense_step pixels (grid) on the covered pixels, of diameter dense_size pixels, each
   /// turned to the dominant gradient direction around it (so that a feature turns with the
-  /// picture, as clock matching needs).
+  /// picture, as clock matching needs). Only with max_features_per_view 0. Experimental
+  /// (bench/cmbof_variants).
   int dense_step = 0;
-  double dense_size = 32.0;  ///< keypoint diameter of dense sampling (pixels)
+  double dense_size = 32.0;  ///< keypoint diameter of dense sampling (pixels), >= 2 sigma
   int image_size = 256;               ///< depth image size used by cmbof_features (pixels)
   /// What each depth image of cmbof_features shows: every view framed on the surface's own
   /// bounding square with a 5 % border. Against the unit sphere's square (ViewFraming{}), on the
