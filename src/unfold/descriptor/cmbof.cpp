@@ -190,21 +190,31 @@ ViewHistograms cmbof_descriptor(const Eigen::MatrixXd& V, const Eigen::MatrixXi&
   return cmbof_histograms(cmbof_features(V, F, options), vocabulary);
 }
 
-double cmbof_view_distance(const ViewHistograms& a, int view_a, const ViewHistograms& b, int view_b) {
+namespace {
+
+/// What every distance needs of its two histogram sets: both built, on one vocabulary.
+void check_comparable(const ViewHistograms& a, const ViewHistograms& b) {
   if (a.views() != kCmbofViews || b.views() != kCmbofViews) throw Error(kDistContext, "histograms are not built");
   if (a.vocabulary_size() != b.vocabulary_size())
     throw Error(kDistContext, "vocabulary sizes differ (" + std::to_string(a.vocabulary_size()) + " and " +
                                   std::to_string(b.vocabulary_size()) + ")");
+}
+
+void check_views(int view_a, int view_b) {
   if (view_a < 0 || view_a >= kCmbofViews || view_b < 0 || view_b >= kCmbofViews)
     throw Error(kDistContext, "view index outside 0..65");
+}
+
+}  // namespace
+
+double cmbof_view_distance(const ViewHistograms& a, int view_a, const ViewHistograms& b, int view_b) {
+  check_comparable(a, b);
+  check_views(view_a, view_b);
   return CmbofKernel::view_distance(a, view_a, b, view_b);
 }
 
 CmbofMatch cmbof_match(const ViewHistograms& a, const ViewHistograms& b) {
-  if (a.views() != kCmbofViews || b.views() != kCmbofViews) throw Error(kDistContext, "histograms are not built");
-  if (a.vocabulary_size() != b.vocabulary_size())
-    throw Error(kDistContext, "vocabulary sizes differ (" + std::to_string(a.vocabulary_size()) + " and " +
-                                  std::to_string(b.vocabulary_size()) + ")");
+  check_comparable(a, b);
   return CmbofKernel::match(a, b);
 }
 
@@ -213,10 +223,7 @@ double cmbof_distance(const ViewHistograms& a, const ViewHistograms& b) { return
 namespace {
 
 void check_pair(const ViewHistograms& a, const ViewHistograms& b, const WordWeights& g) {
-  if (a.views() != kCmbofViews || b.views() != kCmbofViews) throw Error(kDistContext, "histograms are not built");
-  if (a.vocabulary_size() != b.vocabulary_size())
-    throw Error(kDistContext, "vocabulary sizes differ (" + std::to_string(a.vocabulary_size()) + " and " +
-                                  std::to_string(b.vocabulary_size()) + ")");
+  check_comparable(a, b);
   if (static_cast<int>(g.size()) != a.vocabulary_size())
     throw Error(kDistContext, std::to_string(g.size()) + " word weights for a vocabulary of " +
                                   std::to_string(a.vocabulary_size()) + " words");
@@ -271,8 +278,7 @@ WordWeights inverse_view_frequency(const std::vector<const ViewHistograms*>& sha
 double cmbof_view_distance(const ViewHistograms& a, int view_a, const ViewHistograms& b, int view_b,
                            const WordWeights& word_weights) {
   check_pair(a, b, word_weights);
-  if (view_a < 0 || view_a >= kCmbofViews || view_b < 0 || view_b >= kCmbofViews)
-    throw Error(kDistContext, "view index outside 0..65");
+  check_views(view_a, view_b);
   return weighted_view_distance(a, view_a, weighted_mass(a, view_a, word_weights), b, view_b,
                                 weighted_mass(b, view_b, word_weights), word_weights);
 }
