@@ -69,6 +69,17 @@ void add_repair_flags(CLI::App& cmd, bool& repair_topology, tet::TetrahedralizeO
       ->excludes(repair);
 }
 
+void add_shared_neighbour_options(CLI::App& cmd, retrieval::SharedNeighbourOptions& options) {
+  cmd.add_option("--shared-neighbours", options.neighbours,
+                 "re-rank by shared nearest neighbours: a model's distance shrinks by up to --shared-weight when it "
+                 "is among the query's K nearest database shapes and shares them (0 = off, the paper's ranking)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cmd.add_option("--shared-weight", options.weight, "how far a full shared-neighbour vote shrinks a distance, in [0, 1)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.999999));
+}
+
 void write_json(const std::string& path, const nlohmann::json& doc) {
   io::write_file_atomic(path, doc.dump(2) + "\n");
 }

@@ -9,6 +9,7 @@
 #include <tbb/global_control.h>
 
 #include "unfold/common/error.hpp"
+#include "unfold/retrieval/shared_neighbours.hpp"
 #include "unfold/solve/solve_options.hpp"
 #include "unfold/tet/tetrahedralize.hpp"
 
@@ -60,6 +61,10 @@ void check_input_surface(const std::string& path, const Eigen::MatrixXd& V, cons
 /// --repair (sets repair_topology, see check_input_surface) and --no-repair (tet.repair = false:
 /// fail on self-intersections instead of moving the few folded vertices apart).
 void add_repair_flags(CLI::App& cmd, bool& repair_topology, tet::TetrahedralizeOptions& tet);
+
+/// --shared-neighbours K (0 = off) and --shared-weight W of `benchmark` and `query`: the
+/// shared-nearest-neighbour re-ranking of retrieval/shared_neighbours.hpp.
+void add_shared_neighbour_options(CLI::App& cmd, retrieval::SharedNeighbourOptions& options);
 
 /// Runs f(); an unfold::Error from a stage that does not know the file (tetrahedralization, a
 /// solver) is rethrown as "PATH: message", so every error line names the input.

@@ -7,6 +7,7 @@
 #include "cli_common.hpp"
 #include "unfold/retrieval/benchmark_report.hpp"
 #include "unfold/retrieval/shape_matching.hpp"
+#include "unfold/retrieval/shared_neighbours.hpp"
 
 namespace unfold::cli {
 
@@ -15,6 +16,7 @@ void add_benchmark_command(CLI::App& app) {
   struct Args {
     std::string db, match = "cmbof", word_weights = "idf", out, name;
     int min_class_size = 2;
+    retrieval::SharedNeighbourOptions shared{0, 0.5};  // k = 0: off
     bool json = false;
   };
   auto args = std::make_shared<Args>();
@@ -30,6 +32,7 @@ void add_benchmark_command(CLI::App& app) {
   cmd->add_option("--out", args->out, "output folder: distances.matrix, models.tsv, metrics.json, ranks.tsv, "
                                       "precision_recall.csv, precision_recall.png")
       ->required();
+  add_shared_neighbour_options(*cmd, args->shared);
   cmd->add_option("--name", args->name, "curve name in the plot (default: the database file name)");
   cmd->add_option("--min-class-size", args->min_class_size, "classes with fewer models are not used as queries")
       ->capture_default_str()
@@ -48,14 +51,17 @@ void add_benchmark_command(CLI::App& app) {
     for (const auto& l : shapes.labels) unlabelled += l.empty();
     if (unlabelled == n) throw Error(args->db, "no shape has a class label (index with --labels)");
     if (unlabelled > 0) warn(fmt::format("{}: {} shapes have no class label (never relevant, not queries)", args->db, unlabelled));
+    const bool rerank = args->shared.neighbours > 0;
+    if (rerank) retrieval::check_options(args->shared);
     const auto start = std::chrono::steady_clock::now();
     bool progress_open = false;
-    const Eigen::MatrixXf D = retrieval::distance_matrix(shapes.descriptors, matcher, shapes.word_weights, [&](std::int64_t done, std::int64_t total) {
+    Eigen::MatrixXf D = retrieval::distance_matrix(shapes.descriptors, matcher, shapes.word_weights, [&](std::int64_t done, std::int64_t total) {
       if (!show_progress()) return;
       std::fprintf(stderr, "\rmatching: %lld/%lld pairs", static_cast<long long>(done), static_cast<long long>(total));
       progress_open = true;
     });
     if (progress_open) std::fprintf(stderr, "\n");
+    if (rerank) D = retrieval::shared_neighbour_matrix(D, args->shared);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     retrieval::RetrievalOptions options;
     options.min_class_size = args->min_class_size;
@@ -63,6 +69,7 @@ void add_benchmark_command(CLI::App& app) {
     nlohmann::json extra = {{"failed_left_out", shapes.failed}, {"match", args->match}, {"db", args->db},
                             {"seconds_matching", seconds}};
     if (matcher == retrieval::Matcher::cmbof) extra["word_weights"] = args->word_weights;
+    if (rerank) extra["shared_neighbours"] = {{"k", args->shared.neighbours}, {"weight", args->shared.weight}};
     const auto report =
         retrieval::write_benchmark_report(args->out, D, shapes.names, shapes.labels, curve_name, extra, options);
     const nlohmann::json& metrics = report.metrics;

@@ -22,6 +22,7 @@
 #include "pose_settings.hpp"
 #include "unfold/descriptor/sift_features.hpp"
 #include "unfold/io/mesh_io.hpp"
+#include "unfold/retrieval/database_neighbours.hpp"
 #include "unfold/retrieval/database_vocabulary.hpp"
 #include "unfold/retrieval/shape_database.hpp"
 #include "unfold/retrieval/shape_labels.hpp"
@@ -130,6 +131,23 @@ void print_vocabulary_update(const retrieval::VocabularyUpdate& u, int words) {
                      u.histograms, u.seconds));
   else
     info(fmt::format("vocabulary: unchanged, {} new histograms in {:.1f} s", u.histograms, u.seconds));
+}
+
+/// The stored CM-BOF neighbour lists brought in step with the histograms (after the vocabulary),
+/// with a progress line on a terminal; their JSON report entry.
+nlohmann::json update_neighbour_lists_with_progress(retrieval::ShapeDatabase& db) {
+  bool progress_open = false;
+  const auto u = retrieval::update_neighbour_lists(db, [&](std::int64_t done, std::int64_t total) {
+    if (!show_progress()) return;
+    std::fprintf(stderr, "\rneighbour lists: %lld/%lld pairs", static_cast<long long>(done), static_cast<long long>(total));
+    progress_open = true;
+  });
+  if (progress_open) std::fprintf(stderr, "\n");
+  if (u.computed)
+    info(fmt::format("neighbour lists: {} shapes matched pairwise in {:.1f} s", u.shapes, u.seconds));
+  else
+    info("neighbour lists: unchanged");
+  return {{"computed", u.computed}, {"shapes", u.shapes}, {"seconds", u.seconds}};
 }
 
 }  // namespace
@@ -350,6 +368,7 @@ void add_index_command(CLI::App& app) {
       print_vocabulary_update(u, args->vocabulary.words);
       report["vocabulary"] = {{"trained", u.trained}, {"shapes", u.shapes}, {"words", args->vocabulary.words},
                               {"histograms", u.histograms}, {"seconds", u.seconds}};
+      report["neighbour_lists"] = update_neighbour_lists_with_progress(db);
     }
     report["seconds"] = {{"shapes", shape_seconds}, {"total", seconds_since(start)}};
     if (!args->report.empty()) write_json(args->report, report);
@@ -410,6 +429,7 @@ void add_index_command(CLI::App& app) {
     }
     const auto u = retrieval::update_vocabulary(db, margs->vocabulary);
     print_vocabulary_update(u, margs->vocabulary.words);
+    update_neighbour_lists_with_progress(db);
     if (!global_options().quiet) std::fprintf(stderr, "%zu shapes in %s\n", db.size(), margs->db.c_str());
   });
 }

@@ -11,6 +11,7 @@
 #include "unfold/descriptor/sift_features.hpp"
 #include "unfold/io/mesh_io.hpp"
 #include "unfold/retrieval/correspondence_cost.hpp"
+#include "unfold/retrieval/database_neighbours.hpp"
 #include "unfold/retrieval/database_vocabulary.hpp"
 #include "unfold/retrieval/shape_matching.hpp"
 
@@ -24,6 +25,7 @@ void add_query_command(CLI::App& app) {
   struct Args {
     std::string input, db, match = "cmbof", word_weights = "idf", report;
     int k = 10;
+    retrieval::SharedNeighbourOptions shared{0, 0.5};  // k = 0: off
     bool json = false;
   };
   auto args = std::make_shared<Args>();
@@ -37,6 +39,7 @@ void add_query_command(CLI::App& app) {
                   "none (every word 1, as Lian et al. 2010)")
       ->capture_default_str()
       ->check(CLI::IsMember({"idf", "none"}));
+  add_shared_neighbour_options(*cmd, args->shared);
   cmd->add_option("-k", args->k, "how many shapes to list (0 = all)")->capture_default_str()->check(CLI::NonNegativeNumber);
   cmd->add_flag("--json", args->json, "print the ranking as JSON instead of a table");
   cmd->add_option("--report", args->report, "also write the JSON to this file");
@@ -44,6 +47,8 @@ void add_query_command(CLI::App& app) {
     const auto start = Clock::now();
     const auto limit = apply_thread_limit();
     const retrieval::Matcher matcher = retrieval::matcher_from_string(args->match);
+    const bool rerank = args->shared.neighbours > 0;
+    if (rerank) retrieval::check_options(args->shared);
     const auto db = retrieval::ShapeDatabase::open(args->db, retrieval::ShapeDatabase::Mode::read_only);
     IndexSettings settings = stored_index_settings(db);
     descriptor::VisualVocabulary vocabulary;
@@ -69,11 +74,32 @@ void add_query_command(CLI::App& app) {
       else
         query.samples = retrieval::correspondence_samples(pose.V, mesh.F);
     });
-    const std::vector<double> d = retrieval::query_distances(query, models.descriptors, matcher, models.word_weights);
+    const std::vector<double> matched = retrieval::query_distances(query, models.descriptors, matcher, models.word_weights);
+    const double match_seconds = seconds_since(match_start);
+
+    // The re-ranking needs every database shape's own nearest neighbours: stored by `unfold index`
+    // for CM-BOF with the idf weights; otherwise (or stale, or too few) the database's distance
+    // matrix is computed here.
+    double neighbour_seconds = 0;
+    std::vector<double> d = matched;
+    if (rerank) {
+      const auto neighbour_start = Clock::now();
+      auto lists = retrieval::stored_neighbour_lists(db, models);
+      const std::size_t needed = std::min<std::size_t>(args->shared.neighbours, models.names.size() - 1);
+      if (lists && !lists->empty() && lists->front().size() < needed) lists.reset();
+      if (!lists) {
+        info(fmt::format("{}: no stored neighbour lists for this matcher and word weighting (or too short); "
+                         "matching its {} shapes pairwise",
+                         args->db, models.names.size()));
+        lists = retrieval::nearest_neighbour_lists(
+            retrieval::distance_matrix(models.descriptors, matcher, models.word_weights), args->shared.neighbours + 1);
+      }
+      d = retrieval::shared_neighbour_distances(matched, *lists, args->shared);
+      neighbour_seconds = seconds_since(neighbour_start);
+    }
     std::vector<int> order(d.size());
     std::iota(order.begin(), order.end(), 0);
     std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return d[a] < d[b]; });
-    const double match_seconds = seconds_since(match_start);
 
     const std::size_t shown = args->k == 0 ? order.size() : std::min<std::size_t>(args->k, order.size());
     nlohmann::json j;
@@ -81,16 +107,19 @@ void add_query_command(CLI::App& app) {
     j["db"] = args->db;
     j["match"] = args->match;
     if (matcher == retrieval::Matcher::cmbof) j["word_weights"] = args->word_weights;
+    if (rerank) j["shared_neighbours"] = {{"k", args->shared.neighbours}, {"weight", args->shared.weight}};
     j["models"] = models.names.size();
     j["results"] = nlohmann::json::array();
     for (std::size_t r = 0; r < shown; ++r) {
       const int i = order[r];
       j["results"].push_back(
           {{"rank", r + 1}, {"name", models.names[i]}, {"class", models.labels[i]}, {"distance", d[i]}, {"source", models.sources[i]}});
+      if (rerank) j["results"].back()["matching_distance"] = matched[i];
     }
     j["seconds"] = {{"load_database", load_seconds},
                     {"pose", pose_seconds},
                     {"match", match_seconds},
+                    {"shared_neighbours", neighbour_seconds},
                     {"total", seconds_since(start)}};
     if (!args->report.empty()) write_json(args->report, j);
     if (args->json) {
@@ -101,9 +130,13 @@ void add_query_command(CLI::App& app) {
         std::printf("%-5d %-12.6f %-28s %s\n", row["rank"].get<int>(), row["distance"].get<double>(),
                     row["name"].get<std::string>().c_str(), row["class"].get<std::string>().c_str());
     }
-    if (!global_options().quiet)
-      std::fprintf(stderr, "query: pose %.2f s, matching %zu shapes %.3f s (database load %.3f s), total %.2f s\n",
-                   pose_seconds, models.names.size(), match_seconds, load_seconds, seconds_since(start));
+    if (!global_options().quiet) {
+      const std::string neighbours =
+          rerank ? fmt::format(", shared-neighbour re-ranking {:.3f} s", neighbour_seconds) : std::string();
+      std::fprintf(stderr, "query: pose %.2f s, matching %zu shapes %.3f s (database load %.3f s)%s, total %.2f s\n",
+                   pose_seconds, models.names.size(), match_seconds, load_seconds, neighbours.c_str(),
+                   seconds_since(start));
+    }
   });
 }
 

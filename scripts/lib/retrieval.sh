@@ -1,10 +1,19 @@
 # Sourced by the retrieval scripts.
 
-# bench_folder MATCH WEIGHTS: the suffix of a benchmark's output folder: the matcher, and
+# bench_folder MATCH WEIGHTS [K]: the suffix of a benchmark's output folder: the matcher,
 # "-unweighted" for CM-BOF with --word-weights none (the view distance of Lian et al.; the default
-# weighs words by the database's inverse view frequency).
+# weighs words by the database's inverse view frequency), and "-snnK" when the ranking is re-ranked
+# by K shared nearest neighbours (`unfold benchmark --shared-neighbours K`; K empty or 0: not).
 bench_folder() {
-  if [ "$1" = cmbof ] && [ "$2" = none ]; then echo "$1-unweighted"; else echo "$1"; fi
+  local f=$1
+  [ "$1" = cmbof ] && [ "$2" = none ] && f=$f-unweighted
+  [ -n "${3:-}" ] && [ "${3:-}" != 0 ] && f=$f-snn$3
+  echo "$f"
+}
+
+# shared_row_suffix K: what a table row's method name gets when re-ranked by K shared neighbours.
+shared_row_suffix() {
+  if [ -n "${1:-}" ] && [ "$1" != 0 ]; then echo " + SNN $1"; fi
 }
 
 # recorded_unfold_options CHARGE: the `unfold index` options of our method with which the README's

@@ -18,6 +18,7 @@
 #include "unfold/energy/unfolding_problem.hpp"
 #include "unfold/example/articulated_shape.hpp"
 #include "unfold/io/mesh_io.hpp"
+#include "unfold/retrieval/database_neighbours.hpp"
 #include "unfold/retrieval/database_vocabulary.hpp"
 #include "unfold/retrieval/shape_database.hpp"
 
@@ -99,6 +100,8 @@ void expect_same_content(const fs::path& a_path, const fs::path& b_path) {
     EXPECT_EQ(ra[i].histograms, rb[i].histograms);
   }
   EXPECT_EQ(a.meta(unfold::retrieval::kVocabularyMetaKey), b.meta(unfold::retrieval::kVocabularyMetaKey));
+  EXPECT_TRUE(a.meta(unfold::retrieval::kNeighbourListsMetaKey));
+  EXPECT_EQ(a.meta(unfold::retrieval::kNeighbourListsMetaKey), b.meta(unfold::retrieval::kNeighbourListsMetaKey));
   EXPECT_EQ(a.integrity_check(), "ok");
   EXPECT_EQ(b.integrity_check(), "ok");
 }
@@ -179,6 +182,14 @@ TEST(IndexCli, KilledAndResumedRunEqualsACleanRun) {
   ASSERT_EQ(status, 0) << plain;
   EXPECT_NE(plain.find("\"NN\": 100.0"), std::string::npos) << plain;
   EXPECT_NE(plain.find("\"word_weights\": \"none\""), std::string::npos) << plain;
+  // Shared-neighbour re-ranking (k = 1 among 6 shapes of 2 classes) keeps the nearest neighbours
+  // and records itself.
+  const std::string shared = run_command(cli + " -q benchmark --db " + clean.string() + " --shared-neighbours 1 --out " +
+                                             (c.dir / "bench-shared").string() + " --json",
+                                         status, false);
+  ASSERT_EQ(status, 0) << shared;
+  EXPECT_NE(shared.find("\"NN\": 100.0"), std::string::npos) << shared;
+  EXPECT_NE(shared.find("\"shared_neighbours\""), std::string::npos) << shared;
 
   const std::string q = run_command(cli + " -q query " + c.files[1] + " --db " + clean.string() + " -k 3", status, false);
   ASSERT_EQ(status, 0) << q;
@@ -191,6 +202,37 @@ TEST(IndexCli, KilledAndResumedRunEqualsACleanRun) {
   ASSERT_EQ(status, 0) << qj;
   EXPECT_NE(qj.find("\"word_weights\": \"none\""), std::string::npos) << qj;
   EXPECT_NE(qj.find("human2.off"), std::string::npos) << qj;
+  // Re-ranked: the query's own entry still first (its distance ~0 only shrinks), the matching distance
+  // reported beside the re-ranked one.
+  const std::string qs = run_command(cli + " -q query " + c.files[1] + " --db " + clean.string() +
+                                         " -k 2 --shared-neighbours 2 --json",
+                                     status, false);
+  ASSERT_EQ(status, 0) << qs;
+  const nlohmann::json js = nlohmann::json::parse(qs);
+  ASSERT_EQ(js["results"].size(), 2u) << qs;
+  EXPECT_EQ(js["results"][0]["name"], "human2.off") << qs;
+  EXPECT_LT(js["results"][0]["distance"].get<double>(), 1e-6) << qs;
+  EXPECT_LE(js["results"][1]["distance"].get<double>(), js["results"][1]["matching_distance"].get<double>()) << qs;
+  EXPECT_EQ(js["shared_neighbours"]["k"], 2) << qs;
+  // The lists stored by `unfold index` give the ranking that matching the database pairwise gives.
+  const fs::path unlisted = c.dir / "unlisted.db";
+  fs::copy_file(clean, unlisted);
+  ShapeDatabase::open(unlisted, ShapeDatabase::Mode::read_write_create)
+      .set_meta(unfold::retrieval::kNeighbourListsMetaKey, "{}");
+  const std::string qu = run_command(cli + " query " + c.files[1] + " --db " + unlisted.string() +
+                                         " -k 0 --shared-neighbours 2 --json",
+                                     status, false);
+  ASSERT_EQ(status, 0) << qu;
+  const std::string qa = run_command(cli + " -q query " + c.files[1] + " --db " + clean.string() +
+                                         " -k 0 --shared-neighbours 2 --json",
+                                     status, false);
+  ASSERT_EQ(status, 0) << qa;
+  const nlohmann::json ju = nlohmann::json::parse(qu), ja = nlohmann::json::parse(qa);
+  ASSERT_EQ(ju["results"].size(), 6u);
+  for (std::size_t r = 0; r < 6; ++r) {
+    EXPECT_EQ(ju["results"][r]["name"], ja["results"][r]["name"]) << r;
+    EXPECT_DOUBLE_EQ(ju["results"][r]["distance"].get<double>(), ja["results"][r]["distance"].get<double>()) << r;
+  }
   fs::remove_all(c.dir);
 }
 
@@ -335,6 +377,12 @@ TEST(IndexCli, BadUsesFailWithOneLine) {
                     status);
   EXPECT_NE(status, 0);
   EXPECT_NE(out.find("--word-weights"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(c.dir / "b"));
+  out = run_command(cli + " benchmark --db " + db.string() + " --shared-neighbours 2 --shared-weight 1 --out " +
+                        (c.dir / "b").string(),
+                    status);
+  EXPECT_NE(status, 0);
+  EXPECT_NE(out.find("--shared-weight"), std::string::npos) << out;
   EXPECT_FALSE(fs::exists(c.dir / "b"));
   // A broken input is recorded as failed, the others are indexed.
   const fs::path broken = c.dir / "broken.off";

@@ -2,6 +2,9 @@
 
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
+#include <numeric>
+
 #include "unfold/common/error.hpp"
 #include "unfold/retrieval/pairwise_matrix.hpp"
 
@@ -85,6 +88,15 @@ MatchableShapes load_matchable_shapes(const ShapeDatabase& db, Matcher matcher, 
     std::vector<const descriptor::ViewHistograms*> histograms;
     for (const auto& d : m.descriptors) histograms.push_back(&d.histograms);
     m.word_weights = descriptor::inverse_view_frequency(histograms);
+  }
+  if (matcher == Matcher::cmbof) {
+    std::vector<std::size_t> by_name(records.size());
+    std::iota(by_name.begin(), by_name.end(), std::size_t(0));
+    std::sort(by_name.begin(), by_name.end(), [&](std::size_t a, std::size_t b) { return records[a].name < records[b].name; });
+    std::string hashed = "cmbof " + to_string(weighting) + "\n";
+    for (const std::size_t i : by_name)
+      hashed += records[i].name + " " + sha256_hex(records[i].histograms) + "\n";
+    m.fingerprint = sha256_hex(hashed);
   }
   return m;
 }

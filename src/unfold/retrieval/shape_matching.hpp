@@ -63,6 +63,10 @@ struct MatchableShapes {
   /// empty otherwise (unweighted). A property of the database, like its vocabulary: a query is
   /// matched with the weights of the database it is matched against.
   descriptor::WordWeights word_weights;
+  /// CM-BOF: a hash of the word weighting and of every shape's name and stored histograms, in name
+  /// order, so it does not depend on the database's row order: equal fingerprints mean equal
+  /// distances between the same shapes. Empty for the correspondence cost.
+  std::string fingerprint;
   int failed = 0;  ///< shapes recorded as failed, left out
 };
 

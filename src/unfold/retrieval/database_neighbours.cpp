@@ -1,0 +1,54 @@
+#include "unfold/retrieval/database_neighbours.hpp"
+
+#include <chrono>
+#include <nlohmann/json.hpp>
+#include <unordered_map>
+
+#include "unfold/common/error.hpp"
+#include "unfold/retrieval/shared_neighbours.hpp"
+
+namespace unfold::retrieval {
+
+NeighbourListsUpdate update_neighbour_lists(ShapeDatabase& db,
+                                            const std::function<void(std::int64_t, std::int64_t)>& progress) {
+  const auto start = std::chrono::steady_clock::now();
+  const MatchableShapes shapes = load_matchable_shapes(db, Matcher::cmbof, WordWeighting::idf);
+  NeighbourListsUpdate update;
+  update.shapes = static_cast<int>(shapes.names.size());
+  if (stored_neighbour_lists(db, shapes)) return update;
+  const Eigen::MatrixXf D = distance_matrix(shapes.descriptors, Matcher::cmbof, shapes.word_weights, progress);
+  const auto lists = nearest_neighbour_lists(D, kStoredNeighbours);
+  nlohmann::json by_name = nlohmann::json::object();
+  for (std::size_t i = 0; i < lists.size(); ++i) {
+    nlohmann::json names = nlohmann::json::array();
+    for (const int j : lists[i]) names.push_back(shapes.names[j]);
+    by_name[shapes.names[i]] = std::move(names);
+  }
+  db.set_meta(kNeighbourListsMetaKey, nlohmann::json{{"fingerprint", shapes.fingerprint}, {"lists", by_name}}.dump());
+  update.computed = true;
+  update.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return update;
+}
+
+std::optional<std::vector<std::vector<int>>> stored_neighbour_lists(const ShapeDatabase& db,
+                                                                   const MatchableShapes& shapes) {
+  if (shapes.fingerprint.empty()) return std::nullopt;
+  const auto stored = db.meta(kNeighbourListsMetaKey);
+  if (!stored) return std::nullopt;
+  const nlohmann::json j = nlohmann::json::parse(*stored, nullptr, false);
+  if (j.is_discarded() || !j.contains("fingerprint") || j["fingerprint"] != shapes.fingerprint || !j.contains("lists"))
+    return std::nullopt;
+  std::unordered_map<std::string, int> index;
+  for (std::size_t i = 0; i < shapes.names.size(); ++i) index[shapes.names[i]] = static_cast<int>(i);
+  std::vector<std::vector<int>> lists(shapes.names.size());
+  try {
+    for (std::size_t i = 0; i < shapes.names.size(); ++i)
+      for (const auto& name : j["lists"].at(shapes.names[i])) lists[i].push_back(index.at(name.get<std::string>()));
+  } catch (const std::exception&) {
+    // Same fingerprint but unreadable lists: written by something else; not ours to trust.
+    throw Error(db.path().string(), std::string("malformed ") + kNeighbourListsMetaKey + " (run `unfold index` again)");
+  }
+  return lists;
+}
+
+}  // namespace unfold::retrieval
