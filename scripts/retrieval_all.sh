@@ -11,6 +11,8 @@
 #                                [--charge defaults] (our method with today's defaults: *-unfold-defaults.db)
 #                                [--word-weights none] (CM-BOF's view distance of Lian et al.; the default,
 #                                 idf, weighs words by the database's inverse view frequency)
+#                                [--shared-neighbours K] (rankings re-ranked by K shared nearest neighbours,
+#                                 into build/retrieval/all-DB-MATCH-snnK; the paper ranks by the matcher alone)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/lib/retrieval.sh
@@ -20,6 +22,7 @@ matchers="corr cmbof"
 retry=()
 charge=linear
 weights=idf
+shared=0
 while [ $# -gt 0 ]; do
   case $1 in
     --jobs) jobs=$2; shift 2 ;;
@@ -28,7 +31,8 @@ while [ $# -gt 0 ]; do
     --retry-failed) retry=(--retry-failed); shift ;;
     --charge) charge=$2; shift 2 ;;
     --word-weights) weights=$2; shift 2 ;;
-    *) echo "usage: $0 [--jobs N] [--methods LIST] [--matchers LIST] [--retry-failed] [--charge log|defaults] [--word-weights idf|none]" >&2; exit 2 ;;
+    --shared-neighbours) shared=$2; shift 2 ;;
+    *) echo "usage: $0 [--jobs N] [--methods LIST] [--matchers LIST] [--retry-failed] [--charge log|defaults] [--word-weights idf|none] [--shared-neighbours K]" >&2; exit 2 ;;
   esac
 done
 check_unfold_charge "$0" "$charge"
@@ -61,8 +65,8 @@ for m in $methods; do
   rm -f "$out/all-$s.db" "$out/all-$s.db-wal" "$out/all-$s.db-shm"
   "$bin" merge -q "$out/watertight-$s.db" "$out/mcgill-$s.db" "$out/scape-$s.db" --db "$out/all-$s.db"
   for x in $matchers; do
-    "$bin" benchmark -q --db "$out/all-$s.db" --match "$x" --word-weights "$weights" \
-      --out "$out/all-$s-$(bench_folder "$x" "$weights")" --name "$m" --json > /dev/null
+    "$bin" benchmark -q --db "$out/all-$s.db" --match "$x" --word-weights "$weights" --shared-neighbours "$shared" \
+      --out "$out/all-$s-$(bench_folder "$x" "$weights" "$shared")" --name "$m" --json > /dev/null
   done
 done
 
@@ -77,14 +81,14 @@ name() { case $1 in unfold) unfold_row_name "$charge" ;; lsmds) echo "Least-squa
 for x in $matchers; do
   [ "$x" = corr ] && t="Table II (506 models, correspondence cost Eq. 10)" || t="Table III (506 models, CM-BOF)"
   echo "$t: ours vs paper"
-  printf '| %-18s | %6s | %6s | %6s | %6s | %6s | %6s | %8s | %8s | %8s |\n' method models NN 1-tier 2-tier E DCG "paper NN" "paper 1t" "paper 2t"
-  printf '|%s|\n' "--------------------|--------|--------|--------|--------|--------|--------|----------|----------|----------"
+  printf '| %-26s | %6s | %6s | %6s | %6s | %6s | %6s | %8s | %8s | %8s |\n' method models NN 1-tier 2-tier E DCG "paper NN" "paper 1t" "paper 2t"
+  printf '|%s|\n' "----------------------------|--------|--------|--------|--------|--------|--------|----------|----------|----------"
   for m in $methods; do
     read -r pnn pft pst <<< "$(paper "$m" "$x")"
-    python3 - "$out/all-$(stem "$m")-$(bench_folder "$x" "$weights")/metrics.json" "$(name "$m")" "$pnn" "$pft" "$pst" <<'PY'
+    python3 - "$out/all-$(stem "$m")-$(bench_folder "$x" "$weights" "$shared")/metrics.json" "$(name "$m")$(shared_row_suffix "$shared")" "$pnn" "$pft" "$pst" <<'PY'
 import json, sys
 m = json.load(open(sys.argv[1]))
-print("| %-18s | %6d | %6.1f | %6.1f | %6.1f | %6.1f | %6.1f | %8s | %8s | %8s |" % (
+print("| %-26s | %6d | %6.1f | %6.1f | %6.1f | %6.1f | %6.1f | %8s | %8s | %8s |" % (
     sys.argv[2], m["models"], m["NN"], m["FT"], m["ST"], m["E"], m["DCG"], sys.argv[3], sys.argv[4], sys.argv[5]))
 PY
   done
