@@ -70,14 +70,27 @@ void add_repair_flags(CLI::App& cmd, bool& repair_topology, tet::TetrahedralizeO
 }
 
 void add_shared_neighbour_options(CLI::App& cmd, retrieval::SharedNeighbourOptions& options) {
-  cmd.add_option("--shared-neighbours", options.neighbours,
-                 "re-rank by shared nearest neighbours: a model's distance shrinks by up to --shared-weight when it "
-                 "is among the query's K nearest database shapes and shares them (0 = off, the paper's ranking)")
+  auto* k = cmd.add_option("--shared-neighbours", options.neighbours,
+                           "re-rank by shared nearest neighbours: a model's distance shrinks by up to --shared-weight "
+                           "when it is among the query's K nearest database shapes and shares them (0 = off, the "
+                           "paper's ranking; a query uses the lists `unfold index` stored for CM-BOF with idf weights "
+                           "up to K = 32, else it matches the database pairwise)")
+                ->capture_default_str()
+                ->check(CLI::Range(0, 1000000));
+  const CLI::Validator half_open(
+      [](std::string& s) -> std::string {
+        double w = -1;
+        try {
+          w = std::stod(s);
+        } catch (const std::exception&) {
+        }
+        return w >= 0 && w < 1 ? std::string() : "must be in [0, 1), got " + s;
+      },
+      "in [0, 1)");
+  cmd.add_option("--shared-weight", options.weight, "how far a full shared-neighbour vote shrinks a distance")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
-  cmd.add_option("--shared-weight", options.weight, "how far a full shared-neighbour vote shrinks a distance, in [0, 1)")
-      ->capture_default_str()
-      ->check(CLI::Range(0.0, 0.999999));
+      ->check(half_open)
+      ->needs(k);
 }
 
 void write_json(const std::string& path, const nlohmann::json& doc) {

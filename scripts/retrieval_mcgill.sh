@@ -40,6 +40,9 @@ while [ $# -gt 0 ]; do
 done
 source scripts/lib/retrieval.sh
 check_unfold_charge "$0" "$charge"
+if [ -n "$alpha" ] && [ "$charge" = log ]; then
+  echo "$0: --alpha with --charge log: that charge's recorded options fix alpha (scripts/lib/retrieval.sh)" >&2; exit 2
+fi
 mcgill_setup
 # db: the database stem of a method (our method with the log charge or a region charge has its own).
 db() {
@@ -74,7 +77,7 @@ paper() {  # NN 1-tier 2-tier of Table IV (CM-BOF only: the paper has no McGill 
     unfold) echo "99.7 92.1 98.6" ;; lsmds) echo "98.1 80.9 86.9" ;; cmds) echo "95.2 75.1 80.9" ;; *) echo "- - -" ;;
   esac
 }
-name() { case $1 in unfold) if [ -n "$alpha" ]; then echo "Ours (alpha $alpha)"; elif [ "$region" != 0 ]; then echo "Ours ($charge, region $region)"; else unfold_row_name "$charge"; fi ;; lsmds) echo "Least-squares MDS" ;; input) echo "Input pose (none)" ;; cmds) echo "Classical MDS" ;; hks) echo "HKS BoF (no pose)" ;; *) echo "$1" ;; esac; }
+name() { case $1 in unfold) if [ -n "$alpha" ]; then echo "Ours ($charge, alpha $alpha)"; elif [ "$region" != 0 ]; then echo "Ours ($charge, region $region)"; else unfold_row_name "$charge"; fi ;; lsmds) echo "Least-squares MDS" ;; input) echo "Input pose (none)" ;; cmds) echo "Classical MDS" ;; hks) echo "HKS BoF (no pose)" ;; *) echo "$1" ;; esac; }
 echo "Table IV (McGill, $(bench_folder "$match" "$weights" "$shared")): ours vs paper"
 printf '| %-26s | %6s | %6s | %6s | %6s | %6s | %6s | %8s | %8s | %8s | %6s |\n' method models NN 1-tier 2-tier E DCG "paper NN" "paper 1t" "paper 2t" failed
 printf '|%s|\n' "----------------------------|--------|--------|--------|--------|--------|--------|----------|----------|----------|--------"

@@ -5,10 +5,11 @@
 # [--weights "0.5"] [--match cmbof|corr] [--word-weights idf|none]. Outputs go to build/snn-sweep/.
 # UNFOLD_BIN overrides the executable (default build/unfold).
 set -euo pipefail
-cd "$(dirname "$0")/.."
 [ $# -ge 1 ] || { echo "usage: $0 DB [--ks LIST] [--weights LIST] [--match cmbof|corr] [--word-weights idf|none]" >&2; exit 2; }
 db=$1; shift
 [ -f "$db" ] || { echo "$0: $db: no such database" >&2; exit 2; }
+db=$(realpath "$db")
+cd "$(dirname "$0")/.." 
 ks="0 5 10 15 20"
 weights="0.5"
 match=cmbof
@@ -25,7 +26,7 @@ done
 bin=${UNFOLD_BIN:-build/unfold}
 out=build/snn-sweep/$(basename "$db" .db)-$match-$ww
 mkdir -p "$out"
-echo "$db, $match, word weights $ww"
+echo "$(realpath --relative-to=. "$db"), $match, word weights $ww"
 printf '| %3s | %6s | %6s | %6s | %6s | %6s | %6s |\n' K weight NN 1-tier 2-tier E DCG
 printf '|%s|\n' "-----|--------|--------|--------|--------|--------|--------"
 for k in $ks; do

@@ -88,9 +88,9 @@ void add_query_command(CLI::App& app) {
       const std::size_t needed = std::min<std::size_t>(args->shared.neighbours, models.names.size() - 1);
       if (lists && !lists->empty() && lists->front().size() < needed) lists.reset();
       if (!lists) {
-        info(fmt::format("{}: no stored neighbour lists for this matcher and word weighting (or too short); "
-                         "matching its {} shapes pairwise",
-                         args->db, models.names.size()));
+        warn(fmt::format("{}: no stored neighbour lists for this matcher, word weighting and K (stored: CM-BOF, "
+                         "idf, K <= {}); matching its {} shapes pairwise",
+                         args->db, retrieval::kStoredNeighbours, models.names.size()));
         lists = retrieval::nearest_neighbour_lists(
             retrieval::distance_matrix(models.descriptors, matcher, models.word_weights), args->shared.neighbours + 1);
       }

@@ -214,20 +214,29 @@ TEST(IndexCli, KilledAndResumedRunEqualsACleanRun) {
   EXPECT_LT(js["results"][0]["distance"].get<double>(), 1e-6) << qs;
   EXPECT_LE(js["results"][1]["distance"].get<double>(), js["results"][1]["matching_distance"].get<double>()) << qs;
   EXPECT_EQ(js["shared_neighbours"]["k"], 2) << qs;
-  // The lists stored by `unfold index` give the ranking that matching the database pairwise gives.
+  // The lists stored by `unfold index` are used (no warning) and give the ranking that matching
+  // the database pairwise gives (a copy whose lists are unreadable: the warning, then pairwise).
   const fs::path unlisted = c.dir / "unlisted.db";
   fs::copy_file(clean, unlisted);
   ShapeDatabase::open(unlisted, ShapeDatabase::Mode::read_write_create)
-      .set_meta(unfold::retrieval::kNeighbourListsMetaKey, "{}");
+      .set_meta(unfold::retrieval::kNeighbourListsMetaKey, "[1, 2]");
+  const fs::path ru = c.dir / "unlisted.json", ra = c.dir / "listed.json";
   const std::string qu = run_command(cli + " query " + c.files[1] + " --db " + unlisted.string() +
-                                         " -k 0 --shared-neighbours 2 --json",
-                                     status, false);
+                                         " -k 0 --shared-neighbours 2 --report " + ru.string(),
+                                     status);
   ASSERT_EQ(status, 0) << qu;
-  const std::string qa = run_command(cli + " -q query " + c.files[1] + " --db " + clean.string() +
-                                         " -k 0 --shared-neighbours 2 --json",
-                                     status, false);
+  EXPECT_NE(qu.find("no stored neighbour lists"), std::string::npos) << qu;
+  const std::string qa = run_command(cli + " query " + c.files[1] + " --db " + clean.string() +
+                                         " -k 0 --shared-neighbours 2 --report " + ra.string(),
+                                     status);
   ASSERT_EQ(status, 0) << qa;
-  const nlohmann::json ju = nlohmann::json::parse(qu), ja = nlohmann::json::parse(qa);
+  EXPECT_EQ(qa.find("no stored neighbour lists"), std::string::npos) << qa;
+  // A re-index repairs the unreadable lists.
+  ASSERT_EQ((run_command(index_command(c, unlisted), status), status), 0);
+  EXPECT_EQ(ShapeDatabase::open(unlisted, ShapeDatabase::Mode::read_only).meta(unfold::retrieval::kNeighbourListsMetaKey),
+            ShapeDatabase::open(clean, ShapeDatabase::Mode::read_only).meta(unfold::retrieval::kNeighbourListsMetaKey));
+  std::ifstream fu(ru), fa(ra);
+  const nlohmann::json ju = nlohmann::json::parse(fu), ja = nlohmann::json::parse(fa);
   ASSERT_EQ(ju["results"].size(), 6u);
   for (std::size_t r = 0; r < 6; ++r) {
     EXPECT_EQ(ju["results"][r]["name"], ja["results"][r]["name"]) << r;

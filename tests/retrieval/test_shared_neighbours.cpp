@@ -86,7 +86,7 @@ TEST(SharedNeighbours, OutsideQueryUsesEveryDatabaseShape) {
 
 TEST(SharedNeighbours, SharedNeighboursLiftAClassAboveACloserStranger) {
   // Two tight groups {0,1,2,3} and {4,5,6,7}; shape 3 is a loose member of group A, and stranger 4
-  // is a little nearer to query 0 than 3 is. With k = 3, 3 shares 0's neighbours, 4 shares none.
+  // is a little nearer to query 0 than 3 is. With k = 3, 3 shares 0's neighbours, 4 only itself.
   const int n = 8;
   Eigen::MatrixXf D = Eigen::MatrixXf::Constant(n, n, 1.0f);
   for (int i = 0; i < 3; ++i)

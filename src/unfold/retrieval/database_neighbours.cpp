@@ -24,7 +24,8 @@ NeighbourListsUpdate update_neighbour_lists(ShapeDatabase& db,
     for (const int j : lists[i]) names.push_back(shapes.names[j]);
     by_name[shapes.names[i]] = std::move(names);
   }
-  db.set_meta(kNeighbourListsMetaKey, nlohmann::json{{"fingerprint", shapes.fingerprint}, {"lists", by_name}}.dump());
+  db.set_meta(kNeighbourListsMetaKey,
+              nlohmann::json{{"fingerprint", shapes.fingerprint}, {"count", kStoredNeighbours}, {"lists", by_name}}.dump());
   update.computed = true;
   update.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return update;
@@ -36,17 +37,22 @@ std::optional<std::vector<std::vector<int>>> stored_neighbour_lists(const ShapeD
   const auto stored = db.meta(kNeighbourListsMetaKey);
   if (!stored) return std::nullopt;
   const nlohmann::json j = nlohmann::json::parse(*stored, nullptr, false);
-  if (j.is_discarded() || !j.contains("fingerprint") || j["fingerprint"] != shapes.fingerprint || !j.contains("lists"))
+  if (j.is_discarded() || !j.is_object() || !j.contains("fingerprint") || j["fingerprint"] != shapes.fingerprint ||
+      !j.contains("count") || j["count"] != kStoredNeighbours || !j.contains("lists"))
     return std::nullopt;
   std::unordered_map<std::string, int> index;
   for (std::size_t i = 0; i < shapes.names.size(); ++i) index[shapes.names[i]] = static_cast<int>(i);
   std::vector<std::vector<int>> lists(shapes.names.size());
+  const std::size_t expected = std::min<std::size_t>(kStoredNeighbours, shapes.names.size() - 1);
   try {
-    for (std::size_t i = 0; i < shapes.names.size(); ++i)
+    for (std::size_t i = 0; i < shapes.names.size(); ++i) {
       for (const auto& name : j["lists"].at(shapes.names[i])) lists[i].push_back(index.at(name.get<std::string>()));
+      if (lists[i].size() != expected) return std::nullopt;
+    }
   } catch (const std::exception&) {
-    // Same fingerprint but unreadable lists: written by something else; not ours to trust.
-    throw Error(db.path().string(), std::string("malformed ") + kNeighbourListsMetaKey + " (run `unfold index` again)");
+    // Same fingerprint but unreadable lists (not written by this code): stale, so that
+    // update_neighbour_lists replaces them and a query matches pairwise instead.
+    return std::nullopt;
   }
   return lists;
 }

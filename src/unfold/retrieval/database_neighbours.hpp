@@ -11,8 +11,8 @@
 
 namespace unfold::retrieval {
 
-/// Meta key of the stored lists: JSON {"fingerprint": MatchableShapes::fingerprint, "lists":
-/// {name: [names of its nearest shapes, nearest first]}}.
+/// Meta key of the stored lists: JSON {"fingerprint": MatchableShapes::fingerprint, "count":
+/// kStoredNeighbours, "lists": {name: [names of its nearest shapes, nearest first]}}.
 inline constexpr const char* kNeighbourListsMetaKey = "cmbof_neighbour_lists";
 /// Neighbours stored per shape: enough for an outside query's --shared-neighbours up to this.
 inline constexpr int kStoredNeighbours = 32;
@@ -30,8 +30,9 @@ NeighbourListsUpdate update_neighbour_lists(ShapeDatabase& db,
                                             const std::function<void(std::int64_t, std::int64_t)>& progress = {});
 
 /// The stored lists as indices into `shapes` (nearest_neighbour_lists' layout), when they were
-/// computed for exactly these shapes, histograms and word weighting (equal fingerprints); nullopt
-/// otherwise (another weighting, the correspondence cost, a database never completed).
+/// computed for exactly these shapes, histograms and word weighting (equal fingerprints) and
+/// are well formed; nullopt otherwise (another weighting, the correspondence cost, a database never
+/// completed, lists not written by this code).
 std::optional<std::vector<std::vector<int>>> stored_neighbour_lists(const ShapeDatabase& db,
                                                                    const MatchableShapes& shapes);
 

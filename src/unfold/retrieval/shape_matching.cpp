@@ -93,7 +93,8 @@ MatchableShapes load_matchable_shapes(const ShapeDatabase& db, Matcher matcher, 
     std::vector<std::size_t> by_name(records.size());
     std::iota(by_name.begin(), by_name.end(), std::size_t(0));
     std::sort(by_name.begin(), by_name.end(), [&](std::size_t a, std::size_t b) { return records[a].name < records[b].name; });
-    std::string hashed = "cmbof " + to_string(weighting) + "\n";
+    // The version names the distance's definition: bump it when the kernel or the weights change.
+    std::string hashed = "cmbof-distance-1 " + to_string(weighting) + "\n";
     for (const std::size_t i : by_name)
       hashed += records[i].name + " " + sha256_hex(records[i].histograms) + "\n";
     m.fingerprint = sha256_hex(hashed);
