@@ -1,0 +1,70 @@
+// Tests of the stored CM-BOF neighbour lists (src/unfold/retrieval/database_neighbours): computed
+// once, equal to the lists of the full distance matrix, and never used once the histograms or the
+// word weighting differ from those they were computed for.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <random>
+
+#include "unfold/descriptor/cmbof.hpp"
+#include "unfold/retrieval/database_neighbours.hpp"
+#include "unfold/retrieval/shared_neighbours.hpp"
+
+namespace fs = std::filesystem;
+using namespace unfold::retrieval;
+
+namespace {
+
+/// A shape with 66 views of 3 random words (of 20) each: histograms only.
+ShapeRecord record_with_histograms(const std::string& name, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::vector<std::vector<int>> words(66), counts(66);
+  for (int v = 0; v < 66; ++v) {
+    const int first = static_cast<int>(rng() % 6);
+    words[v] = {first, first + 1 + static_cast<int>(rng() % 6), 13 + static_cast<int>(rng() % 7)};
+    counts[v] = {1 + static_cast<int>(rng() % 3), 1 + static_cast<int>(rng() % 3), 1 + static_cast<int>(rng() % 3)};
+  }
+  ShapeRecord r;
+  r.name = name;
+  r.source_path = "/data/" + name;
+  r.content_hash = "hash" + std::to_string(seed);
+  r.settings = "{}";
+  r.ok = true;
+  r.histograms = unfold::descriptor::to_bytes(unfold::descriptor::ViewHistograms(20, words, counts));
+  return r;
+}
+
+}  // namespace
+
+TEST(DatabaseNeighbours, StoredListsFollowTheHistograms) {
+  const fs::path dir = fs::temp_directory_path() / ("unfold-neighbours-test-" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  ShapeDatabase db = ShapeDatabase::open(dir / "n.db", ShapeDatabase::Mode::read_write_create);
+  for (unsigned s = 0; s < 8; ++s) db.put(record_with_histograms("s" + std::to_string(s), s));
+  EXPECT_FALSE(stored_neighbour_lists(db, load_matchable_shapes(db, Matcher::cmbof)));
+
+  const NeighbourListsUpdate first = update_neighbour_lists(db);
+  EXPECT_TRUE(first.computed);
+  EXPECT_EQ(first.shapes, 8);
+  EXPECT_FALSE(update_neighbour_lists(db).computed);  // nothing changed
+
+  const MatchableShapes shapes = load_matchable_shapes(db, Matcher::cmbof, WordWeighting::idf);
+  const auto stored = stored_neighbour_lists(db, shapes);
+  ASSERT_TRUE(stored);
+  const auto expected =
+      nearest_neighbour_lists(distance_matrix(shapes.descriptors, Matcher::cmbof, shapes.word_weights), kStoredNeighbours);
+  EXPECT_EQ(*stored, expected);
+  ASSERT_EQ(stored->front().size(), 7u);
+
+  // Lists of the idf distance are not those of the unweighted one.
+  EXPECT_FALSE(stored_neighbour_lists(db, load_matchable_shapes(db, Matcher::cmbof, WordWeighting::none)));
+  // One shape's histograms changed: stale until updated again.
+  db.put(record_with_histograms("s3", 99));
+  EXPECT_FALSE(stored_neighbour_lists(db, load_matchable_shapes(db, Matcher::cmbof)));
+  EXPECT_TRUE(update_neighbour_lists(db).computed);
+  EXPECT_TRUE(stored_neighbour_lists(db, load_matchable_shapes(db, Matcher::cmbof)));
+  fs::remove_all(dir);
+}
