@@ -135,6 +135,14 @@ std::function<bool(const solve::IterationInfo&)> solver_progress(int max_iterati
   };
 }
 
+std::function<void(std::int64_t, std::int64_t)> pair_progress(const std::string& label) {
+  return [label](std::int64_t done, std::int64_t total) {
+    if (!show_progress()) return;
+    std::fprintf(stderr, "\r%s: %lld/%lld pairs", label.c_str(), static_cast<long long>(done), static_cast<long long>(total));
+    progress_line_open = true;
+  };
+}
+
 void end_progress() {
   if (progress_line_open) std::fprintf(stderr, "\n");
   progress_line_open = false;

@@ -43,7 +43,9 @@ void write_json(const std::string& path, const nlohmann::json& doc);
 
 /// Solver iteration callback: a one-line progress display on a terminal, a line per iteration with -v.
 std::function<bool(const solve::IterationInfo&)> solver_progress(int max_iterations);
-/// Ends a progress line started by solver_progress.
+/// A pairwise-matching progress callback: "\rLABEL: done/total pairs" on a terminal.
+std::function<void(std::int64_t, std::int64_t)> pair_progress(const std::string& label);
+/// Ends a progress line started by solver_progress or pair_progress.
 void end_progress();
 
 /// Applies --threads for the lifetime of the returned object.

@@ -54,13 +54,9 @@ void add_benchmark_command(CLI::App& app) {
     const bool rerank = args->shared.neighbours > 0;
     if (rerank) retrieval::check_options(args->shared);
     const auto start = std::chrono::steady_clock::now();
-    bool progress_open = false;
-    Eigen::MatrixXf D = retrieval::distance_matrix(shapes.descriptors, matcher, shapes.word_weights, [&](std::int64_t done, std::int64_t total) {
-      if (!show_progress()) return;
-      std::fprintf(stderr, "\rmatching: %lld/%lld pairs", static_cast<long long>(done), static_cast<long long>(total));
-      progress_open = true;
-    });
-    if (progress_open) std::fprintf(stderr, "\n");
+    Eigen::MatrixXf D =
+        retrieval::distance_matrix(shapes.descriptors, matcher, shapes.word_weights, pair_progress("matching"));
+    end_progress();
     if (rerank) D = retrieval::shared_neighbour_matrix(D, args->shared);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     retrieval::RetrievalOptions options;

@@ -136,13 +136,8 @@ void print_vocabulary_update(const retrieval::VocabularyUpdate& u, int words) {
 /// The stored CM-BOF neighbour lists brought in step with the histograms (after the vocabulary),
 /// with a progress line on a terminal; their JSON report entry.
 nlohmann::json update_neighbour_lists_with_progress(retrieval::ShapeDatabase& db) {
-  bool progress_open = false;
-  const auto u = retrieval::update_neighbour_lists(db, [&](std::int64_t done, std::int64_t total) {
-    if (!show_progress()) return;
-    std::fprintf(stderr, "\rneighbour lists: %lld/%lld pairs", static_cast<long long>(done), static_cast<long long>(total));
-    progress_open = true;
-  });
-  if (progress_open) std::fprintf(stderr, "\n");
+  const auto u = retrieval::update_neighbour_lists(db, pair_progress("neighbour lists"));
+  end_progress();
   if (u.computed)
     info(fmt::format("neighbour lists: {} shapes matched pairwise in {:.1f} s", u.shapes, u.seconds));
   else
