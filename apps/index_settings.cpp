@@ -14,7 +14,7 @@ static constexpr const char* kDescriptorVersion =
     "(contrast threshold 0, edge threshold 5)";
 // Bumped whenever a solver change moves the canonical poses it returns (another iterate, another
 // minimum), for the same reason: a database's poses come from one solver revision.
-static constexpr const char* kSolverRevision = "2: newton short-step shift, log charge option";
+static constexpr const char* kSolverRevision = "3: newton projected barrier fallback";
 
 io::SurfaceMesh read_indexed_surface(const std::string& input, const IndexSettings& settings, int* input_vertices) {
   io::SurfaceMesh mesh = io::read_surface(input);

@@ -65,6 +65,10 @@ void add_pose_options(CLI::App& cmd, PoseSettings& s) {
                "newton solver: in the first barrier stage, factorize a convexified Newton matrix (compressive "
                "spring curvature and tet-volume Hessians dropped) instead of shifting the exact one far "
                "(--coarse-start turns it on for the solve it starts)");
+  cmd.add_flag("!--no-projected-fallback", o.solve.projected_fallback,
+               "newton solver: when the exact Newton matrix needs a shift, raise the shift instead of first "
+               "trying the matrix with each near-bound tet's barrier block projected to positive semidefinite "
+               "(the solver before session 19)");
   cmd.add_option("--max-iterations", o.solve.max_iterations, "solver iteration limit")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
@@ -153,6 +157,7 @@ nlohmann::json pose_report(const std::string& input, const PoseSettings& s, cons
                          {"barrier", s.options.coarse_start_barrier},
                          {"seconds", r.coarse.seconds}};
   if (s.options.solve.convex_first_stage) j["convex_first_stage"] = true;
+  if (s.options.solver == "newton") j["projected_fallback"] = s.options.solve.projected_fallback;
   j["volume"] = {{"vertices", r.V_tets.rows()},
                  {"tets", r.T.rows()},
                  {"path", r.tet_path},

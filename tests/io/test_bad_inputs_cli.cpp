@@ -268,5 +268,6 @@ TEST_F(BadInputs, StartOptionsThatDoNotFitTheSolver) {
   const std::string good = off("good.off", 4, 4, kTetrahedron, kTetrahedronFaces);
   expect_rejected("pose --solver ipopt --coarse-start 100", good, "the coarse start needs --solver newton", "p.off");
   expect_rejected("pose --solver ipopt --convex-first-stage", good, "needs --solver newton", "p.off");
+  expect_rejected("pose --solver ipopt --no-projected-fallback", good, "needs --solver newton", "p.off");
   expect_rejected("pose --coarse-start 100 --guide 1", good, "pick one", "p.off");
 }

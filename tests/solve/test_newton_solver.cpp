@@ -83,23 +83,46 @@ TEST(NewtonSolver, ConvergesOnSpectaclesWithNearlyFlatHinges) {
   EXPECT_EQ(r.inverted_tets, 0);
 }
 
-// The convexified first stage changes the path, not the problem: same energy (0.1 % bar) and
-// constraints as the exact-matrix solve, on an articulated shape with either charge form.
-TEST(NewtonSolver, ConvexFirstStageReachesTheSameEnergy) {
+// A change of the solver's path, not of the problem: with `variant` applied to the options after
+// `base`, the solve reaches the energy of the solve with `base` alone (issue 9's 0.1 % bar) with
+// the same constraints, on an articulated shape of about `vertices` vertices, either charge form.
+template <class Base, class Variant>
+void expect_same_solution(int vertices, Base base, Variant variant) {
   Eigen::MatrixXd V;
   Eigen::MatrixXi F;
-  unfold::testing::articulated_example(900, 4, V, F);
+  unfold::testing::articulated_example(vertices, 4, V, F);
   for (auto form : {unfold::energy::ChargeForm::linear, unfold::energy::ChargeForm::log}) {
     SCOPED_TRACE(unfold::energy::charge_form_name(form));
     unfold::solve::CanonicalPoseOptions options;
     options.charge = form;
-    const auto exact = unfold::solve::canonical_pose(V, F, options);
-    options.solve.convex_first_stage = true;
-    const auto convex = unfold::solve::canonical_pose(V, F, options);
-    ASSERT_TRUE(exact.solve.converged) << exact.solve.status;
-    ASSERT_TRUE(convex.solve.converged) << convex.solve.status;
-    EXPECT_LE(convex.solve.energy_final, exact.solve.energy_final + 1e-3 * std::abs(exact.solve.energy_final));
-    EXPECT_LE(convex.max_relative_volume_error, 1e-6);
-    EXPECT_EQ(convex.inverted_tets, 0);
+    base(options);
+    const auto reference = unfold::solve::canonical_pose(V, F, options);
+    variant(options);
+    const auto changed = unfold::solve::canonical_pose(V, F, options);
+    ASSERT_TRUE(reference.solve.converged) << reference.solve.status;
+    ASSERT_TRUE(changed.solve.converged) << changed.solve.status;
+    EXPECT_LE(changed.solve.energy_final, reference.solve.energy_final + 1e-3 * std::abs(reference.solve.energy_final));
+    EXPECT_LE(changed.max_relative_volume_error, 1e-6);
+    EXPECT_EQ(changed.inverted_tets, 0);
   }
+}
+
+// The convexified first stage (SolveOptions::convex_first_stage).
+TEST(NewtonSolver, ConvexFirstStageReachesTheSameEnergy) {
+  expect_same_solution(
+      900, [](auto&) {}, [](auto& o) { o.solve.convex_first_stage = true; });
+}
+
+// The projected fallback (SolveOptions::projected_fallback), on the paper's tet meshes (TetGen
+// -pY, with slivers whose barrier curvature makes the exact matrix need large shifts near the
+// rest state). On this small shape both paths take about 33 factorizations; what it saves on
+// SCAPE mesh000 is in the README's solver table.
+TEST(NewtonSolver, ProjectedFallbackReachesTheSameEnergy) {
+  expect_same_solution(
+      1500,
+      [](auto& o) {
+        o.tet.quality = 0;
+        o.solve.projected_fallback = false;
+      },
+      [](auto& o) { o.solve.projected_fallback = true; });
 }

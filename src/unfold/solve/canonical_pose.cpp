@@ -137,6 +137,8 @@ CanonicalPoseResult canonical_pose(const Eigen::MatrixXd& V, const Eigen::Matrix
   if (options.coarse_start > 0 && options.solver != "newton") throw Error("the coarse start needs --solver newton");
   if (options.solve.convex_first_stage && options.solver != "newton")
     throw Error("the convexified first stage needs --solver newton");
+  if (!options.solve.projected_fallback && options.solver != "newton")
+    throw Error("--no-projected-fallback needs --solver newton");
   if (options.coarse_start > 0 && options.guide > 0) throw Error("--coarse-start and --guide are two different starts: pick one");
   CanonicalPoseResult out;
   auto t0 = std::chrono::steady_clock::now();

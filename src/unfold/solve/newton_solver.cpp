@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <Eigen/Eigenvalues>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <array>
@@ -22,6 +23,7 @@ using energy::kTetEdgeVertices;
 
 using Clock = std::chrono::steady_clock;
 using Vec12 = Eigen::Matrix<double, 12, 1>;
+using Mat12 = Eigen::Matrix<double, 12, 12>;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
@@ -108,9 +110,13 @@ class NewtonSolver {
       Eigen::VectorXd dx, dy;
       double shift = 0;
       bool step_ok = false;
-      // Convexified fallback (SolveOptions::convex_first_stage): only in the first barrier stage,
-      // where the shape unfolds; later stages converge quadratically only with the exact matrix.
-      const bool convex_allowed = o_.convex_first_stage && mu == o_.initial_barrier;
+      // Fallback matrices for when the exact one has the wrong inertia at the last working shift:
+      // the dropped curvature of SolveOptions::convex_first_stage (first barrier stage only), else
+      // the projected barrier blocks of SolveOptions::projected_fallback (any stage; the exact
+      // matrix gets the first try again after every full step: it alone converges quadratically).
+      const bool drop_allowed = o_.convex_first_stage && mu == o_.initial_barrier;
+      const bool convex_allowed = drop_allowed || o_.projected_fallback;
+      const Curvature fallback = drop_allowed ? Curvature::dropped : Curvature::projected;
       bool convex = convex_allowed && convex_next;
       set_low_rank(pt);  // the charge's dense part depends on the point only, not on the shift
       auto decayed = [](double s) { return s / kShiftDecrease < kMinShift ? 0.0 : s / kShiftDecrease; };
@@ -127,7 +133,7 @@ class NewtonSolver {
           shift *= (convex ? convex_shift_last : shift_last) == 0 ? 100.0 : 8.0;
         }
         auto t_a = Clock::now();
-        assemble(pt, y, z, shift, convex);
+        assemble(pt, y, z, shift, convex ? fallback : Curvature::exact);
         auto t_f = Clock::now();
         const bool factorized = kkt_->factorize(values_);
         ++factorizations;
@@ -142,7 +148,9 @@ class NewtonSolver {
         break;
       }
       (convex ? convex_shift_last : shift_last) = shift;
-      if (o_.verbosity >= 2) std::fprintf(stderr, "  step with the %s matrix, shift %.2e\n", convex ? "convexified" : "exact", shift);
+      if (o_.verbosity >= 2)
+        std::fprintf(stderr, "  step with the %s matrix, shift %.2e\n",
+                     !convex ? "exact" : fallback == Curvature::dropped ? "convexified" : "projected", shift);
       Eigen::VectorXd rhs(4 * n_);
       {
         const Eigen::VectorXd r = dual_residual(pt, grad_f, y, mu * pt.s.cwiseInverse());
@@ -263,6 +271,15 @@ class NewtonSolver {
   static constexpr int kMaxCorrections = 4;  // Ipopt's max_soc
   static constexpr double kShiftDecrease = 3.0;  // Ipopt's kappa_w^-
   static constexpr double kShortStep = 0.1;
+  static constexpr int kTetChunk = 4096;  // tets whose blocks are computed in parallel, then added
+
+  // What the Newton matrix holds of the curvature that can make it indefinite.
+  enum class Curvature {
+    exact,      // the Lagrangian's Hessian
+    projected,  // each tet's block m Hess(vol) + sigma g g^T projected onto the PSD matrices
+                // where the bound multiplier dominates m (SolveOptions::projected_fallback)
+    dropped,    // compressive spring curvature and tet-volume Hessians dropped (convex_first_stage)
+  };
 
   // The charge's (negative) curvature per dof in these units (f = n E), -2 phi'(I): a shift of
   // this size cancels it.
@@ -430,7 +447,8 @@ class NewtonSolver {
   }
 
   // W + shift I in the dof rows, J in the multiplier rows, pinned dofs decoupled.
-  void assemble(const Point& pt, const Eigen::VectorXd& y, const Eigen::VectorXd& z, double shift, bool convex) {
+  void assemble(const Point& pt, const Eigen::VectorXd& y, const Eigen::VectorXd& z, double shift, Curvature curvature) {
+    const bool convex = curvature == Curvature::dropped;
     std::fill(values_.begin(), values_.end(), 0.0);
     const double charge_diagonal = -charge_curvature(pt);  // charge: 2 phi'(I) I
     for (int i = 0; i < n_; ++i)
@@ -453,22 +471,44 @@ class NewtonSolver {
       add_pair_block(i, j, e, -K);
     }
     const Eigen::VectorXd y_over_l = y.cwiseQuotient(ring0_);
-    for (int t = 0; t < k_; ++t) {
+    // Each tet's 12 x 12 block m Hess(vol) + sigma g g^T (m the Lagrangian weight of its volume
+    // Hessian, sigma g g^T the condensed barrier), computed in parallel a chunk at a time (the
+    // projection's eigensolves are most of the assembly), then added serially.
+    auto tet_block = [&](int t) -> Mat12 {
       const Eigen::Vector3d X[4] = {pt.x.segment<3>(3 * T_(t, 0)), pt.x.segment<3>(3 * T_(t, 1)),
                                     pt.x.segment<3>(3 * T_(t, 2)), pt.x.segment<3>(3 * T_(t, 3))};
       const Vec12 g = energy::tet_volume_gradient(X[0], X[1], X[2], X[3]);
-      double m = -z[t] / vol0_[t];  // Lagrangian weight of this tet's volume Hessian
+      double m = -z[t] / vol0_[t];
       for (int q = 0; q < 4; ++q) m += y_over_l[T_(t, q)];
-      if (convex) m = 0;  // the volume Hessian is indefinite whatever its weight
-      const double sigma = z[t] / (pt.s[t] * vol0_[t] * vol0_[t]);  // barrier: sigma g g^T
-      const Eigen::Matrix<double, 12, 12> Hv = energy::tet_volume_hessian(X[0], X[1], X[2], X[3]);
-      for (int q = 0; q < 4; ++q) add_vertex_block(T_(t, q), sigma * g.segment<3>(3 * q) * g.segment<3>(3 * q).transpose());
-      for (int le = 0; le < 6; ++le) {
-        const int a = kTetEdgeVertices[le][0], b = kTetEdgeVertices[le][1];
-        const Eigen::Matrix3d C =
-            m * Hv.block<3, 3>(3 * a, 3 * b) + sigma * g.segment<3>(3 * a) * g.segment<3>(3 * b).transpose();
-        add_pair_block(T_(t, a), T_(t, b), TE_(t, le), C);
+      const double sigma = z[t] / (pt.s[t] * vol0_[t] * vol0_[t]);
+      Mat12 B = sigma * g * g.transpose();
+      if (convex) return B;  // the volume Hessian is indefinite whatever its weight
+      B += m * energy::tet_volume_hessian(X[0], X[1], X[2], X[3]);
+      // A bound multiplier z_t far above the one-ring ones (a tet near eps, a sliver at rest)
+      // makes m very negative and the block's negative curvature huge: the exact matrix then
+      // needs shifts of up to 1e6 (SCAPE mesh000 at TetGen -pY), which turn the first dozen
+      // steps into gradient steps. Clamping the block's negative eigenvalues removes only that.
+      if (curvature == Curvature::projected && m < 0) {
+        const Eigen::SelfAdjointEigenSolver<Mat12> es(B);
+        B = es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).asDiagonal() * es.eigenvectors().transpose();
       }
+      return B;
+    };
+    std::vector<Mat12> blocks(static_cast<size_t>(std::min(k_, kTetChunk)));
+    for (int t0 = 0; t0 < k_; t0 += kTetChunk) {
+      const int t1 = std::min(k_, t0 + kTetChunk);
+      tbb::parallel_for(t0, t1, [&](int t) { blocks[t - t0] = tet_block(t); });
+      for (int t = t0; t < t1; ++t) {
+        const Mat12& B = blocks[t - t0];
+        for (int q = 0; q < 4; ++q) add_vertex_block(T_(t, q), B.block<3, 3>(3 * q, 3 * q));
+        for (int le = 0; le < 6; ++le) {
+          const int a = kTetEdgeVertices[le][0], b = kTetEdgeVertices[le][1];
+          add_pair_block(T_(t, a), T_(t, b), TE_(t, le), B.block<3, 3>(3 * a, 3 * b));
+        }
+      }
+    }
+    for (int t = 0; t < k_; ++t) {
+      const Vec12 g = volume_gradient(pt.x, t);
       // Jacobian of the one-ring rows: row R gets g_p / l_R for every vertex p of the tet.
       for (int rr = 0; rr < 4; ++rr) {
         const int R = T_(t, rr);

@@ -7,8 +7,10 @@
 //    Hessian (charge, spring curvature with its compressive part, the constraints' volume
 //    Hessians, the barrier), factorized by MUMPS LDL^T with static pivoting on a pattern analysed
 //    once. The inertia (n negative eigenvalues) certifies that W is positive on the constraints'
-//    tangent space; when it is not, a diagonal shift is raised until it is, and decays by a third
-//    per iteration afterwards (Ipopt's rule without its first unshifted trial);
+//    tangent space; when it is not, the matrix with every near-bound tet's barrier block
+//    projected to positive semidefinite is tried (SolveOptions::projected_fallback), and a
+//    diagonal shift is raised until the inertia is right, decaying by a third per iteration
+//    afterwards (Ipopt's rule without its first unshifted trial);
 //  - the rigid motions, which every term ignores, fixed by pinning 6 dofs: the charge is then
 //    taken in its translation-free pairwise form, whose Hessian -(I - 1 1^T / n) is the sparse -I
 //    plus a rank-3 term handled by Sherman-Morrison-Woodbury (solves) and Haynsworth's inertia

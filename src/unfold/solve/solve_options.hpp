@@ -38,6 +38,16 @@ struct SolveOptions {
   /// a full one, with the exact matrix. Off by default: it changes the iterates, hence the poses
   /// of stored databases.
   bool convex_first_stage = false;
+  /// Newton only: when the exact Newton matrix has the wrong inertia at the last working shift,
+  /// factorize one in which every tet whose bound multiplier outweighs its one-ring multipliers
+  /// has its block (barrier and volume Hessian, 12 x 12) projected onto the positive
+  /// semidefinite matrices, and raise the shift on that one only if it still needs it. Every
+  /// other term stays exact, the charge's concavity included (what unfolds the shape), and the
+  /// exact matrix gets the first try at every step, so the final steps stay quadratic. Near the
+  /// rest state the exact matrix needs shifts of up to 1e6 because of slivers (SCAPE mesh000 at
+  /// TetGen -pY); with the projected one the first step's shift is 1. convex_first_stage takes
+  /// precedence in the first barrier stage.
+  bool projected_fallback = true;
   /// Called after every iteration; return false to stop.
   std::function<bool(const IterationInfo&)> on_iteration;
 };

@@ -1,0 +1,59 @@
+#!/usr/bin/env bash
+# The Newton solver with and without its projected barrier fallback at the index settings
+# (3,000-vertex simplifications, quality 2, log charge, --repair) on every 16th McGill model of
+# labels.tsv (b1, b17, ..., b241): one row per model and variant (iterations, factorizations,
+# converged, solve seconds, final energy), then the sums. The two variants run side by side (one
+# process each), so compare iterations and factorizations; the seconds share the machine.
+# Usage: scripts/solver_fallback_check.sh [--every N] [--out DIR (default build/solver-fallback-check)]
+# UNFOLD_BIN overrides the executable (default build/unfold).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+every=16
+out=build/solver-fallback-check
+while [ $# -gt 0 ]; do
+  case $1 in
+    --every) every=$2; shift 2 ;;
+    --out) out=$2; shift 2 ;;
+    *) echo "usage: $0 [--every N] [--out DIR]" >&2; exit 2 ;;
+  esac
+done
+data=../shared/data/mcgill_articulated
+if [ ! -f "$data/labels.tsv" ]; then
+  echo "$0: $data absent: nothing to measure" >&2
+  exit 0
+fi
+bin=${UNFOLD_BIN:-build/unfold}
+mkdir -p "$out"
+models=$(awk -v e="$every" 'NR % e == 2 { sub(/\.obj$/, "", $1); print $1 }' "$data/labels.tsv")
+for m in $models; do
+  [ -f "$out/$m.off" ] || "$bin" -q simplify "$data/$m.obj.xz" --vertices 3000 -o "$out/$m.off"
+done
+
+run_variant() {  # NAME FLAGS...
+  local name=$1
+  shift
+  for m in $models; do
+    "$bin" -q pose "$out/$m.off" -o "$out/$m-$name.off" --repair --report "$out/$m-$name.json" "$@" ||
+      echo "$0: $m ($name) failed" >&2
+  done
+}
+run_variant projected &
+run_variant shift --no-projected-fallback &
+wait
+
+python3 - "$out" $models <<'PY'
+import json, sys
+out, models = sys.argv[1], sys.argv[2:]
+print("| model | variant | iterations | factorizations | converged | solve seconds | final energy |")
+print("|---|---|---:|---:|---|---:|---:|")
+sums = {}
+for m in models:
+    for v in ("projected", "shift"):
+        r = json.load(open(f"{out}/{m}-{v}.json"))
+        s = sums.setdefault(v, [0, 0, 0, 0.0])
+        s[0] += r["iterations"]; s[1] += r["factorizations"]; s[2] += bool(r["converged"]); s[3] += r["seconds"]["solve"]
+        print(f"| {m} | {v} | {r['iterations']} | {r['factorizations']} | {'yes' if r['converged'] else '**no**'} "
+              f"| {r['seconds']['solve']:.1f} | {r['energy']['final']:.12f} |")
+for v, (it, fa, conv, sec) in sums.items():
+    print(f"{v}: {it} iterations, {fa} factorizations, {conv} of {len(models)} converged, {sec:.1f} s")
+PY
