@@ -2,7 +2,7 @@
 # Correspondence distortion D (Eq. 9, Sec. 4.2.2) over 20 random SCAPE pose pairs (fixed seed),
 # beside the paper's 0.178: canonical poses are aligned (PCA + ICP), matched by closest points,
 # and D is measured with geodesics on the original target pose. Canonical poses are cached in
-# build/scape-poses-v3/ (ours), build/scape-poses-METHOD/ or, with extra pose options,
+# build/scape-poses-v4/ (ours), build/scape-poses-METHOD/ or, with extra pose options,
 # build/scape-poses-OPTIONS/, and computed only when missing.
 # Usage: scripts/scape_correspondence.sh [--jobs J] [--method unfold|cmds|lsmds|lmds] [--seed S]
 #                                        [-- extra unfold pose options]

@@ -16,11 +16,11 @@ options_suffix() {
 }
 
 canonical_poses_dir() {
-  # Our default poses changed in session 12 (log charge, quality tet mesh) and session 13 (Newton
-  # solver): a new name each time, so that caches of former defaults (build/scape-poses,
-  # build/scape-poses-v2) are never read as the current ones.
+  # Our default poses changed in session 12 (log charge, quality tet mesh), session 13 (Newton
+  # solver) and session 19 (its projected fallback, solver revision 3): a new name each time, so
+  # that caches of former defaults (build/scape-poses, -v2, -v3) are never read as the current ones.
   local dir
-  if [ "$1" = unfold ]; then dir=build/scape-poses-v3; else dir="build/scape-poses-$1"; fi
+  if [ "$1" = unfold ]; then dir=build/scape-poses-v4; else dir="build/scape-poses-$1"; fi
   if [ -n "${POSE_OPTIONS[*]:-}" ]; then
     [ "$1" = unfold ] && dir=build/scape-poses
     dir="$dir$(options_suffix "${POSE_OPTIONS[@]}")"
