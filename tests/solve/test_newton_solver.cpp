@@ -39,28 +39,37 @@ TEST(NewtonSolver, UnfoldsACubeKeepingVolumesAndCentroid) {
     unfold::testing::expect_cube_unfolds(unfold::solve::solve_with_newton, 1e-6, 1e-12, form);
 }
 
-// Same problem, same stopping rule: the two solvers reach the same energy (issue 9's quality bar:
-// no higher than the reference's plus 0.1 % of its magnitude) on an articulated shape, with
-// either charge form.
-TEST(NewtonSolver, ReachesTheInteriorPointReferenceEnergyOnAnArticulatedShape) {
+// With `variant` applied to the options after `base`, the solve reaches the energy of the solve
+// with `base` alone (issue 9's quality bar: no higher than the reference's plus 0.1 % of its
+// magnitude) with the constraints met, on an articulated shape of about `vertices` vertices,
+// with either charge form.
+template <class Base, class Variant>
+void expect_same_solution(int vertices, Base base, Variant variant) {
   Eigen::MatrixXd V;
   Eigen::MatrixXi F;
-  unfold::testing::articulated_example(700, 4, V, F);
+  unfold::testing::articulated_example(vertices, 4, V, F);
   for (auto form : {unfold::energy::ChargeForm::linear, unfold::energy::ChargeForm::log}) {
     SCOPED_TRACE(unfold::energy::charge_form_name(form));
     unfold::solve::CanonicalPoseOptions options;
     options.charge = form;
-    options.solver = "newton";
-    const auto newton = unfold::solve::canonical_pose(V, F, options);
-    options.solver = "ipopt";
-    const auto ipopt = unfold::solve::canonical_pose(V, F, options);
-    ASSERT_TRUE(newton.solve.converged) << newton.solve.status;
-    ASSERT_TRUE(ipopt.solve.converged) << ipopt.solve.status;
-    EXPECT_LE(newton.solve.energy_final, ipopt.solve.energy_final + 1e-3 * std::abs(ipopt.solve.energy_final));
-    EXPECT_LE(newton.max_relative_volume_error, 1e-6);
-    EXPECT_EQ(newton.inverted_tets, 0);
-    EXPECT_GE(newton.min_tet_volume_over_eps, 1.0 - 1e-6);
+    base(options);
+    const auto reference = unfold::solve::canonical_pose(V, F, options);
+    variant(options);
+    const auto changed = unfold::solve::canonical_pose(V, F, options);
+    ASSERT_TRUE(reference.solve.converged) << reference.solve.status;
+    ASSERT_TRUE(changed.solve.converged) << changed.solve.status;
+    EXPECT_LE(changed.solve.energy_final, reference.solve.energy_final + 1e-3 * std::abs(reference.solve.energy_final));
+    EXPECT_LE(changed.max_relative_volume_error, 1e-6);
+    EXPECT_EQ(changed.inverted_tets, 0);
+    EXPECT_GE(changed.min_tet_volume_over_eps, 1.0 - 1e-6);
   }
+}
+
+// Same problem, same stopping rule: the Newton solver reaches the interior-point reference's
+// energy on an articulated shape.
+TEST(NewtonSolver, ReachesTheInteriorPointReferenceEnergyOnAnArticulatedShape) {
+  expect_same_solution(
+      700, [](auto& o) { o.solver = "ipopt"; }, [](auto& o) { o.solver = "newton"; });
 }
 
 // Spectacles fold at two hinges whose swing costs almost no spring energy: the Newton step along
@@ -83,37 +92,13 @@ TEST(NewtonSolver, ConvergesOnSpectaclesWithNearlyFlatHinges) {
   EXPECT_EQ(r.inverted_tets, 0);
 }
 
-// A change of the solver's path, not of the problem: with `variant` applied to the options after
-// `base`, the solve reaches the energy of the solve with `base` alone (issue 9's 0.1 % bar) with
-// the same constraints, on an articulated shape of about `vertices` vertices, either charge form.
-template <class Base, class Variant>
-void expect_same_solution(int vertices, Base base, Variant variant) {
-  Eigen::MatrixXd V;
-  Eigen::MatrixXi F;
-  unfold::testing::articulated_example(vertices, 4, V, F);
-  for (auto form : {unfold::energy::ChargeForm::linear, unfold::energy::ChargeForm::log}) {
-    SCOPED_TRACE(unfold::energy::charge_form_name(form));
-    unfold::solve::CanonicalPoseOptions options;
-    options.charge = form;
-    base(options);
-    const auto reference = unfold::solve::canonical_pose(V, F, options);
-    variant(options);
-    const auto changed = unfold::solve::canonical_pose(V, F, options);
-    ASSERT_TRUE(reference.solve.converged) << reference.solve.status;
-    ASSERT_TRUE(changed.solve.converged) << changed.solve.status;
-    EXPECT_LE(changed.solve.energy_final, reference.solve.energy_final + 1e-3 * std::abs(reference.solve.energy_final));
-    EXPECT_LE(changed.max_relative_volume_error, 1e-6);
-    EXPECT_EQ(changed.inverted_tets, 0);
-  }
-}
-
-// The convexified first stage (SolveOptions::convex_first_stage).
+// The convexified first stage (SolveOptions::convex_first_stage) changes the path, not the problem.
 TEST(NewtonSolver, ConvexFirstStageReachesTheSameEnergy) {
   expect_same_solution(
       900, [](auto&) {}, [](auto& o) { o.solve.convex_first_stage = true; });
 }
 
-// The projected fallback (SolveOptions::projected_fallback), on the paper's tet meshes (TetGen
+// So does the projected fallback (SolveOptions::projected_fallback), on the paper's tet meshes (TetGen
 // -pY, with slivers whose barrier curvature makes the exact matrix need large shifts near the
 // rest state). On this small shape both paths take about 33 factorizations; what it saves on
 // SCAPE mesh000 is in the README's solver table.
