@@ -74,6 +74,13 @@ nlohmann::json index_settings_json(const IndexSettings& s) {
     j["region_charge"] = {{"weight", o.region.weight}, {"regions", o.region.regions}, {"width", o.region.width}};
   if (s.pose.method == "unfold" && o.guide > 0) j["guide"] = o.guide;
   if (s.pose.method == "unfold" && o.guide > 0 && o.guide_keep) j["guide_keep"] = true;
+  // The Newton solver's path options, only when not the default: each one changes the poses
+  // (another iterate, at times another minimum), so they must not be resumed as or mixed with
+  // the default path's.
+  if (s.pose.method == "unfold" && !o.solve.projected_fallback) j["projected_fallback"] = false;
+  if (s.pose.method == "unfold" && o.solve.convex_first_stage) j["convex_first_stage"] = true;
+  if (s.pose.method == "unfold" && o.coarse_start > 0)
+    j["coarse_start"] = {{"vertices", o.coarse_start}, {"barrier", o.coarse_start_barrier}};
   if (s.pose.virtual_edges > 0) {
     j["virtual_edges"] = s.pose.virtual_edges;
     j["noise_seed"] = s.pose.noise_seed;
@@ -128,6 +135,12 @@ IndexSettings index_settings_from_json(const nlohmann::json& j, const std::strin
     }
     if (j.contains("guide")) o.guide = j.at("guide").get<double>();
     if (j.contains("guide_keep")) o.guide_keep = j.at("guide_keep").get<bool>();
+    if (j.contains("projected_fallback")) o.solve.projected_fallback = j.at("projected_fallback").get<bool>();
+    if (j.contains("convex_first_stage")) o.solve.convex_first_stage = j.at("convex_first_stage").get<bool>();
+    if (j.contains("coarse_start")) {
+      o.coarse_start = j.at("coarse_start").at("vertices").get<int>();
+      o.coarse_start_barrier = j.at("coarse_start").at("barrier").get<double>();
+    }
     if (j.contains("virtual_edges")) {
       s.pose.virtual_edges = j.at("virtual_edges").get<int>();
       s.pose.noise_seed = j.at("noise_seed").get<std::uint64_t>();

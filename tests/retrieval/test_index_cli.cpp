@@ -362,6 +362,10 @@ TEST(IndexCli, BadUsesFailWithOneLine) {
   std::string out = run_command(index_command(c, db, "--alpha 100"), status);
   EXPECT_NE(status, 0);
   EXPECT_NE(out.find("unfold: error: " + db.string() + ": indexed with other settings"), std::string::npos) << out;
+  // So is another path of the Newton solver: its poses differ too.
+  out = run_command(index_command(c, db, "--no-projected-fallback"), status);
+  EXPECT_NE(status, 0);
+  EXPECT_NE(out.find("unfold: error: " + db.string() + ": indexed with other settings"), std::string::npos) << out;
   // Poses from an older solver revision (here: one from before revisions were recorded) are not
   // matched against queries posed by this one.
   {
