@@ -43,7 +43,8 @@ struct SolveOptions {
   /// has its block (barrier and volume Hessian, 12 x 12) projected onto the positive
   /// semidefinite matrices, and raise the shift on that one only if it still needs it. Every
   /// other term stays exact, the charge's concavity included (what unfolds the shape), and the
-  /// exact matrix gets the first try at every step, so the final steps stay quadratic. Near the
+  /// exact matrix gets the first try again after every full step (after a cut projected step the
+  /// projected one does), so the final steps stay quadratic. Near the
   /// rest state the exact matrix needs shifts of up to 1e6 because of slivers (SCAPE mesh000 at
   /// TetGen -pY); with the projected one the first step's shift is 1. convex_first_stage takes
   /// precedence in the first barrier stage.
