@@ -471,18 +471,24 @@ class NewtonSolver {
       add_pair_block(i, j, e, -K);
     }
     const Eigen::VectorXd y_over_l = y.cwiseQuotient(ring0_);
-    // Each tet's 12 x 12 block m Hess(vol) + sigma g g^T (m the Lagrangian weight of its volume
-    // Hessian, sigma g g^T the condensed barrier), computed in parallel a chunk at a time (the
-    // projection's eigensolves are most of the assembly), then added serially.
-    auto tet_block = [&](int t) -> Mat12 {
+    // Each tet's volume gradient g and 12 x 12 block m Hess(vol) + sigma g g^T (m the Lagrangian
+    // weight of its volume Hessian, sigma g g^T the condensed barrier), computed in parallel a
+    // chunk at a time (the projection's eigensolves are most of the assembly), then added
+    // serially with the one-ring Jacobian rows g gives.
+    struct TetTerms {
+      Vec12 g;
+      Mat12 B;
+    };
+    auto tet_terms = [&](int t, TetTerms& out) {
       const Eigen::Vector3d X[4] = {pt.x.segment<3>(3 * T_(t, 0)), pt.x.segment<3>(3 * T_(t, 1)),
                                     pt.x.segment<3>(3 * T_(t, 2)), pt.x.segment<3>(3 * T_(t, 3))};
-      const Vec12 g = energy::tet_volume_gradient(X[0], X[1], X[2], X[3]);
+      const Vec12& g = out.g = energy::tet_volume_gradient(X[0], X[1], X[2], X[3]);
+      Mat12& B = out.B;
       double m = -z[t] / vol0_[t];
       for (int q = 0; q < 4; ++q) m += y_over_l[T_(t, q)];
       const double sigma = z[t] / (pt.s[t] * vol0_[t] * vol0_[t]);
-      Mat12 B = sigma * g * g.transpose();
-      if (convex) return B;  // the volume Hessian is indefinite whatever its weight
+      B = sigma * g * g.transpose();
+      if (convex) return;  // the volume Hessian is indefinite whatever its weight
       B += m * energy::tet_volume_hessian(X[0], X[1], X[2], X[3]);
       // A bound multiplier z_t far above the one-ring ones (a tet near eps, a sliver at rest)
       // makes m very negative and the block's negative curvature huge: the exact matrix then
@@ -492,38 +498,30 @@ class NewtonSolver {
         const Eigen::SelfAdjointEigenSolver<Mat12> es(B);
         B = es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).asDiagonal() * es.eigenvectors().transpose();
       }
-      return B;
     };
-    std::vector<Mat12> blocks(static_cast<size_t>(std::min(k_, kTetChunk)));
+    std::vector<TetTerms> chunk(static_cast<size_t>(std::min(k_, kTetChunk)));
     for (int t0 = 0; t0 < k_; t0 += kTetChunk) {
       const int t1 = std::min(k_, t0 + kTetChunk);
-      tbb::parallel_for(t0, t1, [&](int t) { blocks[t - t0] = tet_block(t); });
+      tbb::parallel_for(t0, t1, [&](int t) { tet_terms(t, chunk[t - t0]); });
       for (int t = t0; t < t1; ++t) {
-        const Mat12& B = blocks[t - t0];
-        for (int q = 0; q < 4; ++q) add_vertex_block(T_(t, q), B.block<3, 3>(3 * q, 3 * q));
+        const Vec12& g = chunk[t - t0].g;
+        const Mat12& B = chunk[t - t0].B;
+        for (int q = 0; q < 4; ++q) {
+          add_vertex_block(T_(t, q), B.block<3, 3>(3 * q, 3 * q));
+          // Jacobian of the one-ring rows: row R gets g_p / l_R for every vertex p of the tet.
+          const double inv_l = 1.0 / ring0_[T_(t, q)];
+          for (int c = 0; c < 3; ++c) values_[10 * T_(t, q) + 6 + c] += g[3 * q + c] * inv_l;
+        }
         for (int le = 0; le < 6; ++le) {
           const int a = kTetEdgeVertices[le][0], b = kTetEdgeVertices[le][1];
           add_pair_block(T_(t, a), T_(t, b), TE_(t, le), B.block<3, 3>(3 * a, 3 * b));
+          const bool a_small = T_(t, a) < T_(t, b);
+          const int small = a_small ? a : b, large = a_small ? b : a;
+          double* v = values_.data() + edge_slot(TE_(t, le));
+          // Row y_large over x_small, then row y_small over x_large.
+          for (int c = 0; c < 3; ++c) v[9 + c] += g[3 * small + c] / ring0_[T_(t, large)];
+          for (int c = 0; c < 3; ++c) v[12 + c] += g[3 * large + c] / ring0_[T_(t, small)];
         }
-      }
-    }
-    for (int t = 0; t < k_; ++t) {
-      const Vec12 g = volume_gradient(pt.x, t);
-      // Jacobian of the one-ring rows: row R gets g_p / l_R for every vertex p of the tet.
-      for (int rr = 0; rr < 4; ++rr) {
-        const int R = T_(t, rr);
-        const double inv_l = 1.0 / ring0_[R];
-        for (int c = 0; c < 3; ++c) values_[10 * R + 6 + c] += g[3 * rr + c] * inv_l;
-      }
-      for (int le = 0; le < 6; ++le) {
-        const int a = kTetEdgeVertices[le][0], b = kTetEdgeVertices[le][1];
-        const int e = TE_(t, le);
-        const bool a_small = T_(t, a) < T_(t, b);
-        const int small = a_small ? a : b, large = a_small ? b : a;
-        double* v = values_.data() + edge_slot(e);
-        // Row y_large over x_small, then row y_small over x_large.
-        for (int c = 0; c < 3; ++c) v[9 + c] += g[3 * small + c] / ring0_[T_(t, large)];
-        for (int c = 0; c < 3; ++c) v[12 + c] += g[3 * large + c] / ring0_[T_(t, small)];
       }
     }
     // Quasi-definite: a tiny negative diagonal on the multiplier rows (static pivoting needs it).
