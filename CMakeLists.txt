@@ -29,6 +29,10 @@ find_library(CHOLMOD_LIBRARY NAMES cholmod REQUIRED)
 find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(MUMPS_LIBRARY NAMES dmumps_seq REQUIRED)
 find_path(MUMPS_INCLUDE_DIR dmumps_c.h REQUIRED)
+# METIS (libmetis-dev): the Newton matrix's ordering. Debian's sequential MUMPS is built without
+# it (ICNTL(7) = 5 silently falls back to SCOTCH), so it is computed here and passed in.
+find_library(METIS_LIBRARY NAMES metis REQUIRED)
+find_path(METIS_INCLUDE_DIR metis.h REQUIRED)
 find_package(Threads REQUIRED)
 find_package(OpenSSL REQUIRED)  # SHA-256 content hashes of indexed shapes
 find_package(SQLite3 REQUIRED)
@@ -45,12 +49,12 @@ endforeach()
 # The library: every .cpp under src/unfold, one stage per folder.
 file(GLOB_RECURSE UNFOLD_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/unfold/*.cpp)
 add_library(unfold_lib STATIC ${UNFOLD_SOURCES})
-target_include_directories(unfold_lib PUBLIC ${CMAKE_SOURCE_DIR}/src ${TETGEN_INCLUDE_DIR} ${CHOLMOD_INCLUDE_DIR} ${MUMPS_INCLUDE_DIR} ${OPENCV_INCLUDE_DIR} ${SPECTRA_INCLUDE_DIR})
+target_include_directories(unfold_lib PUBLIC ${CMAKE_SOURCE_DIR}/src ${TETGEN_INCLUDE_DIR} ${CHOLMOD_INCLUDE_DIR} ${MUMPS_INCLUDE_DIR} ${METIS_INCLUDE_DIR} ${OPENCV_INCLUDE_DIR} ${SPECTRA_INCLUDE_DIR})
 target_compile_definitions(unfold_lib PUBLIC TETLIBRARY CGAL_DISABLE_ROUNDING_MATH_CHECK=ON)
 target_link_libraries(unfold_lib PUBLIC
   Eigen3::Eigen CGAL::CGAL TBB::tbb fmt::fmt nlohmann_json::nlohmann_json
   ZLIB::ZLIB LibLZMA::LibLZMA PNG::PNG PkgConfig::IPOPT
-  ${TETGEN_LIBRARY} ${CHOLMOD_LIBRARY} ${MUMPS_LIBRARY} Threads::Threads
+  ${TETGEN_LIBRARY} ${CHOLMOD_LIBRARY} ${MUMPS_LIBRARY} ${METIS_LIBRARY} Threads::Threads
   OpenSSL::Crypto SQLite::SQLite3 ${OPENCV_LIBRARIES})
 target_compile_options(unfold_lib PRIVATE -Wall -Wextra -Wno-unused-parameter)
 

@@ -34,6 +34,37 @@ TEST(SymmetricIndefiniteSolver, SolvesAQuasiDefiniteSystemAndCountsItsNegativeEi
   EXPECT_LT((X.col(0) - solver.solve(b)).norm(), 1e-12);
 }
 
+TEST(SymmetricIndefiniteSolver, SameMatrixSameSolutionBitForBit) {
+  // The 7-point Laplacian of a 16^3 grid plus 1 on the diagonal, factorized by two solvers
+  // analysed separately: the fill-reducing ordering must not vary between analyses (SCOTCH's did,
+  // so the same input gave other Newton iterates), and must be one of the two asked for.
+  const int m = 16, n = m * m * m;
+  std::vector<int> rows, cols;
+  std::vector<double> values;
+  auto id = [&](int i, int j, int k) { return (i * m + j) * m + k; };
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < m; ++j)
+      for (int k = 0; k < m; ++k) {
+        const int v = id(i, j, k);
+        rows.push_back(v), cols.push_back(v), values.push_back(7.0);
+        if (i > 0) rows.push_back(v), cols.push_back(id(i - 1, j, k)), values.push_back(-1.0);
+        if (j > 0) rows.push_back(v), cols.push_back(id(i, j - 1, k)), values.push_back(-1.0);
+        if (k > 0) rows.push_back(v), cols.push_back(id(i, j, k - 1)), values.push_back(-1.0);
+      }
+  Eigen::VectorXd b(n);
+  for (int v = 0; v < n; ++v) b[v] = std::sin(0.37 * v);
+  Eigen::VectorXd first;
+  for (int run = 0; run < 2; ++run) {
+    unfold::solve::SymmetricIndefiniteSolver solver(n, rows, cols);
+    EXPECT_TRUE(solver.ordering() == "QAMD" || solver.ordering() == "METIS") << solver.ordering();
+    ASSERT_TRUE(solver.factorize(values));
+    EXPECT_EQ(solver.negative_eigenvalues(), 0);
+    const Eigen::VectorXd x = solver.solve(b);
+    if (run == 0) first = x;
+    else EXPECT_EQ((x - first).cwiseAbs().maxCoeff(), 0.0);
+  }
+}
+
 TEST(NewtonSolver, UnfoldsACubeKeepingVolumesAndCentroid) {
   for (auto form : {unfold::energy::ChargeForm::linear, unfold::energy::ChargeForm::log})
     unfold::testing::expect_cube_unfolds(unfold::solve::solve_with_newton, 1e-6, 1e-12, form);

@@ -296,7 +296,10 @@ SolveResult solve_with_ipopt(const energy::UnfoldingProblem& problem, const Solv
   // which for large tets is a sizeable fraction of eps / vol0).
   app->Options()->SetNumericValue("bound_relax_factor", 0.0);
   app->Options()->SetStringValue("linear_solver", "mumps");
-  app->Options()->SetIntegerValue("mumps_pivot_order", 5);  // METIS: 3x faster here (FACTS.md)
+  // 5 asks for METIS, which Debian's sequential MUMPS lacks: it falls back to SCOTCH, still 3x
+  // faster than the default here (FACTS.md). QAMD, the Newton solver's ordering, was slower for
+  // Ipopt's larger KKT matrix (gen-9k: 5.7 s against 4.8 s, set through an ipopt.opt file).
+  app->Options()->SetIntegerValue("mumps_pivot_order", 5);
   app->Options()->SetStringValue("mu_strategy", "adaptive");
   if (app->Initialize() != Ipopt::Solve_Succeeded) throw Error("ipopt failed to initialize");
   const auto start = std::chrono::steady_clock::now();

@@ -428,7 +428,8 @@ class NewtonSolver {
     values_.assign(nnz, 0.0);
     rows_ = rows;
     cols_ = cols;
-    kkt_ = std::make_unique<SymmetricIndefiniteSolver>(4 * n_, rows, cols);
+    kkt_ = std::make_unique<SymmetricIndefiniteSolver>(4 * n_, rows, cols, 4);  // a vertex's dx, dy, dz, y
+    if (o_.verbosity >= 2) std::fprintf(stderr, "  Newton matrix %d x %d, ordering %s\n", 4 * n_, 4 * n_, kkt_->analysis().c_str());
   }
 
   static int diag_slot(int i, int a, int b) { return 10 * i + a * (a + 1) / 2 + b; }  // a >= b

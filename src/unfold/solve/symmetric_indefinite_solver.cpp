@@ -2,6 +2,9 @@
 
 #include <dmumps_c.h>
 #include <fmt/format.h>
+#include <metis.h>
+
+#include <algorithm>
 
 #include "unfold/common/error.hpp"
 
@@ -9,6 +12,38 @@ namespace unfold::solve {
 namespace {
 constexpr int kJobInit = -1, kJobEnd = -2, kJobAnalyse = 1, kJobFactorize = 2, kJobSolve = 3;
 constexpr int kUseCommWorld = -987654;  // MUMPS' Fortran MPI_COMM_WORLD handle (sequential build)
+constexpr int kOrderingUser = 1, kOrderingQamd = 6;  // ICNTL(7) / INFOG(7) values
+
+// METIS nested dissection of the graph whose nodes are the blocks of block_size consecutive
+// unknowns, expanded to the unknowns (a block's stay together, in order): MUMPS' PERM_IN, 1-based
+// (perm_in[i] = position of unknown i). Empty if METIS fails.
+std::vector<MUMPS_INT> blockwise_metis_order(int n, const std::vector<int>& rows, const std::vector<int>& cols,
+                                             int block_size) {
+  const int blocks = n / block_size;
+  std::vector<std::vector<idx_t>> adjacent(blocks);
+  for (size_t s = 0; s < rows.size(); ++s) {
+    const int a = rows[s] / block_size, b = cols[s] / block_size;
+    if (a == b) continue;
+    adjacent[a].push_back(b);
+    adjacent[b].push_back(a);
+  }
+  std::vector<idx_t> xadj(blocks + 1, 0), adjncy;
+  for (int a = 0; a < blocks; ++a) {
+    std::sort(adjacent[a].begin(), adjacent[a].end());
+    adjacent[a].erase(std::unique(adjacent[a].begin(), adjacent[a].end()), adjacent[a].end());
+    adjncy.insert(adjncy.end(), adjacent[a].begin(), adjacent[a].end());
+    xadj[a + 1] = static_cast<idx_t>(adjncy.size());
+  }
+  idx_t nodes = blocks;
+  std::vector<idx_t> perm(blocks), iperm(blocks);
+  idx_t options[METIS_NOPTIONS];
+  METIS_SetDefaultOptions(options);  // a fixed seed: the same pattern gets the same order
+  if (METIS_NodeND(&nodes, xadj.data(), adjncy.data(), nullptr, options, perm.data(), iperm.data()) != METIS_OK)
+    return {};
+  std::vector<MUMPS_INT> perm_in(n);
+  for (int i = 0; i < n; ++i) perm_in[i] = static_cast<MUMPS_INT>(iperm[i / block_size] * block_size + i % block_size + 1);
+  return perm_in;
+}
 }  // namespace
 
 struct SymmetricIndefiniteSolver::Impl {
@@ -16,6 +51,7 @@ struct SymmetricIndefiniteSolver::Impl {
   std::vector<MUMPS_INT> irn, jcn;
   std::vector<double> values;
   bool factorized = false;
+  std::string analysis;  // which ordering, and why
   // MUMPS uses 1-based Fortran indices for its control arrays.
   MUMPS_INT& icntl(int k) { return id.icntl[k - 1]; }
   void run(int job) const {
@@ -24,9 +60,11 @@ struct SymmetricIndefiniteSolver::Impl {
   }
 };
 
-SymmetricIndefiniteSolver::SymmetricIndefiniteSolver(int n, const std::vector<int>& rows, const std::vector<int>& cols)
+SymmetricIndefiniteSolver::SymmetricIndefiniteSolver(int n, const std::vector<int>& rows, const std::vector<int>& cols,
+                                                     int block_size)
     : impl_(std::make_unique<Impl>()) {
   if (rows.size() != cols.size()) throw Error("symmetric solver: pattern rows and columns differ in length");
+  if (block_size < 1 || n % block_size != 0) throw Error("symmetric solver: the blocks do not divide the unknowns");
   Impl& m = *impl_;
   m.id.sym = 2;  // general symmetric (indefinite), LDL^T with pivoting
   m.id.par = 1;
@@ -36,7 +74,6 @@ SymmetricIndefiniteSolver::SymmetricIndefiniteSolver(int n, const std::vector<in
   m.icntl(2) = -1;
   m.icntl(3) = -1;
   m.icntl(4) = 0;
-  m.icntl(7) = 5;    // METIS ordering: several times faster than the default on tet meshes (FACTS.md)
   m.icntl(14) = 50;  // 50 % extra working space for delayed pivots
   // One OpenMP thread in MUMPS: its threads and OpenBLAS's fought over the 2 cores (4x slower).
   m.icntl(16) = 1;
@@ -58,8 +95,49 @@ SymmetricIndefiniteSolver::SymmetricIndefiniteSolver(int n, const std::vector<in
   m.id.irn = m.irn.data();
   m.id.jcn = m.jcn.data();
   m.id.a = m.values.data();
-  m.run(kJobAnalyse);
-  if (m.id.infog[0] < 0) throw Error(fmt::format("MUMPS analysis failed (INFOG(1) = {})", m.id.infog[0]));
+  // The ordering: QAMD (MUMPS' approximate minimum degree with quasi-dense rows) or METIS'
+  // nested dissection of the block graph (computed here and passed in), whichever the analysis
+  // predicts the fewer flops for. Debian's sequential MUMPS has no METIS: ICNTL(7) = 5 fell back
+  // to SCOTCH (INFOG(7) = 3), whose orders differ from run to run on the same pattern (2.6-2.9e9
+  // flops on SCAPE mesh000's Newton matrix), so the same input gave other iterates; both orders
+  // here are deterministic. Mean factorization seconds of the Newton matrix (first 5 iterations),
+  // SCOTCH / QAMD / PORD / METIS on the vertex graph: SCAPE mesh000 at TetGen -pY 0.42 / 0.35 /
+  // 0.34 / 0.36, at quality 2 0.79 / 0.73 / 0.68 / 0.64; a generated 47K-tet -pY mesh 0.46 / 0.33
+  // / 0.39 / 0.36, its 34K-tet quality mesh 0.44 / 0.53 / 0.35 / 0.40; McGill b60 at quality 2
+  // 0.70 / 0.66 / 0.56 / 0.57, at the index settings (3,000 vertices) 0.077 / 0.039 / 0.042 /
+  // 0.040. Minimum degree wins on -pY meshes (every vertex on the surface), nested dissection on
+  // quality meshes, and in all six the predicted flops picked the faster of the two. PORD aborts
+  // the process on tiny graphs ("no valid number of stages in multisector").
+  auto analyse = [&](const std::vector<MUMPS_INT>& order) {
+    m.icntl(7) = order.empty() ? kOrderingQamd : kOrderingUser;
+    m.id.perm_in = order.empty() ? nullptr : const_cast<MUMPS_INT*>(order.data());
+    m.run(kJobAnalyse);
+    m.id.perm_in = nullptr;  // read by the analysis only
+    if (m.id.infog[0] < 0) throw Error(fmt::format("MUMPS analysis failed (INFOG(1) = {})", m.id.infog[0]));
+    return m.id.rinfog[0];  // RINFOG(1): predicted flops of the elimination
+  };
+  const double qamd_flops = analyse({});
+  const std::vector<MUMPS_INT> metis = blockwise_metis_order(n, rows, cols, block_size);
+  const double metis_flops = metis.empty() ? 0.0 : analyse(metis);
+  if (!metis.empty() && metis_flops >= qamd_flops) analyse({});
+  m.analysis = metis.empty() ? fmt::format("QAMD, {:.3g} predicted flops (METIS failed)", qamd_flops)
+                             : fmt::format("{}, predicted flops QAMD {:.3g}, METIS {:.3g}", ordering(), qamd_flops,
+                                           metis_flops);
+}
+
+const std::string& SymmetricIndefiniteSolver::analysis() const { return impl_->analysis; }
+
+std::string SymmetricIndefiniteSolver::ordering() const {
+  switch (impl_->id.infog[6]) {  // INFOG(7): the ordering the analysis used
+    case 0: return "AMD";
+    case kOrderingUser: return "METIS";  // the only order passed in
+    case 2: return "AMF";
+    case 3: return "SCOTCH";
+    case 4: return "PORD";
+    case 5: return "METIS (MUMPS')";
+    case kOrderingQamd: return "QAMD";
+    default: return fmt::format("unknown ({})", impl_->id.infog[6]);
+  }
 }
 
 SymmetricIndefiniteSolver::~SymmetricIndefiniteSolver() { impl_->run(kJobEnd); }

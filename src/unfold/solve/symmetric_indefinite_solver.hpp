@@ -1,9 +1,10 @@
 #pragma once
-// Sparse symmetric indefinite LDL^T (MUMPS, multifrontal with METIS ordering) whose symbolic
+// Sparse symmetric indefinite LDL^T (MUMPS, multifrontal, QAMD or METIS ordering) whose symbolic
 // analysis is computed once for a fixed pattern and reused for every numeric factorization.
 // Reports the inertia, which interior-point methods need to tell a descent step from a saddle.
 #include <Eigen/Core>
 #include <memory>
+#include <string>
 #include <vector>
 
 namespace unfold::solve {
@@ -11,8 +12,10 @@ namespace unfold::solve {
 class SymmetricIndefiniteSolver {
  public:
   /// Analyses the pattern of an n x n symmetric matrix given by the entries (rows[s], cols[s])
-  /// of one triangle, 0-based, each position at most once.
-  SymmetricIndefiniteSolver(int n, const std::vector<int>& rows, const std::vector<int>& cols);
+  /// of one triangle, 0-based, each position at most once. Unknowns block_size k .. k + block_size - 1
+  /// belong together (a vertex's): METIS' order keeps them adjacent and is computed on the
+  /// n / block_size blocks' graph (less work, and a better order for the Newton matrix).
+  SymmetricIndefiniteSolver(int n, const std::vector<int>& rows, const std::vector<int>& cols, int block_size = 1);
   ~SymmetricIndefiniteSolver();
   SymmetricIndefiniteSolver(const SymmetricIndefiniteSolver&) = delete;
   SymmetricIndefiniteSolver& operator=(const SymmetricIndefiniteSolver&) = delete;
@@ -20,6 +23,11 @@ class SymmetricIndefiniteSolver {
   /// Numeric factorization of the values (one per pattern entry, in pattern order). False if the
   /// matrix is numerically singular; the factor is then unusable until the next successful call.
   bool factorize(const std::vector<double>& values);
+  /// Fill-reducing ordering the analysis used ("QAMD" or "METIS", whichever predicts fewer flops; MUMPS falls back silently when the one
+  /// asked for is not built in).
+  std::string ordering() const;
+  /// One line on the analysis: the ordering kept and both candidates' predicted flops.
+  const std::string& analysis() const;
   /// Number of negative eigenvalues of the last factorized matrix.
   int negative_eigenvalues() const;
   /// x = A^{-1} b with the last successful factorization.
