@@ -1,9 +1,11 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <memory>
 
 #include "solve/cube_unfolding_case.hpp"
 #include "test_helpers.hpp"
+#include "unfold/common/error.hpp"
 #include "unfold/energy/unfolding_problem.hpp"
 #include "unfold/io/mesh_io.hpp"
 #include "unfold/mesh/simplify_surface.hpp"
@@ -63,6 +65,19 @@ TEST(SymmetricIndefiniteSolver, SameMatrixSameSolutionBitForBit) {
     if (run == 0) first = x;
     else EXPECT_EQ((x - first).cwiseAbs().maxCoeff(), 0.0);
   }
+}
+
+TEST(SymmetricIndefiniteSolver, DiagonalMatrixInBlocksOfFour) {
+  // No off-diagonal block: nothing for METIS to dissect, so QAMD orders it.
+  const std::vector<int> rows = {0, 1, 2, 3, 4, 5, 6, 7}, cols = rows;
+  const std::vector<double> values = {2, -1, 4, 5, 1, 3, -2, 8};
+  unfold::solve::SymmetricIndefiniteSolver solver(8, rows, cols, 4);
+  EXPECT_EQ(solver.ordering(), "QAMD");
+  ASSERT_TRUE(solver.factorize(values));
+  EXPECT_EQ(solver.negative_eigenvalues(), 2);
+  const Eigen::VectorXd x = solver.solve(Eigen::VectorXd::Ones(8));
+  for (int i = 0; i < 8; ++i) EXPECT_NEAR(x[i], 1.0 / values[i], 1e-14);
+  EXPECT_THROW(std::make_unique<unfold::solve::SymmetricIndefiniteSolver>(8, rows, cols, 3), unfold::Error);
 }
 
 TEST(NewtonSolver, UnfoldsACubeKeepingVolumesAndCentroid) {

@@ -16,7 +16,7 @@ constexpr int kOrderingUser = 1, kOrderingQamd = 6;  // ICNTL(7) / INFOG(7) valu
 
 // METIS nested dissection of the graph whose nodes are the blocks of block_size consecutive
 // unknowns, expanded to the unknowns (a block's stay together, in order): MUMPS' PERM_IN, 1-based
-// (perm_in[i] = position of unknown i). Empty if METIS fails.
+// (perm_in[i] = position of unknown i). Empty if METIS fails or there is nothing to dissect.
 std::vector<MUMPS_INT> blockwise_metis_order(int n, const std::vector<int>& rows, const std::vector<int>& cols,
                                              int block_size) {
   const int blocks = n / block_size;
@@ -34,6 +34,7 @@ std::vector<MUMPS_INT> blockwise_metis_order(int n, const std::vector<int>& rows
     adjncy.insert(adjncy.end(), adjacent[a].begin(), adjacent[a].end());
     xadj[a + 1] = static_cast<idx_t>(adjncy.size());
   }
+  if (adjncy.empty()) return {};  // no off-diagonal blocks (METIS wants a graph with edges)
   idx_t nodes = blocks;
   std::vector<idx_t> perm(blocks), iperm(blocks);
   idx_t options[METIS_NOPTIONS];
@@ -116,11 +117,13 @@ SymmetricIndefiniteSolver::SymmetricIndefiniteSolver(int n, const std::vector<in
     if (m.id.infog[0] < 0) throw Error(fmt::format("MUMPS analysis failed (INFOG(1) = {})", m.id.infog[0]));
     return m.id.rinfog[0];  // RINFOG(1): predicted flops of the elimination
   };
-  const double qamd_flops = analyse({});
+  // METIS first: QAMD wins more often (every -pY mesh, the small quality meshes of indexing), and
+  // the analysis that is kept must be the last one run.
   const std::vector<MUMPS_INT> metis = blockwise_metis_order(n, rows, cols, block_size);
   const double metis_flops = metis.empty() ? 0.0 : analyse(metis);
-  if (!metis.empty() && metis_flops >= qamd_flops) analyse({});
-  m.analysis = metis.empty() ? fmt::format("QAMD, {:.3g} predicted flops (METIS failed)", qamd_flops)
+  const double qamd_flops = analyse({});
+  if (!metis.empty() && metis_flops < qamd_flops) analyse(metis);
+  m.analysis = metis.empty() ? fmt::format("QAMD, {:.3g} predicted flops (no METIS order)", qamd_flops)
                              : fmt::format("{}, predicted flops QAMD {:.3g}, METIS {:.3g}", ordering(), qamd_flops,
                                            metis_flops);
 }
