@@ -23,8 +23,8 @@ class SymmetricIndefiniteSolver {
   /// Numeric factorization of the values (one per pattern entry, in pattern order). False if the
   /// matrix is numerically singular; the factor is then unusable until the next successful call.
   bool factorize(const std::vector<double>& values);
-  /// Fill-reducing ordering the analysis used ("QAMD" or "METIS", whichever predicts fewer flops; MUMPS falls back silently when the one
-  /// asked for is not built in).
+  /// Fill-reducing ordering the analysis used: "QAMD" or "METIS", whichever predicts fewer flops
+  /// (read back from MUMPS, which falls back silently when an ordering is not built in).
   std::string ordering() const;
   /// One line on the analysis: the ordering kept and both candidates' predicted flops.
   const std::string& analysis() const;
