@@ -181,6 +181,23 @@ TEST_F(BadInputs, OutputProblemsLeaveNothingBehind) {
   EXPECT_FALSE(fs::exists(dir_ / "t.xyz"));
 }
 
+// Data goes to stdout, diagnostics to stderr, at every verbosity: the logs of TetGen and Ipopt
+// (-v -v) once went to stdout and broke `unfold -v -v query --json`.
+TEST_F(BadInputs, VerboseDiagnosticsStayOffStdout) {
+  const std::string good = off("good.off", 4, 4, kTetrahedron, kTetrahedronFaces);
+  const std::string out_file = (dir_ / "out.txt").string();
+  auto expect_quiet_stdout = [&](const std::string& args, const std::string& log_line) {
+    int status = 0;
+    const std::string err = run("-v -v " + args + " > " + out_file, status);
+    EXPECT_EQ(status, 0) << args << ": " << err;
+    EXPECT_NE(err.find(log_line), std::string::npos) << args << ": the library's log is expected on stderr: " << err;
+    std::ifstream in(out_file);
+    EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), "") << args;
+  };
+  expect_quiet_stdout("tetrahedralize " + good + " -o " + (dir_ / "t.mesh").string(), "Delaunizing");
+  expect_quiet_stdout("pose " + good + " -o " + (dir_ / "p.off").string() + " --solver ipopt", "inf_pr");
+}
+
 TEST_F(BadInputs, CheckCommandNamesDefects) {
   const std::string good = off("good.off", 4, 4, kTetrahedron, kTetrahedronFaces);
   const std::string two = off("two.off", 8, 8, std::string(kTetrahedron) + "5 0 0\n6 0 0\n5 1 0\n5 0 1\n",

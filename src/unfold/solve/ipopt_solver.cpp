@@ -284,7 +284,10 @@ class UnfoldingTnlp final : public Ipopt::TNLP {
 SolveResult solve_with_ipopt(const energy::UnfoldingProblem& problem, const SolveOptions& options) {
   Ipopt::SmartPtr<UnfoldingTnlp> tnlp = new UnfoldingTnlp(problem, options);
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
-  app->Options()->SetIntegerValue("print_level", options.verbosity >= 2 ? 5 : 0);
+  // Ipopt's console journal writes to stdout, which is the caller's data: its log (-v -v) goes to
+  // a journal on stderr instead, at the console's print level 5.
+  app->Options()->SetIntegerValue("print_level", 0);
+  if (options.verbosity >= 2) app->Jnlst()->AddFileJournal("unfold-stderr", "stderr", Ipopt::J_ITERSUMMARY);
   app->Options()->SetStringValue("sb", "yes");  // no banner
   app->Options()->SetIntegerValue("max_iter", options.max_iterations);
   app->Options()->SetNumericValue("tol", options.optimality_tolerance);

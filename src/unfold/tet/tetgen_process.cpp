@@ -54,7 +54,11 @@ bool write_all(int fd, const void* data, size_t bytes) {
 // Child side: runs TetGen and writes [int32 status][int64 points][int64 tets][points][tets].
 [[noreturn]] void tetgen_child(int fd, const Eigen::MatrixXd& P, const Eigen::MatrixXi* F, const std::string& switches,
                                bool verbose) {
-  if (!verbose) {  // TetGen prints its errors on stdout even with -Q
+  // TetGen prints its log and its errors on stdout, even with -Q; stdout is the caller's data
+  // (`unfold query --json`), so the log goes to stderr when asked for, else nowhere.
+  if (verbose) {
+    dup2(STDERR_FILENO, STDOUT_FILENO);
+  } else {
     const int null = open("/dev/null", O_WRONLY);
     if (null >= 0) dup2(null, STDOUT_FILENO);
   }
