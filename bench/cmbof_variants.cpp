@@ -6,6 +6,7 @@
 //                  [--max-training 200000] [--margin 0.05] [--framing fit|unit] [--mirror] [--cache DIR] [--out DIR]
 //                  [--root-sift] [--no-upsampled-octave] [--dense-step 0 --dense-size 32] [--scale-bins 1]
 //                  [--spins 1 --spin-axis auto] [--idf] [--sqrt-counts] [--trim 0] [--seed 1]
+//                  [--supersample 1] [--depth-floor 0]
 // `--idf` is the view distance `unfold benchmark` uses by default (session 17); without it, Lian et al.'s.
 // With no options it computes descriptor cmbof-3 (today's); `--contrast 0.04 --edge 10` is cmbof-2, and
 // `--contrast 0.04 --edge 10 --framing unit` cmbof-1.
@@ -48,6 +49,8 @@ int main(int argc, char** argv) {
   std::string db_path, out_dir;
   unfold::descriptor::SiftOptions sift;
   int words = 1500, max_training = 200000;
+  int supersample = 1;
+  double depth_floor = 0.0;
   app.add_option("--db", db_path, "shape database")->required();
   app.add_option("--image-size", sift.image_size, "depth image size (pixels)")->capture_default_str();
   app.add_option("--contrast", sift.contrast_threshold, "SIFT contrast threshold")->capture_default_str();
@@ -76,7 +79,14 @@ int main(int argc, char** argv) {
   app.add_option("--cache", cache_dir, "keep each setting's features in this folder and reuse them");
   bool mirror = false;
   bool idf = false, sqrt_counts = false;
-  int trim = 0, scale_bins = 1;
+  int trim = 0, scale_bins = 1, rings = 1;
+  double ring_split = 0.5;
+  bool rings_plus = false;
+  app.add_option("--rings", rings, "split every word by where its keypoint lies in the view: R rings around the "
+                 "picture's centre (R = 2: inside or outside --ring-split of the half-side)")->capture_default_str();
+  app.add_option("--ring-split", ring_split, "radius between the rings (fraction of the half-side; R > 2: "
+                 "the rings are split-wide)")->capture_default_str();
+  app.add_flag("--rings-plus", rings_plus, "count every feature in its plain word as well as in its ring's word");
   app.add_option("--scale-bins", scale_bins, "split every word by its keypoint's octave (-1, 0, 1, ... and the rest in "
                                              "the last bin): words x bins histogram entries")
       ->capture_default_str();
@@ -100,6 +110,10 @@ int main(int argc, char** argv) {
                                            "auto (per shape, the one whose other two variances are the closest)")
       ->capture_default_str()
       ->check(CLI::IsMember({"x", "y", "z", "auto"}));
+  app.add_option("--supersample", supersample, "render each view at S times the size and average S x S pixels "
+                 "(anti-aliased silhouettes; background counts as 0)")->capture_default_str();
+  app.add_option("--depth-floor", depth_floor, "map the depth range [0, 1] to [floor, 1] on the surface, so its far "
+                 "side stays apart from the background's 0")->capture_default_str();
   app.add_flag("--mirror", mirror, "also match every shape's mirror image (distance = the smaller of the two)");
   app.add_option("--out", out_dir, "also write the benchmark files (as `unfold benchmark --out`) into this folder");
   CLI11_PARSE(app, argc, argv);
@@ -108,12 +122,44 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "cmbof_variants: error: --trim must be 0..65\n");
     return 2;
   }
-  if (scale_bins < 1 || (scale_bins > 1 && (spins > 1 || mirror || words_per_feature > 1))) {
+  if (rings < 1 || (rings > 1 && scale_bins > 1)) {
+    std::fprintf(stderr, "cmbof_variants: error: --rings must be >= 1 and not with --scale-bins\n");
+    return 2;
+  }
+  if (rings > 1 && !cache_dir.empty()) {
+    std::fprintf(stderr, "cmbof_variants: error: --rings does not use --cache (the cache keeps no radii)\n");
+    return 2;
+  }
+  const int bins = rings > 1 ? rings + (rings_plus ? 1 : 0) : scale_bins;
+  if (scale_bins < 1 || (bins > 1 && (spins > 1 || mirror || words_per_feature > 1))) {
     std::fprintf(stderr, "cmbof_variants: error: --scale-bins must be >= 1 and > 1 only without --spins, --mirror and "
                          "--words-per-feature\n");
     return 2;
   }
   sift.framing.fit_each_view = framing == "fit";
+  if (supersample < 1 || !(depth_floor >= 0.0 && depth_floor < 1.0) || ((supersample > 1 || depth_floor > 0) && spins > 1)) {
+    std::fprintf(stderr, "cmbof_variants: error: --supersample must be >= 1 and --depth-floor in [0, 1), neither with --spins\n");
+    return 2;
+  }
+  // Features of one normalized pose: the views rendered (supersampled, remapped), then SIFT.
+  const auto features_of = [&](const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
+    if (supersample == 1 && depth_floor == 0.0) return unfold::descriptor::cmbof_features(V, F, sift);
+    const Eigen::MatrixXd W = unfold::descriptor::normalize_pose(V, F);
+    const int S = supersample, n = sift.image_size;
+    auto big = unfold::descriptor::render_depth_images(W, F, unfold::descriptor::cmbof_cameras(), n * S, sift.framing);
+    std::vector<unfold::descriptor::DepthImage> small(big.size());
+    for (std::size_t k = 0; k < big.size(); ++k) {
+      small[k].size = n;
+      small[k].depth.assign(std::size_t(n) * n, 0.0f);
+      for (int y = 0; y < n * S; ++y)
+        for (int x = 0; x < n * S; ++x) {
+          const float d = big[k].at(x, y);
+          if (d > 0.0f) small[k].depth[std::size_t(y / S) * n + x / S] += float(depth_floor + (1.0 - depth_floor) * d);
+        }
+      for (float& d : small[k].depth) d /= float(S * S);
+    }
+    return unfold::descriptor::sift_features(small, sift);
+  };
   if (framing == "unit" && app.count("--margin") == 0) sift.framing.margin = 0.0;  // descriptor cmbof-1 exactly
   try {
     using Clock = std::chrono::steady_clock;
@@ -138,7 +184,9 @@ int main(int argc, char** argv) {
                       (std::string(sift.upsampled_octave ? "" : "-u0") +
                        (sift.dense_step > 0 ? "-d" + std::to_string(sift.dense_step) + "x" +
                                                   fmt_number(sift.dense_size) + "w" : "") +
-                       (scale_bins > 1 ? "-oct" : "") + spin_key).c_str());
+                       (scale_bins > 1 ? "-oct" : "") +
+                       (supersample > 1 ? "-ss" + std::to_string(supersample) : "") +
+                       (depth_floor > 0 ? "-df" + fmt_number(depth_floor) : "") + spin_key).c_str());
         std::filesystem::create_directories(cache_dir);
         cache_file = (std::filesystem::path(cache_dir) / key).string();
       }
@@ -179,7 +227,7 @@ int main(int argc, char** argv) {
       return features;
     };
     auto features = load_or_compute("", [&](std::size_t i) {
-      return unfold::descriptor::cmbof_features(shapes[i].V, shapes[i].F, sift);
+      return features_of(shapes[i].V, shapes[i].F);
     });
     // Spun copies: the normalized pose turned by s/spins of a quarter turn about one principal
     // axis before it is rendered (clock matching covers the quarter turns themselves).
@@ -228,30 +276,37 @@ int main(int argc, char** argv) {
     }
     const double t_features = std::chrono::duration<double>(Clock::now() - t0).count();
     const auto vocabulary = unfold::descriptor::VisualVocabulary::train(pointers, words, seed, max_training);
-    // Histograms with each word split by the keypoint's octave: entry word x bins + bin.
+    // Histograms with each word split by the keypoint's octave or ring: entry word x bins + bin
+    // (--rings-plus: bin `rings` is the plain word).
     const auto scale_binned = [&](const unfold::descriptor::ViewFeatures& f) {
       const Eigen::MatrixXi word = vocabulary.assign_nearest(f, 1);
       std::vector<std::vector<int>> ids(66), words_out(66), counts(66);
       for (int r = 0; r < f.rows(); ++r)
-        ids[f.view[r]].push_back(word(r, 0) * scale_bins + std::clamp(int(f.octave[r]) + 1, 0, scale_bins - 1));
+        if (rings > 1) {
+          const int ring = std::min(rings - 1, int(f.radius[r] / 180.0 / ring_split));
+          ids[f.view[r]].push_back(word(r, 0) * bins + ring);
+          if (rings_plus) ids[f.view[r]].push_back(word(r, 0) * bins + rings);
+        } else {
+          ids[f.view[r]].push_back(word(r, 0) * scale_bins + std::clamp(int(f.octave[r]) + 1, 0, scale_bins - 1));
+        }
       for (int v = 0; v < 66; ++v) {
         std::sort(ids[v].begin(), ids[v].end());
         for (std::size_t k = 0; k < ids[v].size(); ++k)
           if (k > 0 && ids[v][k] == ids[v][k - 1]) ++counts[v].back();
           else words_out[v].push_back(ids[v][k]), counts[v].push_back(1);
       }
-      return unfold::descriptor::ViewHistograms(words * scale_bins, words_out, counts);
+      return unfold::descriptor::ViewHistograms(words * bins, words_out, counts);
     };
     std::vector<unfold::descriptor::ViewHistograms> h(shapes.size());
     tbb::parallel_for(std::size_t(0), shapes.size(), [&](std::size_t i) {
-      h[i] = scale_bins > 1 ? scale_binned(features[i])
+      h[i] = bins > 1 ? scale_binned(features[i])
                             : unfold::descriptor::cmbof_histograms(features[i], vocabulary, words_per_feature);
     });
     std::vector<unfold::descriptor::ViewHistograms> hm(mirror ? shapes.size() : 0);
     tbb::parallel_for(std::size_t(0), hm.size(), [&](std::size_t i) {
       Eigen::MatrixXd Vm = shapes[i].V;
       Vm.col(0) *= -1.0;
-      auto fm = unfold::descriptor::cmbof_features(Vm, shapes[i].F, sift);
+      auto fm = features_of(Vm, shapes[i].F);
       if (root_sift) to_root_sift(fm);
       hm[i] = unfold::descriptor::cmbof_histograms(fm, vocabulary, words_per_feature);
     });
@@ -265,7 +320,7 @@ int main(int argc, char** argv) {
     // Weighted view distance 1 - sum_w g_w min(f(a_w), f(b_w)) / max(sum_w g_w f(a_w), sum_w g_w f(b_w))
     // with g the idf weights (or 1) and f the square root (or the identity): the plain CM-BOF view
     // distance when both are off.
-    const int entries = words * scale_bins;
+    const int entries = words * bins;
     std::vector<double> weight(entries, 1.0);
     if (idf) {
       std::vector<int> holding(entries, 0);

@@ -18,8 +18,9 @@ namespace {
 using detail::get_u32;
 using detail::put_u32;
 
-// 128 descriptor bytes, then the keypoint's octave + 1 (so rows sort by descriptor first).
-using DescriptorRow = std::array<std::uint8_t, 129>;
+// 128 descriptor bytes, then the keypoint's octave + 1 and its radius byte (ViewFeatures::radius),
+// so rows sort by descriptor first.
+using DescriptorRow = std::array<std::uint8_t, 130>;
 
 void check_options(const SiftOptions& o) {
   const std::string c = "sift_features";
@@ -115,6 +116,9 @@ std::vector<DescriptorRow> image_descriptors(const DepthImage& image, const Sift
   for (int i = 0; i < desc.rows; ++i) {
     std::memcpy(rows[i].data(), desc.ptr<std::uint8_t>(i), 128);
     rows[i][128] = static_cast<std::uint8_t>(static_cast<std::int8_t>(keypoints[i].octave & 255) + 1);
+    const double centre = 0.5 * (image.size - 1);  // OpenCV puts pixel x's centre at x
+    const double r = std::hypot(keypoints[i].pt.x - centre, keypoints[i].pt.y - centre) / (0.5 * image.size);
+    rows[i][129] = static_cast<std::uint8_t>(std::clamp(std::lround(180.0 * r), 0L, 255L));
   }
   if (o.max_features_per_view > 0 && static_cast<int>(rows.size()) > o.max_features_per_view) {
     // OpenCV keeps ties at the cut; keep exactly the strongest max_features_per_view.
@@ -166,12 +170,14 @@ ViewFeatures sift_features(const std::vector<DepthImage>& images, const SiftOpti
   ViewFeatures out;
   out.view.reserve(total);
   out.octave.reserve(total);
+  out.radius.reserve(total);
   out.descriptors.resize(static_cast<Eigen::Index>(total), 128);
   Eigen::Index r = 0;
   for (std::size_t k = 0; k < per_view.size(); ++k)
     for (const DescriptorRow& row : per_view[k]) {
       out.view.push_back(static_cast<int>(k));
       out.octave.push_back(static_cast<std::int8_t>(int(row[128]) - 1));
+      out.radius.push_back(row[129]);
       std::memcpy(out.descriptors.row(r++).data(), row.data(), 128);
     }
   return out;

@@ -22,6 +22,10 @@ struct ViewFeatures {
   /// image, k = 2^k times coarser): its scale relative to the view. Empty when unknown: to_bytes
   /// does not store it.
   std::vector<std::int8_t> octave;
+  /// Each row's keypoint distance from the picture's centre, in units of the half-side / 180
+  /// (0 .. 255, so 1.0 is 180): where in the view the feature lies, unchanged when the view turns
+  /// by quarter turns. Empty when unknown, like octave.
+  std::vector<std::uint8_t> radius;
 
   int rows() const { return static_cast<int>(view.size()); }
 };
