@@ -6,7 +6,7 @@
 //                  [--max-training 200000] [--margin 0.05] [--framing fit|unit] [--mirror] [--cache DIR] [--out DIR]
 //                  [--root-sift] [--no-upsampled-octave] [--dense-step 0 --dense-size 32] [--scale-bins 1]
 //                  [--spins 1 --spin-axis auto] [--idf] [--sqrt-counts] [--trim 0] [--seed 1]
-//                  [--supersample 1] [--depth-floor 0]
+//                  [--supersample 1] [--depth-floor 0] [--rings 1 --ring-split 0.5 --rings-plus]
 // `--idf` is the view distance `unfold benchmark` uses by default (session 17); without it, Lian et al.'s.
 // With no options it computes descriptor cmbof-3 (today's); `--contrast 0.04 --edge 10` is cmbof-2, and
 // `--contrast 0.04 --edge 10 --framing unit` cmbof-1.
@@ -278,7 +278,7 @@ int main(int argc, char** argv) {
     const auto vocabulary = unfold::descriptor::VisualVocabulary::train(pointers, words, seed, max_training);
     // Histograms with each word split by the keypoint's octave or ring: entry word x bins + bin
     // (--rings-plus: bin `rings` is the plain word).
-    const auto scale_binned = [&](const unfold::descriptor::ViewFeatures& f) {
+    const auto binned = [&](const unfold::descriptor::ViewFeatures& f) {
       const Eigen::MatrixXi word = vocabulary.assign_nearest(f, 1);
       std::vector<std::vector<int>> ids(66), words_out(66), counts(66);
       for (int r = 0; r < f.rows(); ++r)
@@ -299,7 +299,7 @@ int main(int argc, char** argv) {
     };
     std::vector<unfold::descriptor::ViewHistograms> h(shapes.size());
     tbb::parallel_for(std::size_t(0), shapes.size(), [&](std::size_t i) {
-      h[i] = bins > 1 ? scale_binned(features[i])
+      h[i] = bins > 1 ? binned(features[i])
                             : unfold::descriptor::cmbof_histograms(features[i], vocabulary, words_per_feature);
     });
     std::vector<unfold::descriptor::ViewHistograms> hm(mirror ? shapes.size() : 0);

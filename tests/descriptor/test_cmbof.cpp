@@ -160,11 +160,11 @@ TEST(Sift, OctavesAndTheExperimentalSamplingOptions) {
   EXPECT_EQ(dense.rows(), covered_grid_points);
   for (auto k : dense.octave) EXPECT_EQ(k, 2);  // 24 / (2 x 1.6) = 2^2.9: octave 2, layer 3
   // The radii: every grid point on the disc of radius 50 lies within 180 x 50 / 64 = 141 of the
-  // centre, and the outermost ones (43.6 pixels out) near 123.
+  // centre, and the outermost ones, such as (108, 84), 49.0 pixels out, at 138.
   ASSERT_EQ(dense.radius.size(), dense.view.size());
   const int outermost = *std::max_element(dense.radius.begin(), dense.radius.end());
   EXPECT_LE(outermost, 141);
-  EXPECT_GE(outermost, 115);
+  EXPECT_GE(outermost, 135);
   EXPECT_EQ(all.radius.size(), all.view.size());
   // to_bytes does not keep the octaves and radii.
   EXPECT_TRUE(view_features_from_bytes(to_bytes(all)).octave.empty());
