@@ -132,8 +132,8 @@ int main(int argc, char** argv) {
   }
   const int bins = rings > 1 ? rings + (rings_plus ? 1 : 0) : scale_bins;
   if (scale_bins < 1 || (bins > 1 && (spins > 1 || mirror || words_per_feature > 1))) {
-    std::fprintf(stderr, "cmbof_variants: error: --scale-bins must be >= 1 and > 1 only without --spins, --mirror and "
-                         "--words-per-feature\n");
+    std::fprintf(stderr, "cmbof_variants: error: --scale-bins must be >= 1, and --scale-bins or --rings > 1 only without "
+                         "--spins, --mirror and --words-per-feature\n");
     return 2;
   }
   sift.framing.fit_each_view = framing == "fit";
@@ -384,11 +384,12 @@ int main(int argc, char** argv) {
     const auto e = unfold::retrieval::evaluate_retrieval(D, labels);
     if (!out_dir.empty())
       unfold::retrieval::write_benchmark_report(out_dir, D, names, labels, "cmbof_variants", nlohmann::json::object());
-    std::printf("margin %.2f  fit %d  mirror %d  max %d  edge %.1f  layers %d  k %d  root %d  spins %d (%s)  upsampled %d  dense %d/%g  idf %d  sqrt %d  trim %d  seed %d  bins %d  ", sift.framing.margin,
+    std::printf("margin %.2f  fit %d  mirror %d  max %d  edge %.1f  layers %d  k %d  root %d  spins %d (%s)  upsampled %d  dense %d/%g  idf %d  sqrt %d  trim %d  seed %d  bins %d  rings %d%s/%g  supersample %d  depth-floor %g  ", sift.framing.margin,
                 int(sift.framing.fit_each_view), int(mirror), sift.max_features_per_view, sift.edge_threshold,
                 sift.octave_layers, words_per_feature, int(root_sift), spins, spin_axis.c_str(),
                 int(sift.upsampled_octave), sift.dense_step, sift.dense_size, int(idf),
-                int(sqrt_counts), trim, int(seed), scale_bins);
+                int(sqrt_counts), trim, int(seed), scale_bins, rings, rings_plus ? "+plain" : "", ring_split, supersample,
+                depth_floor);
     std::printf("image %d  contrast %.3f  words %d  features/view %.1f  NN %.1f  FT %.1f  ST %.1f  E %.1f  DCG %.1f  "
                 "(features %.0f s, total %.0f s)\n",
                 sift.image_size, sift.contrast_threshold, words, double(descriptors) / (66.0 * shapes.size()),

@@ -113,10 +113,10 @@ std::vector<DescriptorRow> image_descriptors(const DepthImage& image, const Sift
   std::vector<DescriptorRow> rows(static_cast<std::size_t>(desc.rows));
   if (desc.rows > 0 && (desc.cols != 128 || desc.type() != CV_8U))
     throw Error("sift_features", "unexpected OpenCV descriptor layout");
+  const double centre = 0.5 * (image.size - 1);  // OpenCV puts pixel x's centre at x
   for (int i = 0; i < desc.rows; ++i) {
     std::memcpy(rows[i].data(), desc.ptr<std::uint8_t>(i), 128);
     rows[i][128] = static_cast<std::uint8_t>(static_cast<std::int8_t>(keypoints[i].octave & 255) + 1);
-    const double centre = 0.5 * (image.size - 1);  // OpenCV puts pixel x's centre at x
     const double r = std::hypot(keypoints[i].pt.x - centre, keypoints[i].pt.y - centre) / (0.5 * image.size);
     rows[i][129] = static_cast<std::uint8_t>(std::clamp(std::lround(180.0 * r), 0L, 255L));
   }
