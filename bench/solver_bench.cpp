@@ -3,7 +3,10 @@
 // McGill b60 (a hand), one `unfold pose` process per mesh and solver so that each peak RSS is its
 // own, and prints one Markdown row per mesh and solver plus the fitted time exponent.
 //   solver_bench [--cli build/unfold] [--data ../shared/data] [--out build/solver-bench]
-//                [--solvers newton,ipopt] [--generated-only] [--cached]
+//                [--solvers newton,ipopt] [--generated-only] [--cached] [--repeat N] [--meshes A,B]
+// With --repeat N every mesh's solvers run in turn N times (A B A B ...) and the seconds are the
+// median, with the range beside it: this machine's speed drifts by 20 % within minutes, and taking
+// the solvers in turn lets the drift hit all of them alike.
 // A --solvers entry is a solver name (run with --solver NAME) or LABEL=OPTIONS, a labelled
 // configuration run with those `unfold pose` options, e.g. "coarse=--solver newton --coarse-start 2000".
 #include <CLI/CLI.hpp>
@@ -12,6 +15,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <cstdio>
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -90,6 +94,17 @@ Run run_pose(const std::string& cli, const Mesh& mesh, const SolverConfig& solve
   return r;
 }
 
+// Comma-separated entries of `list`, empty ones dropped.
+std::vector<std::string> split_commas(const std::string& list) {
+  std::vector<std::string> out;
+  for (size_t start = 0; start <= list.size();) {
+    const size_t comma = std::min(list.find(',', start), list.size());
+    if (comma > start) out.push_back(list.substr(start, comma - start));
+    start = comma + 1;
+  }
+  return out;
+}
+
 // Least-squares slope of log(seconds) against log(tets).
 double fitted_exponent(const std::vector<std::pair<double, double>>& tets_seconds) {
   if (tets_seconds.size() < 2) return NAN;
@@ -112,28 +127,42 @@ int main(int argc, char** argv) {
   // the pose defaults before session 12.
   std::string pose_options = "--quality 0 --charge linear";
   bool generated_only = false, cached = false;
+  int repeat = 1;
+  std::string mesh_list;
   app.add_option("--cli", cli, "the unfold executable")->capture_default_str();
   app.add_option("--data", data, "the shared benchmark data")->capture_default_str();
   app.add_option("--out", out, "directory for generated meshes, poses and reports")->capture_default_str();
   app.add_option("--solvers", solver_list, "comma-separated solvers (NAME, or LABEL=pose options); the last is the reference for the speed-up")
       ->capture_default_str();
   app.add_flag("--generated-only", generated_only, "skip SCAPE mesh000 and McGill b60");
-  app.add_flag("--cached", cached, "reuse reports already in --out");
+  auto* cached_flag = app.add_flag("--cached", cached, "reuse reports already in --out");
+  app.add_option("--repeat", repeat, "run every mesh's solvers in turn this many times; seconds = the median (range beside it)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100))
+      ->excludes(cached_flag);
+  app.add_option("--meshes", mesh_list, "comma-separated mesh labels to run (gen-3k, gen-9k, gen-20k, gen-45k, scape-mesh000, mcgill-b60-hand; default all)");
   app.add_option("--pose-options", pose_options, "more `unfold pose` options for every run (\"\" = its defaults)")
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   std::vector<SolverConfig> solvers;
-  for (size_t start = 0; start <= solver_list.size();) {
-    const size_t comma = std::min(solver_list.find(',', start), solver_list.size());
-    if (comma > start) solvers.push_back(solver_config(solver_list.substr(start, comma - start)));
-    start = comma + 1;
-  }
+  for (const std::string& entry : split_commas(solver_list)) solvers.push_back(solver_config(entry));
+  const std::vector<std::string> wanted = split_commas(mesh_list);
+  const std::vector<std::string> known = {"gen-3k", "gen-9k", "gen-20k", "gen-45k", "scape-mesh000", "mcgill-b60-hand"};
+  for (const std::string& w : wanted)
+    if (std::find(known.begin(), known.end(), w) == known.end()) {
+      std::fprintf(stderr, "solver_bench: error: --meshes: unknown mesh '%s'\n", w.c_str());
+      return 2;
+    }
+  auto is_wanted = [&](const std::string& label) {
+    return wanted.empty() || std::find(wanted.begin(), wanted.end(), label) != wanted.end();
+  };
   fs::create_directories(out);
 
   // Surface vertex targets that give about 3K, 9K, 20K and 45K tets with TetGen -pY.
   std::vector<Mesh> meshes;
   for (const auto& [label, vertices] : std::vector<std::pair<std::string, int>>{
            {"gen-3k", 1000}, {"gen-9k", 2100}, {"gen-20k", 4650}, {"gen-45k", 10500}}) {
+    if (!is_wanted(label)) continue;
     Mesh m{label, fs::path(out) / (label + ".off"), true};
     if (!fs::exists(m.path)) {
       Eigen::MatrixXd V;
@@ -148,6 +177,7 @@ int main(int argc, char** argv) {
   if (!generated_only) {
     for (const auto& [label, rel] : std::vector<std::pair<std::string, std::string>>{
              {"scape-mesh000", "scape/mesh000.off.xz"}, {"mcgill-b60-hand", "mcgill_articulated/b60.obj.xz"}}) {
+      if (!is_wanted(label)) continue;
       const fs::path p = fs::path(data) / rel;
       if (fs::exists(p)) meshes.push_back({label, p, false});
       else std::fprintf(stderr, "solver_bench: skipping %s: %s not found\n", label.c_str(), p.string().c_str());
@@ -158,8 +188,24 @@ int main(int argc, char** argv) {
   std::printf("| mesh | solver | tets | seconds | iterations | factorizations | converged | final energy | max rel. volume error | min vol/eps | peak RSS MB | speed-up |\n");
   std::printf("|---|---|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|\n");
   for (const Mesh& m : meshes) {
-    std::vector<Run> runs;
-    for (const SolverConfig& s : solvers) runs.push_back(run_pose(cli, m, s, pose_options, out, cached));
+    std::vector<Run> runs(solvers.size());
+    std::vector<std::vector<double>> seconds(solvers.size());
+    for (int round = 0; round < repeat; ++round)
+      for (size_t k = 0; k < solvers.size(); ++k) {
+        Run r = run_pose(cli, m, solvers[k], pose_options, out, cached);
+        if (round > 0 && !runs[k].ok) continue;  // a failed run fails the row
+        seconds[k].push_back(r.seconds);
+        runs[k] = r;
+      }
+    std::vector<std::string> seconds_cell(solvers.size());
+    for (size_t k = 0; k < solvers.size(); ++k) {
+      std::vector<double>& s = seconds[k];
+      std::sort(s.begin(), s.end());
+      if (s.empty()) continue;
+      runs[k].seconds = s.size() % 2 ? s[s.size() / 2] : 0.5 * (s[s.size() / 2 - 1] + s[s.size() / 2]);
+      seconds_cell[k] = s.size() == 1 ? fmt::format("{:.2f}", runs[k].seconds)
+                                      : fmt::format("{:.2f} ({:.2f}-{:.2f})", runs[k].seconds, s.front(), s.back());
+    }
     const Run& ref = runs.back();
     for (size_t k = 0; k < solvers.size(); ++k) {
       const Run& r = runs[k];
@@ -169,8 +215,8 @@ int main(int argc, char** argv) {
       }
       if (m.generated) series[solvers[k].label].push_back({static_cast<double>(r.tets), r.seconds});
       const std::string speedup = ref.ok && r.seconds > 0 ? fmt::format("{:.1f}x", ref.seconds / r.seconds) : "";
-      std::printf("%s\n", fmt::format("| {} | {} | {} | {:.2f} | {} | {} | {} | {:.7f} | {:.1e} | {:.3f} | {:.0f} | {} |", m.name,
-                                      solvers[k].label, r.tets, r.seconds, r.iterations,
+      std::printf("%s\n", fmt::format("| {} | {} | {} | {} | {} | {} | {} | {:.7f} | {:.1e} | {:.3f} | {:.0f} | {} |", m.name,
+                                      solvers[k].label, r.tets, seconds_cell[k], r.iterations,
                                       r.factorizations > 0 ? std::to_string(r.factorizations) : "n/a", r.converged ? "yes" : "**no**",
                                       r.energy, r.volume_error, r.min_vol_over_eps, r.rss_mb, speedup)
                               .c_str());
