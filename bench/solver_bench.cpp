@@ -13,9 +13,9 @@
 #include <fmt/format.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -146,22 +146,27 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   std::vector<SolverConfig> solvers;
   for (const std::string& entry : split_commas(solver_list)) solvers.push_back(solver_config(entry));
+  // Surface vertex targets that give about 3K, 9K, 20K and 45K tets with TetGen -pY, and the
+  // benchmark's two meshes from the shared data.
+  const std::vector<std::pair<std::string, int>> generated = {
+      {"gen-3k", 1000}, {"gen-9k", 2100}, {"gen-20k", 4650}, {"gen-45k", 10500}};
+  const std::vector<std::pair<std::string, std::string>> shared = {
+      {"scape-mesh000", "scape/mesh000.off.xz"}, {"mcgill-b60-hand", "mcgill_articulated/b60.obj.xz"}};
   const std::vector<std::string> wanted = split_commas(mesh_list);
-  const std::vector<std::string> known = {"gen-3k", "gen-9k", "gen-20k", "gen-45k", "scape-mesh000", "mcgill-b60-hand"};
-  for (const std::string& w : wanted)
-    if (std::find(known.begin(), known.end(), w) == known.end()) {
+  for (const std::string& w : wanted) {
+    auto named = [&](const auto& entry) { return entry.first == w; };
+    if (std::none_of(generated.begin(), generated.end(), named) && std::none_of(shared.begin(), shared.end(), named)) {
       std::fprintf(stderr, "solver_bench: error: --meshes: unknown mesh '%s'\n", w.c_str());
       return 2;
     }
+  }
   auto is_wanted = [&](const std::string& label) {
     return wanted.empty() || std::find(wanted.begin(), wanted.end(), label) != wanted.end();
   };
   fs::create_directories(out);
 
-  // Surface vertex targets that give about 3K, 9K, 20K and 45K tets with TetGen -pY.
   std::vector<Mesh> meshes;
-  for (const auto& [label, vertices] : std::vector<std::pair<std::string, int>>{
-           {"gen-3k", 1000}, {"gen-9k", 2100}, {"gen-20k", 4650}, {"gen-45k", 10500}}) {
+  for (const auto& [label, vertices] : generated) {
     if (!is_wanted(label)) continue;
     Mesh m{label, fs::path(out) / (label + ".off"), true};
     if (!fs::exists(m.path)) {
@@ -175,8 +180,7 @@ int main(int argc, char** argv) {
     meshes.push_back(m);
   }
   if (!generated_only) {
-    for (const auto& [label, rel] : std::vector<std::pair<std::string, std::string>>{
-             {"scape-mesh000", "scape/mesh000.off.xz"}, {"mcgill-b60-hand", "mcgill_articulated/b60.obj.xz"}}) {
+    for (const auto& [label, rel] : shared) {
       if (!is_wanted(label)) continue;
       const fs::path p = fs::path(data) / rel;
       if (fs::exists(p)) meshes.push_back({label, p, false});
