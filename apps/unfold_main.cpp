@@ -26,8 +26,8 @@ int main(int argc, char** argv) {
 #endif
   // One OpenBLAS thread unless the user asks for more: the sparse factorizations' dense fronts
   // are too small for a second one to pay (gen-20k: the same wall time or 10 % less, with half the
-  // CPU time: its thread spun in sched_yield), and the second core is then free for the tet-block
-  // assembly (oneTBB). Looked up at run time: the BLAS behind libblas.so.3 need not be OpenBLAS.
+  // CPU time: its thread spun in sched_yield). Looked up at run time: the BLAS behind
+  // libblas.so.3 need not be OpenBLAS.
   if (std::getenv("OPENBLAS_NUM_THREADS") == nullptr)
     if (void* set_threads = dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))
       reinterpret_cast<void (*)(int)>(set_threads)(1);
