@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 
 #include "unfold/common/error.hpp"
 #include "unfold/energy/tet_volume.hpp"
@@ -120,6 +121,10 @@ class NewtonSolver {
       bool convex = convex_allowed && convex_next;
       set_low_rank(pt);  // the charge's dense part depends on the point only, not on the shift
       auto decayed = [](double s) { return s / kShiftDecrease < kMinShift ? 0.0 : s / kShiftDecrease; };
+      // The matrix at shift 0 of the curvature last assembled at this point: a retry at another
+      // shift only adds it to the diagonal (the projected blocks' eigensolves are most of an
+      // assembly, and a projected step can take six shifts).
+      std::optional<Curvature> unshifted_curvature;
       for (int attempt = 0; attempt < 30 && !step_ok; ++attempt) {
         // Start from a third of the last working shift (0 once it has decayed), then grow it.
         if (attempt == 0) {
@@ -133,7 +138,15 @@ class NewtonSolver {
           shift *= (convex ? convex_shift_last : shift_last) == 0 ? 100.0 : 8.0;
         }
         auto t_a = Clock::now();
-        assemble(pt, y, z, shift, convex ? fallback : Curvature::exact);
+        const Curvature curvature = convex ? fallback : Curvature::exact;
+        if (unshifted_curvature != curvature) {
+          assemble(pt, y, z, curvature);
+          unshifted_values_ = values_;
+          unshifted_curvature = curvature;
+        } else {
+          values_ = unshifted_values_;
+        }
+        add_shift(shift);
         auto t_f = Clock::now();
         const bool factorized = kkt_->factorize(values_);
         ++factorizations;
@@ -447,14 +460,14 @@ class NewtonSolver {
       for (int b = 0; b < 3; ++b) v[3 * a + b] += i_is_row ? K(a, b) : K(b, a);
   }
 
-  // W + shift I in the dof rows, J in the multiplier rows, pinned dofs decoupled.
-  void assemble(const Point& pt, const Eigen::VectorXd& y, const Eigen::VectorXd& z, double shift, Curvature curvature) {
+  // W in the dof rows, J in the multiplier rows, pinned dofs decoupled.
+  void assemble(const Point& pt, const Eigen::VectorXd& y, const Eigen::VectorXd& z, Curvature curvature) {
     const bool convex = curvature == Curvature::dropped;
     std::fill(values_.begin(), values_.end(), 0.0);
     const double charge_diagonal = -charge_curvature(pt);  // charge: 2 phi'(I) I
     for (int i = 0; i < n_; ++i)
       for (int a = 0; a < 3; ++a)
-        values_[diag_slot(i, a, a)] += shift + charge_diagonal + region_diagonal_[i] + n_ * p_.pose_guide().hessian_diagonal(i);
+        values_[diag_slot(i, a, a)] += charge_diagonal + region_diagonal_[i] + n_ * p_.pose_guide().hessian_diagonal(i);
     const Eigen::VectorXd& w = p_.edge_weights();
     const Eigen::VectorXd& r = p_.edge_rest_lengths();
     for (int e = 0; e < E_.rows(); ++e) {
@@ -531,6 +544,14 @@ class NewtonSolver {
     for (int s : pinned_diagonal_slots_) values_[s] = 1.0;
   }
 
+  // W + shift I: the shift on every free dof's diagonal (pinned dofs keep their 1).
+  void add_shift(double shift) {
+    if (shift == 0) return;
+    for (int i = 0; i < n_; ++i)
+      for (int a = 0; a < 3; ++a)
+        if (!pinned_[3 * i + a]) values_[diag_slot(i, a, a)] += shift;
+  }
+
   // The pairwise charge's Hessian (f units) is 2 phi' (I - 1 1^T / n) per coordinate plus
   // (4 phi'' / n) xc xc^T; the factorized matrix K has only the sparse 2 phi' I, so the exact
   // matrix is K + U U^T with U the 3 columns sqrt(-2 phi' / n) on the free dofs of each coordinate
@@ -596,6 +617,7 @@ class NewtonSolver {
   std::vector<char> pinned_;
   std::vector<int> pinned_diagonal_slots_, pinned_offdiagonal_slots_;
   std::vector<double> values_;
+  std::vector<double> unshifted_values_;  // values_ before add_shift (one assembly, several shifts)
   std::vector<int> rows_, cols_;
   std::unique_ptr<SymmetricIndefiniteSolver> kkt_;
   Eigen::MatrixXd low_rank_U_, low_rank_Z_, low_rank_S_;
