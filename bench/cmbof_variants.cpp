@@ -61,6 +61,11 @@ int main(int argc, char** argv) {
                                        "the unit sphere's square in every view (with no --margin: margin 0, as descriptor cmbof-1)")
       ->capture_default_str()
       ->check(CLI::IsMember({"fit", "unit"}));
+  std::string pose = "pca";
+  app.add_option("--pose", pose, "pose normalization before rendering: pca (the principal frame) or pca-or-rect (Lian et "
+                                 "al.: the principal or the rectilinear frame, whichever shows less silhouette)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"pca", "pca-or-rect"}));
   app.add_option("--edge", sift.edge_threshold, "SIFT edge threshold")->capture_default_str();
   app.add_option("--octave-layers", sift.octave_layers, "SIFT layers per octave")->capture_default_str();
   app.add_option("--sigma", sift.sigma, "SIFT base blur (pixels)")->capture_default_str();
@@ -94,6 +99,10 @@ int main(int argc, char** argv) {
   app.add_option("--trim", trim, "clock matching: leave out the largest `trim` of the 66 view distances of a rotation")
       ->capture_default_str();
   app.add_option("--seed", seed, "k-means seed")->capture_default_str();
+  int ensemble = 1;
+  app.add_option("--ensemble", ensemble, "average the distance matrices of this many vocabularies (k-means seeds seed, seed + 1, ...)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 16));
   app.add_flag("--idf", idf, "weight every word by its inverse view frequency log(views / views holding it) in the "
                              "view distance (tf-idf)");
   app.add_flag("--sqrt-counts", sqrt_counts, "compare square roots of the counts (damps repeated words, burstiness)");
@@ -137,6 +146,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   sift.framing.fit_each_view = framing == "fit";
+  if (pose == "pca-or-rect") sift.pose = unfold::descriptor::PoseNormalization::pca_or_rectilinear;
   if (supersample < 1 || !(depth_floor >= 0.0 && depth_floor < 1.0) || ((supersample > 1 || depth_floor > 0) && spins > 1)) {
     std::fprintf(stderr, "cmbof_variants: error: --supersample must be >= 1 and --depth-floor in [0, 1), neither with --spins\n");
     return 2;
@@ -144,7 +154,7 @@ int main(int argc, char** argv) {
   // Features of one normalized pose: the views rendered (supersampled, remapped), then SIFT.
   const auto features_of = [&](const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
     if (supersample == 1 && depth_floor == 0.0) return unfold::descriptor::cmbof_features(V, F, sift);
-    const Eigen::MatrixXd W = unfold::descriptor::normalize_pose(V, F);
+    const Eigen::MatrixXd W = unfold::descriptor::normalize_pose(V, F, sift.pose);
     const int S = supersample, n = sift.image_size;
     auto big = unfold::descriptor::render_depth_images(W, F, unfold::descriptor::cmbof_cameras(), n * S, sift.framing);
     std::vector<unfold::descriptor::DepthImage> small(big.size());
@@ -186,7 +196,8 @@ int main(int argc, char** argv) {
                                                   fmt_number(sift.dense_size) + "w" : "") +
                        (scale_bins > 1 ? "-oct" : "") +
                        (supersample > 1 ? "-ss" + std::to_string(supersample) : "") +
-                       (depth_floor > 0 ? "-df" + fmt_number(depth_floor) : "") + spin_key).c_str());
+                       (depth_floor > 0 ? "-df" + fmt_number(depth_floor) : "") +
+                       (pose != "pca" ? "-" + pose : "") + spin_key).c_str());
         std::filesystem::create_directories(cache_dir);
         cache_file = (std::filesystem::path(cache_dir) / key).string();
       }
@@ -275,121 +286,128 @@ int main(int argc, char** argv) {
       pointers.push_back(&f);
     }
     const double t_features = std::chrono::duration<double>(Clock::now() - t0).count();
-    const auto vocabulary = unfold::descriptor::VisualVocabulary::train(pointers, words, seed, max_training);
-    // Histograms with each word split by the keypoint's octave or ring: entry word x bins + bin
-    // (--rings-plus: bin `rings` is the plain word).
-    const auto binned = [&](const unfold::descriptor::ViewFeatures& f) {
-      const Eigen::MatrixXi word = vocabulary.assign_nearest(f, 1);
-      std::vector<std::vector<int>> ids(66), words_out(66), counts(66);
-      for (int r = 0; r < f.rows(); ++r)
-        if (rings > 1) {
-          const int ring = std::min(rings - 1, int(f.radius[r] / 180.0 / ring_split));
-          ids[f.view[r]].push_back(word(r, 0) * bins + ring);
-          if (rings_plus) ids[f.view[r]].push_back(word(r, 0) * bins + rings);
-        } else {
-          ids[f.view[r]].push_back(word(r, 0) * scale_bins + std::clamp(int(f.octave[r]) + 1, 0, scale_bins - 1));
-        }
-      for (int v = 0; v < 66; ++v) {
-        std::sort(ids[v].begin(), ids[v].end());
-        for (std::size_t k = 0; k < ids[v].size(); ++k)
-          if (k > 0 && ids[v][k] == ids[v][k - 1]) ++counts[v].back();
-          else words_out[v].push_back(ids[v][k]), counts[v].push_back(1);
-      }
-      return unfold::descriptor::ViewHistograms(words * bins, words_out, counts);
-    };
-    std::vector<unfold::descriptor::ViewHistograms> h(shapes.size());
-    tbb::parallel_for(std::size_t(0), shapes.size(), [&](std::size_t i) {
-      h[i] = bins > 1 ? binned(features[i])
-                            : unfold::descriptor::cmbof_histograms(features[i], vocabulary, words_per_feature);
-    });
-    std::vector<unfold::descriptor::ViewHistograms> hm(mirror ? shapes.size() : 0);
-    tbb::parallel_for(std::size_t(0), hm.size(), [&](std::size_t i) {
-      Eigen::MatrixXd Vm = shapes[i].V;
-      Vm.col(0) *= -1.0;
-      auto fm = features_of(Vm, shapes[i].F);
-      if (root_sift) to_root_sift(fm);
-      hm[i] = unfold::descriptor::cmbof_histograms(fm, vocabulary, words_per_feature);
-    });
-    std::vector<std::vector<unfold::descriptor::ViewHistograms>> hs(spun.size());
-    for (std::size_t s = 0; s < spun.size(); ++s) {
-      hs[s].resize(shapes.size());
-      tbb::parallel_for(std::size_t(0), shapes.size(), [&](std::size_t i) {
-        hs[s][i] = unfold::descriptor::cmbof_histograms(spun[s][i], vocabulary, words_per_feature);
-      });
-    }
-    // Weighted view distance 1 - sum_w g_w min(f(a_w), f(b_w)) / max(sum_w g_w f(a_w), sum_w g_w f(b_w))
-    // with g the idf weights (or 1) and f the square root (or the identity): the plain CM-BOF view
-    // distance when both are off.
-    const int entries = words * bins;
-    std::vector<double> weight(entries, 1.0);
-    if (idf) {
-      std::vector<int> holding(entries, 0);
-      for (const auto& x : h)
-        for (int v = 0; v < 66; ++v)
-          for (int w : x.words(v)) ++holding[w];
-      const double views = 66.0 * double(h.size());
-      for (int w = 0; w < entries; ++w) weight[w] = std::log(views / std::max(1, holding[w]));
-    }
-    const auto value = [&](int count) { return sqrt_counts ? std::sqrt(double(count)) : double(count); };
-    const auto weighted_distance = [&](const unfold::descriptor::ViewHistograms& a,
-                                       const unfold::descriptor::ViewHistograms& b) {
-      static const auto perms = unfold::descriptor::cmbof_view_permutations();
-      std::array<double, 66> mass_a{}, mass_b{};
-      for (int v = 0; v < 66; ++v) {
-        for (std::size_t k = 0; k < a.words(v).size(); ++k) mass_a[v] += weight[a.words(v)[k]] * value(a.counts(v)[k]);
-        for (std::size_t k = 0; k < b.words(v).size(); ++k) mass_b[v] += weight[b.words(v)[k]] * value(b.counts(v)[k]);
-      }
-      std::vector<double> cache(66 * 66, -1.0);
-      double best = 2.0;
-      std::array<double, 66> per_view;
-      for (const auto& p : perms) {
-        double sum = 0.0;
-        for (int v = 0; v < 66; ++v) {
-          double& d = cache[v * 66 + p[v]];
-          if (d < 0.0) {
-            const auto wa = a.words(v), ca = a.counts(v), wb = b.words(p[v]), cb = b.counts(p[v]);
-            double common = 0.0;
-            for (std::size_t x = 0, y = 0; x < wa.size() && y < wb.size();) {
-              if (wa[x] == wb[y]) common += weight[wa[x]] * std::min(value(ca[x]), value(cb[y])), ++x, ++y;
-              else if (wa[x] < wb[y]) ++x;
-              else ++y;
-            }
-            const double m = std::max(mass_a[v], mass_b[p[v]]);
-            d = m > 0.0 ? 1.0 - common / m : (mass_a[v] == mass_b[p[v]] ? 0.0 : 1.0);
+    // One distance matrix per vocabulary; --ensemble averages those of consecutive k-means seeds
+    // (the seeds alone move the first tier by up to 0.6 points).
+    const auto matrix_for_seed = [&](unsigned vocabulary_seed) -> Eigen::MatrixXf {
+      const auto vocabulary = unfold::descriptor::VisualVocabulary::train(pointers, words, vocabulary_seed, max_training);
+      // Histograms with each word split by the keypoint's octave or ring: entry word x bins + bin
+      // (--rings-plus: bin `rings` is the plain word).
+      const auto binned = [&](const unfold::descriptor::ViewFeatures& f) {
+        const Eigen::MatrixXi word = vocabulary.assign_nearest(f, 1);
+        std::vector<std::vector<int>> ids(66), words_out(66), counts(66);
+        for (int r = 0; r < f.rows(); ++r)
+          if (rings > 1) {
+            const int ring = std::min(rings - 1, int(f.radius[r] / 180.0 / ring_split));
+            ids[f.view[r]].push_back(word(r, 0) * bins + ring);
+            if (rings_plus) ids[f.view[r]].push_back(word(r, 0) * bins + rings);
+          } else {
+            ids[f.view[r]].push_back(word(r, 0) * scale_bins + std::clamp(int(f.octave[r]) + 1, 0, scale_bins - 1));
           }
-          per_view[v] = d;
-          sum += d;
+        for (int v = 0; v < 66; ++v) {
+          std::sort(ids[v].begin(), ids[v].end());
+          for (std::size_t k = 0; k < ids[v].size(); ++k)
+            if (k > 0 && ids[v][k] == ids[v][k - 1]) ++counts[v].back();
+            else words_out[v].push_back(ids[v][k]), counts[v].push_back(1);
         }
-        if (trim > 0) {
-          std::nth_element(per_view.begin(), per_view.begin() + (66 - trim), per_view.end());
-          sum = 0.0;
-          for (int v = 0; v < 66 - trim; ++v) sum += per_view[v];
-        }
-        best = std::min(best, sum / (66.0 - trim));
+        return unfold::descriptor::ViewHistograms(words * bins, words_out, counts);
+      };
+      std::vector<unfold::descriptor::ViewHistograms> h(shapes.size());
+      tbb::parallel_for(std::size_t(0), shapes.size(), [&](std::size_t i) {
+        h[i] = bins > 1 ? binned(features[i])
+                              : unfold::descriptor::cmbof_histograms(features[i], vocabulary, words_per_feature);
+      });
+      std::vector<unfold::descriptor::ViewHistograms> hm(mirror ? shapes.size() : 0);
+      tbb::parallel_for(std::size_t(0), hm.size(), [&](std::size_t i) {
+        Eigen::MatrixXd Vm = shapes[i].V;
+        Vm.col(0) *= -1.0;
+        auto fm = features_of(Vm, shapes[i].F);
+        if (root_sift) to_root_sift(fm);
+        hm[i] = unfold::descriptor::cmbof_histograms(fm, vocabulary, words_per_feature);
+      });
+      std::vector<std::vector<unfold::descriptor::ViewHistograms>> hs(spun.size());
+      for (std::size_t s = 0; s < spun.size(); ++s) {
+        hs[s].resize(shapes.size());
+        tbb::parallel_for(std::size_t(0), shapes.size(), [&](std::size_t i) {
+          hs[s][i] = unfold::descriptor::cmbof_histograms(spun[s][i], vocabulary, words_per_feature);
+        });
       }
-      return best;
+      // Weighted view distance 1 - sum_w g_w min(f(a_w), f(b_w)) / max(sum_w g_w f(a_w), sum_w g_w f(b_w))
+      // with g the idf weights (or 1) and f the square root (or the identity): the plain CM-BOF view
+      // distance when both are off.
+      const int entries = words * bins;
+      std::vector<double> weight(entries, 1.0);
+      if (idf) {
+        std::vector<int> holding(entries, 0);
+        for (const auto& x : h)
+          for (int v = 0; v < 66; ++v)
+            for (int w : x.words(v)) ++holding[w];
+        const double views = 66.0 * double(h.size());
+        for (int w = 0; w < entries; ++w) weight[w] = std::log(views / std::max(1, holding[w]));
+      }
+      const auto value = [&](int count) { return sqrt_counts ? std::sqrt(double(count)) : double(count); };
+      const auto weighted_distance = [&](const unfold::descriptor::ViewHistograms& a,
+                                         const unfold::descriptor::ViewHistograms& b) {
+        static const auto perms = unfold::descriptor::cmbof_view_permutations();
+        std::array<double, 66> mass_a{}, mass_b{};
+        for (int v = 0; v < 66; ++v) {
+          for (std::size_t k = 0; k < a.words(v).size(); ++k) mass_a[v] += weight[a.words(v)[k]] * value(a.counts(v)[k]);
+          for (std::size_t k = 0; k < b.words(v).size(); ++k) mass_b[v] += weight[b.words(v)[k]] * value(b.counts(v)[k]);
+        }
+        std::vector<double> cache(66 * 66, -1.0);
+        double best = 2.0;
+        std::array<double, 66> per_view;
+        for (const auto& p : perms) {
+          double sum = 0.0;
+          for (int v = 0; v < 66; ++v) {
+            double& d = cache[v * 66 + p[v]];
+            if (d < 0.0) {
+              const auto wa = a.words(v), ca = a.counts(v), wb = b.words(p[v]), cb = b.counts(p[v]);
+              double common = 0.0;
+              for (std::size_t x = 0, y = 0; x < wa.size() && y < wb.size();) {
+                if (wa[x] == wb[y]) common += weight[wa[x]] * std::min(value(ca[x]), value(cb[y])), ++x, ++y;
+                else if (wa[x] < wb[y]) ++x;
+                else ++y;
+              }
+              const double m = std::max(mass_a[v], mass_b[p[v]]);
+              d = m > 0.0 ? 1.0 - common / m : (mass_a[v] == mass_b[p[v]] ? 0.0 : 1.0);
+            }
+            per_view[v] = d;
+            sum += d;
+          }
+          if (trim > 0) {
+            std::nth_element(per_view.begin(), per_view.begin() + (66 - trim), per_view.end());
+            sum = 0.0;
+            for (int v = 0; v < 66 - trim; ++v) sum += per_view[v];
+          }
+          best = std::min(best, sum / (66.0 - trim));
+        }
+        return best;
+      };
+      const auto distance = [&](const unfold::descriptor::ViewHistograms& a, const unfold::descriptor::ViewHistograms& b) {
+        return (idf || sqrt_counts || trim > 0) ? weighted_distance(a, b) : unfold::descriptor::cmbof_distance(a, b);
+      };
+      return unfold::retrieval::symmetric_pairwise_matrix(static_cast<int>(shapes.size()), [&](int i, int j) {
+        double d = distance(h[i], h[j]);
+        if (mirror) d = std::min(d, distance(h[i], hm[j]));
+        for (const auto& set : hs)  // symmetric: either shape turned against the other as stored
+          d = std::min({d, distance(set[i], h[j]), distance(h[i], set[j])});
+        return d;
+      });
     };
-    const auto distance = [&](const unfold::descriptor::ViewHistograms& a, const unfold::descriptor::ViewHistograms& b) {
-      return (idf || sqrt_counts || trim > 0) ? weighted_distance(a, b) : unfold::descriptor::cmbof_distance(a, b);
-    };
-    const Eigen::MatrixXf D = unfold::retrieval::symmetric_pairwise_matrix(static_cast<int>(shapes.size()), [&](int i, int j) {
-      double d = distance(h[i], h[j]);
-      if (mirror) d = std::min(d, distance(h[i], hm[j]));
-      for (const auto& set : hs)  // symmetric: either shape turned against the other as stored
-        d = std::min({d, distance(set[i], h[j]), distance(h[i], set[j])});
-      return d;
-    });
+    Eigen::MatrixXf D = matrix_for_seed(seed);
+    for (int k = 1; k < ensemble; ++k) D += matrix_for_seed(seed + k);
+    D /= float(ensemble);
     std::vector<std::string> labels, names;
     for (const auto& r : shapes) labels.push_back(r.label), names.push_back(r.name);
     const auto e = unfold::retrieval::evaluate_retrieval(D, labels);
     if (!out_dir.empty())
       unfold::retrieval::write_benchmark_report(out_dir, D, names, labels, "cmbof_variants", nlohmann::json::object());
-    std::printf("margin %.2f  fit %d  mirror %d  max %d  edge %.1f  layers %d  k %d  root %d  spins %d (%s)  upsampled %d  dense %d/%g  idf %d  sqrt %d  trim %d  seed %d  bins %d  rings %d%s/%g  supersample %d  depth-floor %g  ", sift.framing.margin,
+    std::printf("margin %.2f  fit %d  mirror %d  max %d  edge %.1f  layers %d  k %d  root %d  spins %d (%s)  upsampled %d  dense %d/%g  idf %d  sqrt %d  trim %d  seed %d  bins %d  rings %d%s/%g  supersample %d  depth-floor %g  pose %s  ensemble %d  ", sift.framing.margin,
                 int(sift.framing.fit_each_view), int(mirror), sift.max_features_per_view, sift.edge_threshold,
                 sift.octave_layers, words_per_feature, int(root_sift), spins, spin_axis.c_str(),
                 int(sift.upsampled_octave), sift.dense_step, sift.dense_size, int(idf),
                 int(sqrt_counts), trim, int(seed), scale_bins, rings, rings_plus ? "+plain" : "", ring_split, supersample,
-                depth_floor);
+                depth_floor, pose.c_str(), ensemble);
     std::printf("image %d  contrast %.3f  words %d  features/view %.1f  NN %.1f  FT %.1f  ST %.1f  E %.1f  DCG %.1f  "
                 "(features %.0f s, total %.0f s)\n",
                 sift.image_size, sift.contrast_threshold, words, double(descriptors) / (66.0 * shapes.size()),

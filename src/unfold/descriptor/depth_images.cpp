@@ -10,6 +10,7 @@
 #include <string>
 
 #include "unfold/align/pca_alignment.hpp"
+#include "unfold/align/rectilinearity.hpp"
 #include "unfold/common/error.hpp"
 #include "unfold/descriptor/view_sphere.hpp"
 #include "unfold/render/render.hpp"
@@ -116,10 +117,12 @@ void rasterize_view(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const De
 
 }  // namespace
 
-Eigen::MatrixXd normalize_pose(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
-  render::validate_mesh(V, F, "normalize_pose");
-  const align::PrincipalFrame frame = align::principal_frame(V, F);
-  Eigen::MatrixXd W = (V.rowwise() - frame.centre) * frame.axes;
+namespace {
+
+// (V - centre) R^T scaled so that the vertex of F farthest from the origin is at distance 1.
+Eigen::MatrixXd centred_rotated_unit(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::RowVector3d& centre,
+                                     const Eigen::Matrix3d& R) {
+  Eigen::MatrixXd W = (V.rowwise() - centre) * R.transpose();
   double radius = 0.0;
   for (Eigen::Index f = 0; f < F.rows(); ++f)
     for (int k = 0; k < 3; ++k) radius = std::max(radius, W.row(F(f, k)).squaredNorm());
@@ -128,6 +131,33 @@ Eigen::MatrixXd normalize_pose(const Eigen::MatrixXd& V, const Eigen::MatrixXi& 
     throw Error("normalize_pose", "the surface has no extent around its centroid");
   W /= radius;
   return W;
+}
+
+// Covered pixels of the three axis views at 256 x 256 on the unit square.
+long covered_pixels_along_axes(const Eigen::MatrixXd& W, const Eigen::MatrixXi& F) {
+  const std::vector<DepthCamera> cameras = {depth_camera(Eigen::Vector3d::UnitX()), depth_camera(Eigen::Vector3d::UnitY()),
+                                            depth_camera(Eigen::Vector3d::UnitZ())};
+  long covered = 0;
+  for (const DepthImage& image : render_depth_images(W, F, cameras, 256))
+    covered += std::count_if(image.depth.begin(), image.depth.end(), [](float d) { return d > 0.0f; });
+  return covered;
+}
+
+}  // namespace
+
+Eigen::MatrixXd normalize_pose(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
+  return normalize_pose(V, F, PoseNormalization::pca);
+}
+
+Eigen::MatrixXd normalize_pose(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, PoseNormalization mode) {
+  render::validate_mesh(V, F, "normalize_pose");
+  const align::PrincipalFrame frame = align::principal_frame(V, F);
+  Eigen::MatrixXd W = centred_rotated_unit(V, F, frame.centre, frame.axes.transpose());
+  if (mode == PoseNormalization::pca) return W;
+  const Eigen::MatrixXd C = V.rowwise() - frame.centre;
+  const align::RectilinearFrame rect = align::rectilinear_frame(C, F);
+  Eigen::MatrixXd W_rect = centred_rotated_unit(V, F, frame.centre, rect.rotation);
+  return covered_pixels_along_axes(W_rect, F) < covered_pixels_along_axes(W, F) ? W_rect : W;
 }
 
 DepthCamera depth_camera(const Eigen::Vector3d& v, const Eigen::Vector3d& up) {

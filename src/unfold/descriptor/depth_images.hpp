@@ -18,6 +18,19 @@ namespace unfold::descriptor {
 /// Throws unfold::Error("normalize_pose", ...) for a mesh unfold::render::validate_mesh rejects.
 Eigen::MatrixXd normalize_pose(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F);
 
+/// How a pose is normalized before its views are rendered.
+enum class PoseNormalization {
+  pca,  ///< normalize_pose: the area-weighted principal frame
+  /// Lian et al.'s CM-BOF: the principal frame or the rectilinear one (unfold::align::
+  /// rectilinear_frame, the rotation of least projected area), whichever shows fewer covered
+  /// pixels in its three axis views (256 x 256, unit square); the principal frame on ties.
+  pca_or_rectilinear,
+};
+
+/// normalize_pose with the rotation chosen by `mode` (the same centre and scale rule).
+/// Throws as normalize_pose does, and unfold::Error("rectilinearity", ...) for a surface of zero area.
+Eigen::MatrixXd normalize_pose(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, PoseNormalization mode);
+
 /// A square depth image: size x size pixels, row-major, rows top to bottom:
 /// depth[y * size + x]. 0 = background (no surface); a covered pixel holds (1 + p.v) / 2 of the
 /// nearest surface point p seen along viewpoint v, clamped to [2^-16, 1]: larger = nearer to the

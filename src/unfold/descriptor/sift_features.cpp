@@ -185,7 +185,7 @@ ViewFeatures sift_features(const std::vector<DepthImage>& images, const SiftOpti
 
 ViewFeatures cmbof_features(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const SiftOptions& options) {
   check_options(options);
-  const Eigen::MatrixXd W = normalize_pose(V, F);
+  const Eigen::MatrixXd W = normalize_pose(V, F, options.pose);
   return sift_features(render_depth_images(W, F, cmbof_cameras(), options.image_size, options.framing), options);
 }
 

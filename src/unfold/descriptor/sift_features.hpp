@@ -62,6 +62,8 @@ struct SiftOptions {
   /// 91.8 -> 92.9; all 506 models 68.6 -> 70.1, 82.7 -> 83.7 (snakes and spectacles seen end-on
   /// were a few pixels wide).
   ViewFraming framing{0.05, true};
+  /// The pose the views of cmbof_features are rendered in.
+  PoseNormalization pose = PoseNormalization::pca;
 };
 
 /// The 8-bit image SIFT sees: pixel = round(255 * depth), at least 1 on covered pixels
@@ -74,7 +76,7 @@ std::vector<std::uint8_t> depth_to_gray8(const DepthImage& image);
 /// or for bad options.
 ViewFeatures sift_features(const std::vector<DepthImage>& images, const SiftOptions& options = {});
 
-/// normalize_pose + render_depth_images(cmbof_cameras(), options.image_size, options.framing) + sift_features
+/// normalize_pose(V, F, options.pose) + render_depth_images(cmbof_cameras(), options.image_size, options.framing) + sift_features
 /// of the surface V (n x 3, units) and F (m x 3): the 66-view CM-BOF features of a shape.
 /// Throws unfold::Error as those do.
 ViewFeatures cmbof_features(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const SiftOptions& options = {});
