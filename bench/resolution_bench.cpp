@@ -16,8 +16,10 @@
 #include "unfold/mesh/simplify_surface.hpp"
 #include "unfold/metrics/aligned_surface_distance.hpp"
 #include "unfold/solve/canonical_pose.hpp"
+#include "unfold/solve/process_settings.hpp"
 
 int main(int argc, char** argv) {
+  unfold::solve::configure_process_for_solving();  // as the unfold CLI, so its solve times compare
   CLI::App app{"canonical poses at full and at low resolution, ours beside least-squares MDS"};
   std::vector<std::string> inputs;
   int coarse_vertices = 450;
