@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <random>
 
 #include "test_helpers.hpp"
@@ -455,13 +456,17 @@ TEST(Cmbof, DistanceIsInvariantToRotationScaleAndTranslation) {
 
 TEST(Cmbof, DistanceIsFast) {
   const ViewHistograms a = random_histograms(1500, 100, 21), b = random_histograms(1500, 100, 22);
-  const int reps = 2000;
-  double sink = 0;
-  const auto t0 = std::chrono::steady_clock::now();
-  for (int r = 0; r < reps; ++r) sink += cmbof_distance(a, b);
-  const double us = 1e6 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / reps;
+  // The fastest of 10 batches: a batch the scheduler preempts on a busy machine says nothing
+  // about the kernel's speed (one 2000-distance loop failed the bound beside a parallel build).
+  const int batches = 10, reps = 200;
+  double sink = 0, us = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < batches; ++k) {
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int r = 0; r < reps; ++r) sink += cmbof_distance(a, b);
+    us = std::min(us, 1e6 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / reps);
+  }
   std::printf("cmbof_distance (1500 words, ~100 features per view): %.1f us (sum %.3f)\n", us, sink);
-  EXPECT_LT(us, 200.0);  // typically ~15 us; loose for busy machines
+  EXPECT_LT(us, 200.0);  // 93-96 us on this project's 2-core machine (session 24)
 }
 
 // Timing on a benchmark mesh (not run by default: --gtest_also_run_disabled_tests).

@@ -73,8 +73,8 @@ struct CmbofMatch {
 };
 
 /// Clock matching: min over the 24 permutations p of cmbof_view_permutations() of
-/// (1/66) sum_v cmbof_view_distance(a, v, b, p[v]). Roughly 10-20 microseconds for ~100 features
-/// per view and 1500 words. Throws unfold::Error("cmbof distance", ...) for different vocabulary
+/// (1/66) sum_v cmbof_view_distance(a, v, b, p[v]). About 95 microseconds for ~100 features per
+/// view and 1500 words on this project's machine (Cmbof.DistanceIsFast prints it). Throws unfold::Error("cmbof distance", ...) for different vocabulary
 /// sizes or unbuilt histograms.
 CmbofMatch cmbof_match(const ViewHistograms& a, const ViewHistograms& b);
 /// cmbof_match(a, b).distance.
