@@ -285,6 +285,14 @@ int main(int argc, char** argv) {
       descriptors += f.view.size();
       pointers.push_back(&f);
     }
+    // Mirror images' features, computed once (they do not depend on the vocabulary).
+    std::vector<unfold::descriptor::ViewFeatures> mirrored(mirror ? shapes.size() : 0);
+    tbb::parallel_for(std::size_t(0), mirrored.size(), [&](std::size_t i) {
+      Eigen::MatrixXd Vm = shapes[i].V;
+      Vm.col(0) *= -1.0;
+      mirrored[i] = features_of(Vm, shapes[i].F);
+      if (root_sift) to_root_sift(mirrored[i]);
+    });
     const double t_features = std::chrono::duration<double>(Clock::now() - t0).count();
     // One distance matrix per vocabulary; --ensemble averages those of consecutive k-means seeds
     // (the seeds alone move the first tier by up to 0.6 points).
@@ -318,11 +326,7 @@ int main(int argc, char** argv) {
       });
       std::vector<unfold::descriptor::ViewHistograms> hm(mirror ? shapes.size() : 0);
       tbb::parallel_for(std::size_t(0), hm.size(), [&](std::size_t i) {
-        Eigen::MatrixXd Vm = shapes[i].V;
-        Vm.col(0) *= -1.0;
-        auto fm = features_of(Vm, shapes[i].F);
-        if (root_sift) to_root_sift(fm);
-        hm[i] = unfold::descriptor::cmbof_histograms(fm, vocabulary, words_per_feature);
+        hm[i] = unfold::descriptor::cmbof_histograms(mirrored[i], vocabulary, words_per_feature);
       });
       std::vector<std::vector<unfold::descriptor::ViewHistograms>> hs(spun.size());
       for (std::size_t s = 0; s < spun.size(); ++s) {

@@ -121,10 +121,10 @@ class NewtonSolver {
       bool convex = convex_allowed && convex_next;
       set_low_rank(pt);  // the charge's dense part depends on the point only, not on the shift
       auto decayed = [](double s) { return s / kShiftDecrease < kMinShift ? 0.0 : s / kShiftDecrease; };
-      // The matrix at shift 0 of the curvature last assembled at this point: a retry at another
-      // shift only adds it to the diagonal (the projected blocks' eigensolves are most of an
-      // assembly, and a projected step can take six shifts).
-      std::optional<Curvature> unshifted_curvature;
+      // The curvature last assembled at this point: a retry at another shift with it only
+      // restores the diagonal and adds the new shift (the projected blocks' eigensolves are most
+      // of an assembly, and a projected step can take six shifts).
+      std::optional<Curvature> assembled_curvature;
       for (int attempt = 0; attempt < 30 && !step_ok; ++attempt) {
         // Start from a third of the last working shift (0 once it has decayed), then grow it.
         if (attempt == 0) {
@@ -139,14 +139,11 @@ class NewtonSolver {
         }
         auto t_a = Clock::now();
         const Curvature curvature = convex ? fallback : Curvature::exact;
-        if (unshifted_curvature != curvature) {
+        if (assembled_curvature != curvature) {
           assemble(pt, y, z, curvature);
-          unshifted_values_ = values_;
-          unshifted_curvature = curvature;
-        } else {
-          values_ = unshifted_values_;
+          assembled_curvature = curvature;
         }
-        add_shift(shift);
+        set_shift(shift);
         auto t_f = Clock::now();
         const bool factorized = kkt_->factorize(values_);
         ++factorizations;
@@ -439,6 +436,7 @@ class NewtonSolver {
       else if (pin_r || pin_c) pinned_offdiagonal_slots_.push_back(s);
     }
     values_.assign(nnz, 0.0);
+    unshifted_diagonal_.assign(3 * static_cast<size_t>(n_), 0.0);
     rows_ = rows;
     cols_ = cols;
     kkt_ = std::make_unique<SymmetricIndefiniteSolver>(4 * n_, rows, cols, 4);  // a vertex's dx, dy, dz, y
@@ -542,14 +540,16 @@ class NewtonSolver {
     for (int i = 0; i < n_; ++i) values_[10 * i + 9] = -kMultiplierRegularization;
     for (int s : pinned_offdiagonal_slots_) values_[s] = 0.0;
     for (int s : pinned_diagonal_slots_) values_[s] = 1.0;
+    for (int i = 0; i < n_; ++i)
+      for (int a = 0; a < 3; ++a) unshifted_diagonal_[3 * i + a] = values_[diag_slot(i, a, a)];
   }
 
-  // W + shift I: the shift on every free dof's diagonal (pinned dofs keep their 1).
-  void add_shift(double shift) {
-    if (shift == 0) return;
+  // W + shift I from the last assembled W: the shift on every free dof's diagonal (pinned dofs
+  // keep their 1), from the diagonal assemble() saved, so any number of shifts can follow.
+  void set_shift(double shift) {
     for (int i = 0; i < n_; ++i)
       for (int a = 0; a < 3; ++a)
-        if (!pinned_[3 * i + a]) values_[diag_slot(i, a, a)] += shift;
+        values_[diag_slot(i, a, a)] = unshifted_diagonal_[3 * i + a] + (pinned_[3 * i + a] ? 0.0 : shift);
   }
 
   // The pairwise charge's Hessian (f units) is 2 phi' (I - 1 1^T / n) per coordinate plus
@@ -617,7 +617,7 @@ class NewtonSolver {
   std::vector<char> pinned_;
   std::vector<int> pinned_diagonal_slots_, pinned_offdiagonal_slots_;
   std::vector<double> values_;
-  std::vector<double> unshifted_values_;  // values_ before add_shift (one assembly, several shifts)
+  std::vector<double> unshifted_diagonal_;  // the dofs' diagonal of the last assembled W, 3n
   std::vector<int> rows_, cols_;
   std::unique_ptr<SymmetricIndefiniteSolver> kkt_;
   Eigen::MatrixXd low_rank_U_, low_rank_Z_, low_rank_S_;
