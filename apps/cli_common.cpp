@@ -4,7 +4,10 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <charconv>
+#include <cmath>
 #include <cstdio>
+#include <optional>
 
 #include "unfold/common/error.hpp"
 #include "unfold/io/mesh_io.hpp"
@@ -69,6 +72,51 @@ void add_repair_flags(CLI::App& cmd, bool& repair_topology, tet::TetrahedralizeO
       ->excludes(repair);
 }
 
+namespace {
+
+// A finite number (the whole text), or nullopt.
+std::optional<double> parse_number(const std::string& s) {
+  double v = 0;
+  const char* end = s.data() + s.size();
+  const auto r = std::from_chars(s.data(), end, v);
+  if (r.ec != std::errc() || r.ptr != end || !std::isfinite(v)) return std::nullopt;
+  return v;
+}
+
+CLI::Validator number_check(std::function<bool(double)> ok, const std::string& rule, const std::string& desc) {
+  return CLI::Validator(
+      [ok, rule](std::string& s) -> std::string {
+        const auto v = parse_number(s);
+        if (!v) return "not a finite number: '" + s + "'";
+        return ok(*v) ? std::string() : "must be " + rule + ", got " + s;
+      },
+      desc);
+}
+
+}  // namespace
+
+CLI::Validator non_negative() { return number_check([](double v) { return v >= 0; }, ">= 0", "NONNEGATIVE"); }
+
+CLI::Validator positive() { return number_check([](double v) { return v > 0; }, "> 0", "POSITIVE"); }
+
+CLI::Validator within(double lo, double hi) {
+  const std::string range = fmt::format("in [{}, {}]", lo, hi);
+  return number_check([lo, hi](double v) { return v >= lo && v <= hi; }, range, range);
+}
+
+CLI::Validator count_within(long long lo, long long hi) {
+  const std::string range = fmt::format("an integer in [{}, {}]", lo, hi);
+  return CLI::Validator(
+      [lo, hi, range](std::string& s) -> std::string {
+        long long v = 0;
+        const char* end = s.data() + s.size();
+        const auto r = std::from_chars(s.data(), end, v);
+        if (r.ec != std::errc() || r.ptr != end) return "not an integer: '" + s + "'";
+        return v >= lo && v <= hi ? std::string() : "must be " + range + ", got " + s;
+      },
+      fmt::format("INT in [{} - {}]", lo, hi));
+}
+
 void add_shared_neighbour_options(CLI::App& cmd, retrieval::SharedNeighbourOptions& options) {
   auto* k = cmd.add_option("--shared-neighbours", options.neighbours,
                            "re-rank by shared nearest neighbours: a model's distance shrinks by up to --shared-weight "
@@ -76,7 +124,7 @@ void add_shared_neighbour_options(CLI::App& cmd, retrieval::SharedNeighbourOptio
                            "paper's ranking; a query uses the lists `unfold index` stored for CM-BOF with idf weights "
                            "up to K = 32, else it matches the database pairwise)")
                 ->capture_default_str()
-                ->check(CLI::Range(0, 1000000));
+                ->check(count_within(0, 1000000));
   const CLI::Validator half_open(
       [](std::string& s) -> std::string {
         double w = -1;
@@ -107,12 +155,19 @@ void check_surface_output(const std::string& path) {
   const std::string ext = io::mesh_extension(path);
   if (ext != ".off" && ext != ".obj" && ext != ".ply" && ext != ".stl")
     throw Error(path, fmt::format("unsupported output format '{}' (expected .off, .obj, .ply, .stl)", ext));
+  io::check_output_path(path);
 }
 
 void check_volume_output(const std::string& path) {
   const std::string ext = io::mesh_extension(path);
   if (ext != ".mesh" && ext != ".node")
     throw Error(path, fmt::format("unsupported volume mesh format '{}' (expected .mesh or .node)", ext));
+  io::check_output_path(path);
+  if (ext == ".node") io::check_output_path(std::filesystem::path(path).replace_extension(".ele"));
+}
+
+void check_output(const std::string& path) {
+  if (!path.empty()) io::check_output_path(path);
 }
 
 namespace {

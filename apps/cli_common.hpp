@@ -60,6 +60,15 @@ std::unique_ptr<tbb::global_control> apply_thread_limit();
 /// orientation, duplicate or unused vertices) are named in a warning.
 void check_input_surface(const std::string& path, const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, bool repair);
 
+/// Option checks with one short message each ("--quality: must be >= 0, got -1"). CLI11's own
+/// print the whole range of a double in 300 digits and let "nan" through.
+/// non_negative: a number >= 0; positive: a number > 0; within: a number in [lo, hi];
+/// count_within: an integer in [lo, hi]. Infinity and NaN fail them all.
+CLI::Validator non_negative();
+CLI::Validator positive();
+CLI::Validator within(double lo, double hi);
+CLI::Validator count_within(long long lo, long long hi);
+
 /// --repair (sets repair_topology, see check_input_surface) and --no-repair (tet.repair = false:
 /// fail on self-intersections instead of moving the few folded vertices apart).
 void add_repair_flags(CLI::App& cmd, bool& repair_topology, tet::TetrahedralizeOptions& tet);
@@ -79,9 +88,12 @@ decltype(auto) with_file_context(const std::string& path, F&& f) {
   }
 }
 
-/// Throws unless PATH names a format the writer knows (checked before long computations).
+/// Throws unless PATH names a format the writer knows and can be written (io::check_output_path);
+/// checked before long computations, and before any other output is written.
 void check_surface_output(const std::string& path);
 void check_volume_output(const std::string& path);
+/// io::check_output_path for an optional output (--report FILE and the like; empty = none).
+void check_output(const std::string& path);
 
 /// Adds the commands; each file in apps/commands defines one.
 void add_pose_command(CLI::App& app);

@@ -2,6 +2,7 @@
 // library: each command is in apps/commands/, shared conventions in cli_common.
 #include <cstdio>
 #include <exception>
+#include <string>
 
 #include "cli_common.hpp"
 #include "unfold/common/error.hpp"
@@ -16,7 +17,7 @@ int main(int argc, char** argv) {
   auto& g = global_options();
   app.add_flag("-q,--quiet", g.quiet, "no progress or warnings on stderr");
   app.add_flag("-v,--verbose", g.verbose, "more detail on stderr (solver iterations)");
-  app.add_option("--threads", g.threads, "worker threads (0 = all cores)")->check(CLI::NonNegativeNumber);
+  app.add_option("--threads", g.threads, "worker threads (0 = all cores)")->check(non_negative());
   add_pose_command(app);
   add_tetrahedralize_command(app);
   add_example_command(app);
@@ -28,6 +29,23 @@ int main(int argc, char** argv) {
   add_simplify_command(app);
   add_query_command(app);
   add_benchmark_command(app);
+  // The first word that is not a global option names the command; CLI11 would only say "A
+  // subcommand is required" for a misspelt one.
+  for (int i = 1; i < argc; ++i) {
+    const std::string word = argv[i];
+    if (word == "--threads") {
+      ++i;
+      continue;
+    }
+    if (word.empty() || word[0] == '-') continue;
+    try {
+      app.get_subcommand(word);
+    } catch (const CLI::OptionNotFound&) {
+      std::fprintf(stderr, "unfold: error: unknown command '%s' (`unfold --help` lists the commands)\n", word.c_str());
+      return 2;
+    }
+    break;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

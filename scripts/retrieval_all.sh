@@ -52,7 +52,8 @@ index() {  # index NAME LABELS METHOD FILES...
   shift 3
   [ "$m" = unfold ] && read -r -a extra <<< "$(recorded_unfold_options "$charge")"
   "$bin" index -q "$@" --db "$out/$name-$(stem "$m").db" --labels "$labels" --method "$m" "${extra[@]}" --jobs "$jobs" \
-    --no-vocabulary "${retry[@]}" --report "$out/$name-$(stem "$m")-index.json"
+    --no-vocabulary "${retry[@]}" --report "$out/$name-$(stem "$m")-index.json" \
+    || [ $? -eq 3 ]  # 3: some shapes failed; they are recorded, and the table counts them
 }
 for m in $methods; do
   s=$(stem "$m")

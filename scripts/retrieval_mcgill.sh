@@ -65,7 +65,8 @@ for m in $methods; do
   [ "$m" = unfold ] && [ "$region" != 0 ] && extra+=(--solver newton --region-charge "$region")
   [ "$m" = unfold ] && [ -n "$alpha" ] && extra+=(--alpha "$alpha")
   "$bin" index -q "${files[@]}" --db "$out/mcgill-$(db "$m").db" --labels "$data/labels.tsv" --method "$m" \
-    --jobs "$jobs" --report "$out/mcgill-$(db "$m")-index.json" "${extra[@]}"
+    --jobs "$jobs" --report "$out/mcgill-$(db "$m")-index.json" "${extra[@]}" \
+    || [ $? -eq 3 ]  # 3: some shapes failed; they are recorded, and the table counts them
   "$bin" benchmark -q --db "$out/mcgill-$(db "$m").db" --match "$match" --word-weights "$weights" \
     --shared-neighbours "$shared" --out "$out/mcgill-$(db "$m")-$(bench_folder "$match" "$weights" "$shared")" \
     --name "$m" --json > /dev/null

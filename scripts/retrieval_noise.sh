@@ -29,7 +29,7 @@ for m in $methods; do
     if [ "$k" = 0 ]; then db=$out/mcgill-$m$suffix.db; noise=(); else db=$out/mcgill-$m$suffix-noise$k.db; noise=(--virtual-edges "$k"); fi
     extra=(); [ "$m" = unfold ] && read -r -a extra <<< "$(recorded_unfold_options linear)"
     "$bin" index -q "${files[@]}" --db "$db" --labels "$data/labels.tsv" --method "$m" --jobs "$jobs" \
-      "${simplify[@]}" "${noise[@]}" "${extra[@]}"
+      "${simplify[@]}" "${noise[@]}" "${extra[@]}" || [ $? -eq 3 ]  # 3: some shapes failed (recorded)
     "$bin" benchmark -q --db "$db" --match cmbof --out "${db%.db}-cmbof" --name "$m K=$k" --json > /dev/null
   done
 done

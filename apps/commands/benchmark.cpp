@@ -36,7 +36,7 @@ void add_benchmark_command(CLI::App& app) {
   cmd->add_option("--name", args->name, "curve name in the plot (default: the database file name)");
   cmd->add_option("--min-class-size", args->min_class_size, "classes with fewer models are not used as queries")
       ->capture_default_str()
-      ->check(CLI::Range(2, 1000000));
+      ->check(count_within(2, 1000000));
   cmd->add_flag("--json", args->json, "print metrics.json to stdout instead of the table");
   cmd->callback([args] {
     const auto limit = apply_thread_limit();

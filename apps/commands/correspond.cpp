@@ -119,25 +119,28 @@ void add_correspond_command(CLI::App& app) {
   cmd->add_option("--hypothesis-iterations", args->align.hypothesis_icp_iterations,
                   "ICP steps refining each of the 24 PCA hypotheses")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   cmd->add_option("--hypothesis-points", args->align.hypothesis_sample_points,
                   "vertices of each shape used to refine and rank the hypotheses (evenly strided; 0 = all)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   cmd->add_option("--max-iterations", args->align.icp.max_iterations, "ICP iteration limit for the best hypothesis")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   cmd->add_option("--tolerance", args->align.icp.relative_tolerance, "ICP stops at this relative change of the mean distance")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
   cmd->add_option("--max-sources", args->distortion.max_sources,
                   "vertices of A evaluated for D (evenly strided subset; 0 = all)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   cmd->callback([args] {
     const auto start = std::chrono::steady_clock::now();
     const auto limit = apply_thread_limit();
+    // Every output checked before the work and before the first is written.
+    check_output(args->output);
     if (!args->aligned_out.empty()) check_surface_output(args->aligned_out);
+    check_output(args->report);
     const io::SurfaceMesh A = io::read_surface(args->source);
     const io::SurfaceMesh B = io::read_surface(args->target);
     if (A.V.rows() == 0) throw Error(args->source, "the surface has no vertices");

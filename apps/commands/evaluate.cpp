@@ -40,12 +40,13 @@ void add_evaluate_command(CLI::App& app) {
   cmd->add_option("--samples", args->samples,
                   "farthest-point samples of the original for Eq. 8 (all vertices if the surface has fewer)")
       ->capture_default_str()
-      ->check(CLI::Range(2, 1000000));
+      ->check(count_within(2, 1000000));
   cmd->add_option("--report", args->report, "write the results as a JSON report");
   cmd->add_flag("--json", args->json, "print the JSON report on stdout instead of the table");
   cmd->callback([args] {
     const auto start = std::chrono::steady_clock::now();
     const auto limit = apply_thread_limit();
+    check_output(args->report);
     const io::SurfaceMesh original = io::read_surface(args->original);
     const io::SurfaceMesh canonical = io::read_surface(args->canonical);
     if (original.V.rows() != canonical.V.rows())

@@ -25,9 +25,9 @@ void add_example_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--vertices", args->shape.target_vertices, "approximate surface vertex count")
       ->capture_default_str()
-      ->check(CLI::Range(200, 200000));
+      ->check(count_within(200, 200000));
   cmd->add_option("--pose", args->shape.pose_seed, "pose seed (0 = straight limbs)")->capture_default_str();
-  cmd->add_option("--bend", args->shape.bend, "joint bending 0..1")->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--bend", args->shape.bend, "joint bending 0..1")->capture_default_str()->check(within(0.0, 1.0));
   cmd->add_flag("--generate-only", args->generate_only, "write input.off and stop");
   add_pose_options(*cmd, args->settings);
   cmd->callback([args] {
@@ -37,7 +37,9 @@ void add_example_command(CLI::App& app) {
     Eigen::MatrixXi F;
     example::articulated_shape(args->shape, V, F);
     const std::filesystem::path dir(args->out_dir);
-    std::filesystem::create_directories(dir);
+    io::create_output_folder(dir);
+    for (const char* file : {"input.off", "canonical.off", "before_after.png", "report.json"})
+      io::check_output_path(dir / file);
     io::write_surface(dir / "input.off", V, F);
     if (args->generate_only) return;
     const solve::CanonicalPoseResult r = run_canonical_pose(V, F, args->settings);

@@ -9,6 +9,7 @@
 #include <csignal>
 #include <cstring>
 #include <map>
+#include <optional>
 
 #include <algorithm>
 #include <atomic>
@@ -31,6 +32,9 @@ extern char** environ;
 
 namespace unfold::cli {
 namespace {
+
+// `unfold index`'s exit code when the run finished but some shapes failed (recorded as such).
+constexpr int kExitSomeShapesFailed = 3;
 
 using retrieval::ShapeDatabase;
 using retrieval::ShapeRecord;
@@ -151,7 +155,9 @@ void add_index_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("index", "index shapes into a shape database (canonical pose, CM-BOF features)");
   cmd->footer(
       "Resumable: shapes already stored with the same content hash and settings are skipped. Shapes stored by an "
-      "older descriptor version keep their canonical poses; only their CM-BOF features are computed again.");
+      "older descriptor version keep their canonical poses; only their CM-BOF features are computed again. "
+      "A shape that fails is recorded with its error and the run goes on; the exit code is then 3 (0: all "
+      "indexed, 1: the run itself failed).");
   struct Args {
     std::vector<std::string> inputs, labels;
     std::string db, shard, report;
@@ -167,13 +173,13 @@ void add_index_command(CLI::App& app) {
   cmd->add_option("--labels", args->labels, "class labels: file<TAB>class TSV or PSB .cla (repeatable)");
   cmd->add_option("-j,--jobs", args->jobs, "shapes indexed in parallel (0 = one per core)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   cmd->add_option("--shard", args->shard,
                   "K/N: index only every N-th input starting at the K-th (for batch schedulers; combine the "
                   "shard databases with `unfold merge`, which trains the vocabulary)");
   cmd->add_option("--words", args->vocabulary.words, "CM-BOF visual vocabulary size")
       ->capture_default_str()
-      ->check(CLI::Range(2, 100000));
+      ->check(count_within(2, 100000));
   cmd->add_option("--seed", args->vocabulary.seed, "seed of the vocabulary's k-means")->capture_default_str();
   cmd->add_flag("--no-vocabulary", args->no_vocabulary, "do not train the vocabulary (implied by --shard)");
   cmd->add_flag("--retry-failed", args->retry_failed,
@@ -208,6 +214,13 @@ void add_index_command(CLI::App& app) {
       }
     }
 
+    // Every input is read (hashed) and every output checked before the database is touched, so a
+    // missing input or a bad path leaves no new database behind.
+    check_output(args->report);
+    io::check_output_path(args->db);
+    std::vector<std::string> hashes;
+    for (const auto& in : inputs) hashes.push_back(retrieval::file_sha256_hex(in));
+
     ShapeDatabase db = ShapeDatabase::open(args->db, ShapeDatabase::Mode::read_write_create);
     // A new descriptor version keeps the stored canonical poses (the costly part): only their
     // features are computed again, here and in the rows an interrupted refresh left behind.
@@ -220,8 +233,9 @@ void add_index_command(CLI::App& app) {
     };
     std::vector<Todo> todo, refresh;
     int skipped = 0;
-    for (const auto& in : inputs) {
-      Todo t{in, retrieval::shape_name(in), retrieval::file_sha256_hex(in), retrieval::label_of(labels, retrieval::shape_name(in))};
+    for (std::size_t i = 0; i < inputs.size(); ++i) {
+      const std::string& in = inputs[i];
+      Todo t{in, retrieval::shape_name(in), hashes[i], retrieval::label_of(labels, retrieval::shape_name(in))};
       if (db.contains(t.name, t.hash, settings_json, !args->retry_failed)) {
         ++skipped;
         continue;
@@ -371,6 +385,12 @@ void add_index_command(CLI::App& app) {
       std::fprintf(stderr, "indexed %d shapes, described %d again (%zu failed), %d already present, %zu in %s, %.1f s\n",
                    done - failed, refreshed, failures.size(), skipped, db.size(), args->db.c_str(),
                    seconds_since(start));
+    if (!failures.empty()) {
+      end_progress();
+      std::fprintf(stderr, "unfold: error: %s: %zu of %zu shapes failed (stored with their errors; --retry-failed "
+                   "tries them again)\n", args->db.c_str(), failures.size(), todo.size() + refresh.size());
+      throw CLI::RuntimeError(kExitSomeShapesFailed);
+    }
   });
 
   // The worker of `unfold index` (one shape into a one-shape database); not for direct use.
@@ -405,22 +425,38 @@ void add_index_command(CLI::App& app) {
     retrieval::VocabularyOptions vocabulary;
   };
   auto margs = std::make_shared<MergeArgs>();
-  merge->add_option("inputs", margs->inputs, "shape databases to merge into --db")->required()->check(CLI::ExistingFile);
+  merge->add_option("inputs", margs->inputs, "shape databases to merge into --db")->required();
   merge->add_option("--db", margs->db, "the combined database (created if missing)")->required();
   merge->add_option("--words", margs->vocabulary.words, "CM-BOF visual vocabulary size")
       ->capture_default_str()
-      ->check(CLI::Range(2, 100000));
+      ->check(count_within(2, 100000));
   merge->add_option("--seed", margs->vocabulary.seed, "seed of the vocabulary's k-means")->capture_default_str();
   merge->callback([margs] {
     const auto limit = apply_thread_limit();
-    ShapeDatabase db = ShapeDatabase::open(margs->db, ShapeDatabase::Mode::read_write_create);
-    for (const auto& in : margs->inputs) {
-      {
-        const ShapeDatabase other = ShapeDatabase::open(in, ShapeDatabase::Mode::read_only);
-        if (const auto theirs = other.meta(kIndexSettingsMetaKey)) check_index_settings(db, *theirs, in);
+    // Every input must open as a shape database before the output is created or changed.
+    for (const auto& in : margs->inputs) ShapeDatabase::open(in, ShapeDatabase::Mode::read_only);
+    io::check_output_path(margs->db);
+    std::error_code ec;
+    const bool created = !std::filesystem::exists(margs->db, ec);
+    std::optional<ShapeDatabase> opened(ShapeDatabase::open(margs->db, ShapeDatabase::Mode::read_write_create));
+    ShapeDatabase& db = *opened;
+    try {
+      for (const auto& in : margs->inputs) {
+        {
+          const ShapeDatabase other = ShapeDatabase::open(in, ShapeDatabase::Mode::read_only);
+          if (const auto theirs = other.meta(kIndexSettingsMetaKey)) check_index_settings(db, *theirs, in);
+        }
+        const auto m = db.merge_from(in);
+        info(fmt::format("{}: {} added, {} replaced, {} kept", in, m.added, m.replaced, m.kept));
       }
-      const auto m = db.merge_from(in);
-      info(fmt::format("{}: {} added, {} replaced, {} kept", in, m.added, m.replaced, m.kept));
+    } catch (...) {
+      // An input of other settings, found after earlier ones were merged: a database this run
+      // created is removed again (an existing one keeps what each committed merge added).
+      if (created) {
+        opened.reset();
+        for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(margs->db + suffix, ec);
+      }
+      throw;
     }
     const auto u = retrieval::update_vocabulary(db, margs->vocabulary);
     print_vocabulary_update(u, margs->vocabulary.words);

@@ -18,7 +18,7 @@ void add_pose_options(CLI::App& cmd, PoseSettings& s) {
   auto& o = s.options;
   cmd.add_option("--alpha", o.alpha, "edge-spring weight of Eq. 4 (larger keeps details stiffer, stretches less)")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
   cmd.add_option_function<std::string>(
          "--charge", [&o](const std::string& name) { o.charge = *energy::charge_form_from_name(name); },
          "charge term of Eq. 4: log (normalized by the pose's own size, so how much a shape stretches depends "
@@ -30,14 +30,14 @@ void add_pose_options(CLI::App& cmd, PoseSettings& s) {
                  "shape, so small parts (fingers, arms) unfold instead of the whole shape stretching (0 = off, "
                  "the paper's energy; newton solver only)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   cmd.add_option("--regions", o.region.regions, "number of soft regions of --region-charge")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
   cmd.add_option("--region-width", o.region.width,
                  "width of each soft region, as a fraction of the largest distance along tet edges")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
   cmd.add_option("--solver", o.solver,
                  "solver: newton (primal-dual interior-point Newton written for this problem) or ipopt (general-purpose interior "
                  "point, the reference; slower, and on some inputs it does not finish)")
@@ -48,7 +48,7 @@ void add_pose_options(CLI::App& cmd, PoseSettings& s) {
                  "does not depend on the pose) with this strength, then solve the paper's problem from there "
                  "(0 = start from the input pose)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   cmd.add_flag("--guide-keep", o.guide_keep,
                "keep the --guide pull in the final solve (the pose then minimizes Eq. 4 plus the guide, not the paper's "
                "energy alone)");
@@ -56,11 +56,11 @@ void add_pose_options(CLI::App& cmd, PoseSettings& s) {
                  "newton solver: first unfold a simplification of the surface to about this many vertices, then "
                  "start the solve from that pose carried through the coarse tets (0 = start from the input pose)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   cmd.add_option("--coarse-barrier", o.coarse_start_barrier,
                  "barrier parameter the solve starts with after --coarse-start")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
   cmd.add_flag("--convex-first-stage", o.solve.convex_first_stage,
                "newton solver: in the first barrier stage, factorize a convexified Newton matrix (compressive "
                "spring curvature and tet-volume Hessians dropped) instead of shifting the exact one far "
@@ -71,23 +71,23 @@ void add_pose_options(CLI::App& cmd, PoseSettings& s) {
                "(the solver before session 19)");
   cmd.add_option("--max-iterations", o.solve.max_iterations, "solver iteration limit")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
   cmd.add_option("--tolerance", o.solve.optimality_tolerance, "first-order optimality tolerance")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
   cmd.add_option("--quality", o.tet.quality, "TetGen radius-edge bound for the tet mesh (0 = none, the paper's tet counts; alpha stretches alike at any resolution only with a bound)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   cmd.add_option("--max-tet-volume", o.tet.max_volume_fraction,
                  "largest tet volume as a fraction of the enclosed volume (0 = no limit)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   add_repair_flags(cmd, s.repair_topology, o.tet);
   cmd.add_option("--virtual-edges", s.virtual_edges,
                  "topological noise: join this many random vertex pairs by virtual edges (springs for unfold, "
                  "geodesic shortcuts for MDS), as in the paper's robustness experiment")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   cmd.add_option("--noise-seed", s.noise_seed, "seed of the virtual edges' vertex pairs")->capture_default_str();
 }
 
@@ -264,7 +264,7 @@ void add_pose_command(CLI::App& app) {
   cmd->add_option("--samples", args->settings.mds_samples,
                   "MDS methods: farthest-point samples embedded by MDS, the other vertices interpolated "
                   "(default 1000; lmds: 100 landmarks)")
-      ->check(CLI::Range(4, 100000));
+      ->check(count_within(4, 100000));
   add_pose_options(*cmd, args->settings);
   cmd->callback([args] {
     const auto start = std::chrono::steady_clock::now();
@@ -275,6 +275,7 @@ void add_pose_command(CLI::App& app) {
       check_volume_output(args->tets_out);
       if (args->settings.method != "unfold") throw Error(args->tets_out, "--tets-out needs --method unfold (MDS uses no tets)");
     }
+    check_output(args->report);
     const io::SurfaceMesh mesh = io::read_surface(args->input);
     PoseOutput pose = compute_pose(args->input, mesh, args->settings);
     io::write_surface(args->output, pose.V, mesh.F);

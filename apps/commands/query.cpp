@@ -40,12 +40,13 @@ void add_query_command(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::IsMember({"idf", "none"}));
   add_shared_neighbour_options(*cmd, args->shared);
-  cmd->add_option("-k", args->k, "how many shapes to list (0 = all)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  cmd->add_option("-k", args->k, "how many shapes to list (0 = all)")->capture_default_str()->check(non_negative());
   cmd->add_flag("--json", args->json, "print the ranking as JSON instead of a table");
   cmd->add_option("--report", args->report, "also write the JSON to this file");
   cmd->callback([args] {
     const auto start = Clock::now();
     const auto limit = apply_thread_limit();
+    check_output(args->report);
     const retrieval::Matcher matcher = retrieval::matcher_from_string(args->match);
     const bool rerank = args->shared.neighbours > 0;
     if (rerank) retrieval::check_options(args->shared);

@@ -38,10 +38,10 @@ void add_render_command(CLI::App& app) {
   cmd->add_option("-o,--output", args->output, "the picture (.png)")->required();
   cmd->add_option("--width", args->options.width, "picture width in pixels (all panels)")
       ->capture_default_str()
-      ->check(CLI::Range(16, 16384));
+      ->check(count_within(16, 16384));
   cmd->add_option("--height", args->options.height, "picture height in pixels")
       ->capture_default_str()
-      ->check(CLI::Range(16, 16384));
+      ->check(count_within(16, 16384));
   cmd->add_option("--view", args->view,
                   "direction the camera looks along, x,y,z (default: a 3/4 view in each mesh's principal frame)")
       ->delimiter(',')
@@ -55,13 +55,14 @@ void add_render_command(CLI::App& app) {
   cmd->add_flag("--wireframe", args->options.wireframe, "draw the triangle edges");
   cmd->add_option("--antialias", args->options.antialias, "supersampling factor per axis")
       ->capture_default_str()
-      ->check(CLI::Range(1, 4));
+      ->check(count_within(1, 4));
   cmd->callback([args] {
     const auto start = std::chrono::steady_clock::now();
     const auto limit = apply_thread_limit();
     std::string ext = std::filesystem::path(args->output).extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
     if (ext != ".png") throw Error(args->output, "the output must be a .png file");
+    check_output(args->output);
     args->options.view_direction = vector3(args->view, "--view");
     args->options.up = vector3(args->up, "--up");
     if (static_cast<int>(args->inputs.size()) * 16 > args->options.width)

@@ -16,7 +16,7 @@ void add_simplify_command(CLI::App& app) {
   auto args = std::make_shared<Args>();
   cmd->add_option("input", args->input, "surface mesh (.off .obj .ply .stl, optionally .gz/.xz)")->required();
   cmd->add_option("-o,--output", args->output, "simplified surface (a new mesh: vertex order is not kept)")->required();
-  cmd->add_option("--vertices", args->vertices, "target vertex count")->capture_default_str()->check(CLI::Range(4, 100000000));
+  cmd->add_option("--vertices", args->vertices, "target vertex count")->capture_default_str()->check(count_within(4, 100000000));
   cmd->callback([args] {
     check_surface_output(args->output);
     const io::SurfaceMesh mesh = io::read_surface(args->input);

@@ -22,15 +22,16 @@ void add_tetrahedralize_command(CLI::App& app) {
   cmd->add_option("--report", args->report, "write a JSON report");
   cmd->add_option("--quality", args->options.quality, "radius-edge quality bound (0 = none)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   cmd->add_option("--max-tet-volume", args->options.max_volume_fraction,
                   "largest tet volume as a fraction of the enclosed volume (0 = no limit)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   add_repair_flags(*cmd, args->repair_topology, args->options);
   cmd->callback([args] {
     const auto start = std::chrono::steady_clock::now();
     check_volume_output(args->output);
+    check_output(args->report);
     const io::SurfaceMesh mesh = io::read_surface(args->input);
     check_input_surface(args->input, mesh.V, mesh.F, args->repair_topology);
     args->options.verbose = global_options().verbose > 1;

@@ -181,6 +181,54 @@ TEST_F(BadInputs, OutputProblemsLeaveNothingBehind) {
   EXPECT_FALSE(fs::exists(dir_ / "t.xyz"));
 }
 
+// Commands with several outputs check all of them before their work, so a bad --report or
+// --tets-out fails at once (one error line) and the main output is not written either.
+TEST_F(BadInputs, EveryOutputIsCheckedBeforeTheWork) {
+  const std::string good = off("good.off", 4, 4, kTetrahedron, kTetrahedronFaces);
+  const std::string missing_dir = (dir_ / "no_such_dir").string();
+  auto expect_one_error_and_no_output = [&](const std::string& args, const std::string& bad_path,
+                                            const fs::path& main_output) {
+    int status = 0;
+    const std::string err = run(args, status);
+    EXPECT_EQ(status, 1) << args;
+    EXPECT_EQ(err, "unfold: error: " + bad_path + ": cannot create file (no such file or directory)\n") << args;
+    EXPECT_FALSE(fs::exists(main_output)) << args;
+  };
+  const fs::path mesh = dir_ / "t.mesh", pose = dir_ / "p.off";
+  expect_one_error_and_no_output("tetrahedralize " + good + " -o " + mesh.string() + " --report " + missing_dir + "/r.json",
+                                 missing_dir + "/r.json", mesh);
+  expect_one_error_and_no_output("pose " + good + " -o " + pose.string() + " --report " + missing_dir + "/r.json",
+                                 missing_dir + "/r.json", pose);
+  expect_one_error_and_no_output("pose " + good + " -o " + pose.string() + " --tets-out " + missing_dir + "/t.mesh",
+                                 missing_dir + "/t.mesh", pose);
+  expect_one_error_and_no_output("pose " + good + " -o " + missing_dir + "/p.off", missing_dir + "/p.off", pose);
+  // An output folder whose name is taken by a file.
+  const std::string file = write("taken", "x");
+  int status = 0;
+  std::string err = run("example --generate-only -o " + file, status);
+  EXPECT_EQ(status, 1);
+  EXPECT_EQ(err, "unfold: error: " + file + ": cannot create folder (a file of that name is in the way)\n");
+}
+
+// Option values: one short message, NaN refused, an unknown command named.
+TEST_F(BadInputs, BadOptionValuesAndCommands) {
+  const std::string good = off("good.off", 4, 4, kTetrahedron, kTetrahedronFaces);
+  const std::string out = (dir_ / "t.mesh").string();
+  auto expect_usage_error = [&](const std::string& args, const std::string& message) {
+    int status = 0;
+    const std::string err = run(args, status);
+    EXPECT_EQ(status, 2) << args;
+    EXPECT_EQ(err, "unfold: error: " + message + "\n") << args;
+    EXPECT_FALSE(fs::exists(out)) << args;
+  };
+  expect_usage_error("tetrahedralize " + good + " -o " + out + " --quality -1", "--quality: must be >= 0, got -1");
+  expect_usage_error("tetrahedralize " + good + " -o " + out + " --quality nan", "--quality: not a finite number: 'nan'");
+  expect_usage_error("pose " + good + " -o " + out + " --alpha 0", "--alpha: must be > 0, got 0");
+  expect_usage_error("simplify " + good + " -o " + out + " --vertices abc", "--vertices: not an integer: 'abc'");
+  expect_usage_error("simplify " + good + " -o " + out + " --vertices 3", "--vertices: must be an integer in [4, 100000000], got 3");
+  expect_usage_error("-q tetrahedralise " + good, "unknown command 'tetrahedralise' (`unfold --help` lists the commands)");
+}
+
 // Data goes to stdout, diagnostics to stderr, at every verbosity: the logs of TetGen and Ipopt
 // (-v -v) once went to stdout and broke `unfold -v -v query --json`.
 TEST_F(BadInputs, VerboseDiagnosticsStayOffStdout) {

@@ -163,6 +163,20 @@ TEST(IndexCli, KilledAndResumedRunEqualsACleanRun) {
                                     status);
   ASSERT_EQ(status, 0) << m;
   expect_same_content(clean, merged);
+  // Inputs are all opened before the output is created: a bad one leaves no database behind.
+  const fs::path not_db = c.dir / "not_a.db", half = c.dir / "half.db";
+  std::ofstream(not_db) << "not a database";
+  const std::string bad_merge =
+      run_command(cli + " -q merge " + s1.string() + " " + not_db.string() + " --db " + half.string(), status);
+  EXPECT_EQ(status, 1) << bad_merge;
+  EXPECT_NE(bad_merge.find(not_db.string() + ": not an SQLite database"), std::string::npos) << bad_merge;
+  EXPECT_FALSE(fs::exists(half));
+  // So does an index run with an input that cannot be read.
+  const std::string bad_index =
+      run_command(cli + " -q index " + (c.dir / "missing.off").string() + " --db " + half.string(), status);
+  EXPECT_EQ(status, 1) << bad_index;
+  EXPECT_NE(bad_index.find("missing.off: cannot open file (no such file or directory)"), std::string::npos) << bad_index;
+  EXPECT_FALSE(fs::exists(half));
 
   // Retrieval on the clean database: every shape's nearest neighbour is of its class.
   const std::string bench = run_command(cli + " -q benchmark --db " + clean.string() + " --out " +
@@ -404,8 +418,9 @@ TEST(IndexCli, BadUsesFailWithOneLine) {
   out = run_command(cli + " --threads 1 index " + broken.string() + " " + c.files[0] + " " + c.files[3] + " --db " +
                         db2.string() + " --words 12",
                     status);
-  EXPECT_EQ(status, 0) << out;
+  EXPECT_EQ(status, 3) << out;  // the run finished, but a shape failed
   EXPECT_NE(out.find("broken.off"), std::string::npos) << out;
+  EXPECT_NE(out.find("1 of 3 shapes failed"), std::string::npos) << out;
   const ShapeDatabase b = ShapeDatabase::open(db2, ShapeDatabase::Mode::read_only);
   const auto failed = b.shape("broken.off", Columns::summary);
   ASSERT_TRUE(failed.has_value());

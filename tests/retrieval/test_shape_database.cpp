@@ -314,13 +314,13 @@ TEST_F(ShapeDatabaseTest, MergeCopiesShapesAndMetaWithDeterministicConflicts) {
   // Into itself / from a missing file: errors naming the other file.
   EXPECT_NE(error_of([&] { all.merge_from(pall); }).find("into itself"), std::string::npos);
   const std::string e = error_of([&] { all.merge_from(dir_ / "missing.db"); });
-  EXPECT_EQ(e, (dir_ / "missing.db").string() + ": no such file");
+  EXPECT_EQ(e, (dir_ / "missing.db").string() + ": cannot open file (no such file or directory)");
 }
 
 TEST_F(ShapeDatabaseTest, OpenErrors) {
   // Missing file in read-only mode.
   const fs::path missing = dir_ / "missing.db";
-  EXPECT_EQ(error_of([&] { ShapeDatabase::open(missing, Mode::read_only); }), missing.string() + ": no such file");
+  EXPECT_EQ(error_of([&] { ShapeDatabase::open(missing, Mode::read_only); }), missing.string() + ": cannot open file (no such file or directory)");
   EXPECT_FALSE(fs::exists(missing));
   // Not an SQLite file: rejected in both modes, and left untouched.
   const fs::path text = dir_ / "notes.db";

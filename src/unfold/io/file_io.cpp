@@ -262,4 +262,25 @@ void write_file_atomic(const fs::path& path, std::string_view bytes) {
   detail::write_files_atomic({{path, std::string(bytes)}});
 }
 
+void check_output_path(const fs::path& path) {
+  const std::string name = path.string();
+  auto fail = [&](const std::string& why) { throw Error(name, "cannot create file (" + why + ")"); };
+  if (path.filename().empty()) fail("no file name");
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) fail("it is a directory");
+  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  const fs::file_status st = fs::status(dir, ec);
+  if (!fs::exists(st)) fail(lower_first(errno_text(ENOENT)));
+  if (!fs::is_directory(st)) fail(lower_first(errno_text(ENOTDIR)));
+  if (::access(dir.c_str(), W_OK | X_OK) != 0) fail(lower_first(errno_text(errno)));
+}
+
+void create_output_folder(const fs::path& dir) {
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
+    throw Error(dir.string(), "cannot create folder (a file of that name is in the way)");
+  fs::create_directories(dir, ec);
+  if (ec) throw Error(dir.string(), "cannot create folder (" + lower_first(ec.message()) + ")");
+}
+
 }  // namespace unfold::io

@@ -51,6 +51,15 @@ std::string read_file_bytes(const std::filesystem::path& path);
 /// Writes bytes atomically (temp file in the same folder, then rename); compresses on .gz/.xz.
 void write_file_atomic(const std::filesystem::path& path, std::string_view bytes);
 
+/// Throws the Error write_file_atomic would give for `path` when it cannot be written at all:
+/// no file name, a folder of that name, a missing or unwritable folder. For checking every output
+/// of a command before its work, so a bad path fails at once and no other output is written.
+void check_output_path(const std::filesystem::path& path);
+
+/// Creates folder `dir` and its parents if needed; Error(dir, ...) when a file of that name is in
+/// the way or the folder cannot be created.
+void create_output_folder(const std::filesystem::path& dir);
+
 /// File extension without compression suffix, lower case: "a/b.OFF.xz" -> ".off".
 std::string mesh_extension(const std::filesystem::path& path);
 

@@ -19,7 +19,11 @@ BenchmarkReport write_benchmark_report(const std::filesystem::path& out, const E
   BenchmarkReport report;
   report.evaluation = evaluate_retrieval(D, labels, options);
   const RetrievalEvaluation& e = report.evaluation;
-  std::filesystem::create_directories(out);
+  io::create_output_folder(out);
+  // Every file checked before the first is written, so a bad one leaves none behind.
+  for (const char* file : {"distances.matrix", "models.tsv", "ranks.tsv", "precision_recall.csv",
+                           "precision_recall.png", "metrics.json"})
+    io::check_output_path(out / file);
   write_distance_matrix(out / "distances.matrix", D);
   std::string models = "index\tfile\tclass\n", ranks = "query\tfile\tclass\tranked_indices\n";
   for (int i = 0; i < n; ++i) {

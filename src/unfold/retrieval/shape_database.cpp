@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -62,9 +63,14 @@ std::string sha256_hex(std::string_view bytes) {
 
 std::string file_sha256_hex(const fs::path& path) {
   std::error_code ec;
-  if (fs::is_directory(path, ec)) throw Error(path.string(), "is a directory, not a file");
+  // The messages of io's readers, so every command reports an unreadable input alike.
+  if (fs::is_directory(path, ec)) throw Error(path.string(), "cannot open file (it is a directory)");
   std::FILE* file = std::fopen(path.c_str(), "rb");
-  if (!file) throw Error(path.string(), std::string("cannot open: ") + std::strerror(errno));
+  if (!file) {
+    std::string why = std::strerror(errno);
+    if (!why.empty()) why[0] = static_cast<char>(std::tolower(static_cast<unsigned char>(why[0])));
+    throw Error(path.string(), "cannot open file (" + why + ")");
+  }
   struct Closer {
     std::FILE* f;
     ~Closer() { std::fclose(f); }
@@ -448,7 +454,7 @@ ShapeDatabase ShapeDatabase::open(const fs::path& path, Mode mode) {
   std::error_code ec;
   const bool exists = fs::exists(path, ec);
   if (fs::is_directory(path, ec)) throw Error(ctx, "is a directory, not a shape database");
-  if (!exists && impl->read_only) throw Error(ctx, "no such file");
+  if (!exists && impl->read_only) throw Error(ctx, "cannot open file (no such file or directory)");
   if (!exists && !path.parent_path().empty() && !fs::is_directory(path.parent_path(), ec))
     throw Error(ctx, "cannot create the database: the folder " + path.parent_path().string() + " does not exist");
 
