@@ -16,9 +16,10 @@ namespace {
 
 Eigen::Vector3d vector3(const std::vector<double>& v, const std::string& what) {
   if (v.empty()) return Eigen::Vector3d::Zero();
-  if (v.size() != 3) throw Error(what, fmt::format("expected 3 comma-separated numbers x,y,z, got {}", v.size()));
+  // Bad option values are usage errors (exit code 2), as CLI11's own checks report them.
+  if (v.size() != 3) throw CLI::ValidationError(what, fmt::format("expected 3 comma-separated numbers x,y,z, got {}", v.size()));
   const Eigen::Vector3d r(v[0], v[1], v[2]);
-  if (!r.allFinite() || r.norm() == 0) throw Error(what, "must be a finite, non-zero vector");
+  if (!r.allFinite() || r.norm() == 0) throw CLI::ValidationError(what, "must be a finite, non-zero vector");
   return r;
 }
 
@@ -66,7 +67,7 @@ void add_render_command(CLI::App& app) {
     args->options.view_direction = vector3(args->view, "--view");
     args->options.up = vector3(args->up, "--up");
     if (static_cast<int>(args->inputs.size()) * 16 > args->options.width)
-      throw Error("--width", fmt::format("{} pixels are too narrow for {} panels (at least 16 pixels each)",
+      throw CLI::ValidationError("--width", fmt::format("{} pixels are too narrow for {} panels (at least 16 pixels each)",
                                          args->options.width, args->inputs.size()));
     std::vector<std::pair<Eigen::MatrixXd, Eigen::MatrixXi>> meshes;
     meshes.reserve(args->inputs.size());

@@ -510,7 +510,7 @@ TEST(RenderCli, WritesAPngAndReportsErrorsOnOneLine) {
   EXPECT_EQ(out, "unfold: error: " + (dir / "x.jpg").string() + ": the output must be a .png file\n");
 
   out = run(cli + " render " + (dir / "a.off").string() + " -o " + (dir / "y.png").string() + " --view 0,0,0", status);
-  EXPECT_NE(status, 0);
+  EXPECT_EQ(status, 2);  // a bad option value, as CLI11's own checks
   EXPECT_EQ(out, "unfold: error: --view: must be a finite, non-zero vector\n");
 
   out = run(cli + " render " + (dir / "missing.off").string() + " -o " + (dir / "z.png").string(), status);
