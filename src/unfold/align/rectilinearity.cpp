@@ -1,11 +1,10 @@
 #include "unfold/align/rectilinearity.hpp"
 
 #include <Eigen/Geometry>
+#include <opencv2/core/optim.hpp>
 
 #include <algorithm>
-#include <array>
 #include <cmath>
-#include <numeric>
 #include <random>
 
 #include "unfold/common/error.hpp"
@@ -48,54 +47,28 @@ Eigen::Matrix3d random_rotation(std::mt19937& rng) {
       .toRotationMatrix();
 }
 
-// Nelder-Mead (standard coefficients) on w -> objective(A, exp(w) R0) from w = 0 with a simplex
-// of 0.3 rad steps. No library here offers derivative-free minimization; the objective is an
-// L1 norm, so gradient methods would need smoothing.
+// w -> objective(A, exp(w) R0): the rotation vector w about the start R0.
+class RotatedProjectedArea : public cv::MinProblemSolver::Function {
+ public:
+  RotatedProjectedArea(const Eigen::Matrix3Xd& A, const Eigen::Matrix3d& R0) : A_(A), R0_(R0) {}
+  int getDims() const override { return 3; }
+  double calc(const double* w) const override { return objective(A_, rotation_of(Eigen::Vector3d(w[0], w[1], w[2]), R0_)); }
+
+ private:
+  const Eigen::Matrix3Xd& A_;
+  Eigen::Matrix3d R0_;
+};
+
+// OpenCV's Nelder-Mead (cv::DownhillSolver) from w = 0 with a simplex of 0.3 rad steps: the
+// objective is an L1 norm, so gradient methods would need smoothing. It stops after
+// max_evaluations, or once the simplex or its function values span less than 1e-9.
 std::pair<Eigen::Matrix3d, double> local_search(const Eigen::Matrix3Xd& A, const Eigen::Matrix3d& R0, int max_evaluations) {
-  std::array<Eigen::Vector3d, 4> x;
-  std::array<double, 4> fx;
-  x[0].setZero();
-  for (int k = 0; k < 3; ++k) x[k + 1] = 0.3 * Eigen::Vector3d::Unit(k);
-  int evaluations = 0;
-  auto f = [&](const Eigen::Vector3d& w) {
-    ++evaluations;
-    return objective(A, rotation_of(w, R0));
-  };
-  for (int k = 0; k < 4; ++k) fx[k] = f(x[k]);
-  std::array<int, 4> order;
-  while (evaluations < max_evaluations) {
-    std::iota(order.begin(), order.end(), 0);
-    std::sort(order.begin(), order.end(), [&](int a, int b) { return fx[a] < fx[b]; });
-    const int best = order[0], worst = order[3], second_worst = order[2];
-    double spread = 0;
-    for (int k = 1; k < 4; ++k) spread = std::max(spread, (x[order[k]] - x[best]).norm());
-    if (spread < 1e-9 || fx[worst] - fx[best] <= 1e-15 * std::abs(fx[best])) break;
-    const Eigen::Vector3d centroid = (x[order[0]] + x[order[1]] + x[order[2]]) / 3.0;
-    const Eigen::Vector3d xr = centroid + (centroid - x[worst]);
-    const double fr = f(xr);
-    if (fr < fx[best]) {
-      const Eigen::Vector3d xe = centroid + 2.0 * (centroid - x[worst]);
-      const double fe = f(xe);
-      if (fe < fr) x[worst] = xe, fx[worst] = fe;
-      else x[worst] = xr, fx[worst] = fr;
-    } else if (fr < fx[second_worst]) {
-      x[worst] = xr, fx[worst] = fr;
-    } else {
-      const bool outside = fr < fx[worst];
-      const Eigen::Vector3d xc = outside ? centroid + 0.5 * (xr - centroid) : centroid + 0.5 * (x[worst] - centroid);
-      const double fc = f(xc);
-      if (fc < (outside ? fr : fx[worst])) {
-        x[worst] = xc, fx[worst] = fc;
-      } else {
-        for (int k = 1; k < 4; ++k) {
-          x[order[k]] = x[best] + 0.5 * (x[order[k]] - x[best]);
-          fx[order[k]] = f(x[order[k]]);
-        }
-      }
-    }
-  }
-  const int best = static_cast<int>(std::min_element(fx.begin(), fx.end()) - fx.begin());
-  return {rotation_of(x[best], R0), fx[best]};
+  const cv::Ptr<cv::DownhillSolver> solver = cv::DownhillSolver::create(
+      cv::makePtr<RotatedProjectedArea>(A, R0), cv::Mat(1, 3, CV_64F, cv::Scalar(0.3)),
+      cv::TermCriteria(cv::TermCriteria::MAX_ITER + cv::TermCriteria::EPS, max_evaluations, 1e-9));
+  cv::Mat w = cv::Mat::zeros(1, 3, CV_64F);
+  const double value = solver->minimize(w);
+  return {rotation_of(Eigen::Vector3d(w.at<double>(0), w.at<double>(1), w.at<double>(2)), R0), value};
 }
 
 }  // namespace

@@ -35,12 +35,14 @@ Eigen::MatrixXd heat_kernel_signature(const LaplacianEigenbasis& basis, const Ei
 Eigen::MatrixXd train_feature_vocabulary(const std::vector<const Eigen::MatrixXd*>& descriptors, int words,
                                          std::uint64_t seed = 1, int max_training = 100000);
 
-/// The scale of soft quantization Bronstein et al. use: twice the median distance between words.
+/// The scale of soft quantization Bronstein et al. use: twice the median distance between the
+/// words (rows of vocabulary, words x d).
 double soft_quantization_sigma(const Eigen::MatrixXd& vocabulary);
 
 /// Bag of features (Shape Google, Eq. 3-4): each descriptor row x votes theta_w(x) proportional to
 /// exp(-||d(x) - p_w||^2 / (2 sigma^2)) (summing to 1 over the words), weighted by weights[x] (vertex
 /// areas), and the sum is divided by the total weight: a histogram over the words summing to 1.
+/// descriptors n x d, weights n, vocabulary words x d; returns `words` entries.
 Eigen::VectorXd bag_of_features(const Eigen::MatrixXd& descriptors, const Eigen::VectorXd& weights,
                                 const Eigen::MatrixXd& vocabulary, double sigma);
 

@@ -97,10 +97,11 @@ class UnfoldingProblem {
 
   /// Normalized rest state x0 (3n, vertex-major: x[3i + c]).
   const Eigen::VectorXd& rest_dofs() const { return x_rest_; }
-  /// File-unit positions (n x 3) of normalized dofs x, and back.
+  /// File-unit positions (n x 3) of normalized dofs x (3n).
   Eigen::MatrixXd positions(const Eigen::VectorXd& x) const;
   /// L, the file-unit length of one normalized unit (L^3 = the total rest volume).
   double length_unit() const { return L_; }
+  /// Normalized dofs (3n, x[3i + c]) of file-unit positions V (n x 3): positions() inverted.
   Eigen::VectorXd dofs(const Eigen::MatrixXd& V) const;
 
   /// Eq. 4 in normalized form (dimensionless), plus the region charge when set. The charge term
@@ -109,11 +110,13 @@ class UnfoldingProblem {
   /// Adds the gradient of energy() times `scale` into g (size 3n), the charge's as that of
   /// phi(|x|^2 / n).
   void add_energy_gradient(const Eigen::VectorXd& x, double scale, Eigen::VectorXd& g) const;
+  /// The charge term phi(|x|^2 / n) of Eq. 4 at dofs x (3n, centered), dimensionless.
   double charge_energy(const Eigen::VectorXd& x) const;
   /// Adds the gradient of spring_energy() times `scale` into g (size 3n).
   void add_spring_gradient(const Eigen::VectorXd& x, double scale, Eigen::VectorXd& g) const;
   /// phi and its derivatives at the moment I (> 0).
   ChargeDerivatives charge_derivatives(double I) const;
+  /// The edge springs' sum 0.5 sum_e w_e (l_e - r_e)^2 at dofs x (3n), dimensionless.
   double spring_energy(const Eigen::VectorXd& x) const;
 
   /// Normalized rest volumes vol0_t (k), rest one-ring volumes l_i (n) and eps.
@@ -124,7 +127,7 @@ class UnfoldingProblem {
   const Eigen::VectorXd& edge_weights() const { return edge_weight_; }
   const Eigen::VectorXd& edge_rest_lengths() const { return edge_rest_; }
 
-  /// Current tet volumes (normalized units) and one-ring volumes.
+  /// Tet volumes (k) and one-ring volumes (n) at dofs x (3n), in normalized units.
   Eigen::VectorXd tet_volumes_of(const Eigen::VectorXd& x) const;
   Eigen::VectorXd one_ring_volumes_of(const Eigen::VectorXd& x) const;
 

@@ -9,8 +9,9 @@ namespace unfold::geodesic {
 /// Unreachable vertices get +infinity.
 Eigen::VectorXd edge_graph_distances(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, int source);
 
-/// The largest geodesic distance on the surface (its geodesic diameter), estimated by repeated
-/// farthest-point sweeps along edges from vertex 0 of the largest component; `sweeps` >= 2.
+/// The largest geodesic distance on the surface V (n x 3), F (m x 3) (its geodesic diameter, in
+/// V's units), estimated by repeated farthest-point sweeps along edges from vertex 0 of the
+/// largest component; `sweeps` >= 2.
 double edge_graph_diameter(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, int sweeps = 4);
 
 }  // namespace unfold::geodesic

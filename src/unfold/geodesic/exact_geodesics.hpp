@@ -6,7 +6,8 @@
 
 namespace unfold::geodesic {
 
-/// Distances from `source` to every vertex along the surface (not only along edges). Same
+/// Distances (n, V's units) from `source` to every vertex of V (n x 3) along the surface F (m x 3),
+/// not only along edges. Same
 /// conventions as the heat method (surface_components.hpp): +inf outside the source's component
 /// and for unreferenced vertices. Only the source's component is handed to CGAL; inconsistent
 /// orientations are fixed and non-manifold vertices split first (CGAL orient_polygon_soup). A split

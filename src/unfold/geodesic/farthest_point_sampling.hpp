@@ -34,7 +34,8 @@ FarthestPointSampling farthest_point_sampling(int vertex_count, int count, int f
 /// Same with heat-method distances of a solver built once.
 FarthestPointSampling farthest_point_sampling(const HeatGeodesics& heat, int count, int first);
 
-/// The sampled vertices with heat-method distances (builds the solver). first = -1 picks the
+/// The sampled vertices of the surface V (n x 3), F (m x 3) with heat-method distances (builds
+/// the solver), in sampling order. first = -1 picks the
 /// lowest vertex of the largest component; an unreferenced `first` is a component of its own, so
 /// the result is just {first}.
 std::vector<int> farthest_point_samples(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, int count,
@@ -55,6 +56,7 @@ DiameterEstimate farthest_point_diameter(int start, const DistanceFunction& dist
 /// Heat-method geodesic diameter of the largest component (start: its lowest vertex). 0 when the
 /// surface has no usable triangle.
 DiameterEstimate heat_geodesic_diameter(const HeatGeodesics& heat, int sweeps = 4);
+/// The same on the surface V (n x 3), F (m x 3), building the solver; its length only (V's units).
 double heat_geodesic_diameter(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, int sweeps = 4);
 
 }  // namespace unfold::geodesic

@@ -41,8 +41,9 @@ struct HeatGeodesicsOptions {
 
 class HeatGeodesics {
  public:
-  /// Assembles and factorizes both systems (the only expensive step). Throws unfold::Error on
-  /// malformed input (index out of range, F not m x 3) or a failed factorization.
+  /// Assembles and factorizes both systems for the surface V (n x 3), F (m x 3, 0-based): the
+  /// only expensive step. Throws unfold::Error on malformed input (index out of range, F not
+  /// m x 3) or a failed factorization.
   HeatGeodesics(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const HeatGeodesicsOptions& options = {});
   ~HeatGeodesics();
   HeatGeodesics(HeatGeodesics&&) noexcept;
@@ -66,7 +67,7 @@ class HeatGeodesics {
   std::unique_ptr<Impl> impl_;
 };
 
-/// One-shot: HeatGeodesics(V, F).distances(source).
+/// One-shot: HeatGeodesics(V, F).distances(source), V n x 3, F m x 3; n distances in V's units.
 Eigen::VectorXd heat_geodesic_distances(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, int source);
 
 }  // namespace unfold::geodesic

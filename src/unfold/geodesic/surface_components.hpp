@@ -30,7 +30,7 @@ struct SurfaceComponents {
 /// Throws unfold::Error when F has a column count other than 3 or an index outside 0..V.rows()-1.
 void check_triangle_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F);
 
-/// Components as defined above (checks the mesh first).
+/// Components as defined above of the surface V (n x 3), F (m x 3) (checks the mesh first).
 SurfaceComponents surface_components(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F);
 
 }  // namespace unfold::geodesic

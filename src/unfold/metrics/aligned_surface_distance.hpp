@@ -10,7 +10,8 @@ struct AlignedSurfaceDistanceOptions {
   bool allow_reflections = false;  ///< MDS forms are defined up to a reflection: allow it for them
 };
 
-/// Aligns surface B (V_b n x 3, F_b) rigidly to surface A (PCA hypotheses + ICP on the vertices,
+/// Aligns surface B (V_b n_b x 3, F_b m_b x 3) rigidly to surface A (V_a n_a x 3, F_a m_a x 3;
+/// PCA hypotheses + ICP on the vertices,
 /// align::align_rigidly with area-weighted frames), then returns (mean distance from A's area
 /// samples to B's triangles + mean from B's samples to A's triangles) / 2 / sqrt(area of A):
 /// exact point-to-triangle distances (CGAL AABB tree), so a coarse and a fine mesh of one surface

@@ -15,7 +15,7 @@ class HeatGeodesics;
 namespace unfold::metrics {
 
 /// Eq. 7 with g0, g1 the heat-method geodesic diameters of the original and of the canonical pose
-/// (same faces F), each estimated by farthest-point sweeps (geodesic::heat_geodesic_diameter,
+/// (both n x 3, same faces F m x 3), in percent, each estimated by farthest-point sweeps (geodesic::heat_geodesic_diameter,
 /// <= `sweeps` heat solves per surface from the lowest vertex of the largest component).
 double stretch_percent_heat(const Eigen::MatrixXd& V_original, const Eigen::MatrixXd& V_canonical,
                             const Eigen::MatrixXi& F, int sweeps = 4);
@@ -24,7 +24,7 @@ double stretch_percent_heat(const Eigen::MatrixXd& V_original, const Eigen::Matr
 /// norm counts as the zero matrix (no division). Throws unfold::Error on a size mismatch.
 double normalized_matrix_difference(const Eigen::MatrixXd& E, const Eigen::MatrixXd& G);
 
-/// Pairwise Euclidean distances between the rows `vertices` of V (k x k).
+/// Pairwise Euclidean distances (k x k, V's units) between the k rows `vertices` of V (n x 3).
 Eigen::MatrixXd euclidean_distance_matrix(const Eigen::MatrixXd& V, const std::vector<int>& vertices);
 
 enum class GeodesicMethod {
@@ -47,12 +47,13 @@ struct GeodesicErrorResult {
 
 /// Eq. 8: G = geodesic distances on the ORIGINAL surface between farthest-point samples of the
 /// original (selected with the same geodesics), E = Euclidean distances between the same vertices
-/// in the canonical pose. Scale-free: A(c * V_canonical) = A(V_canonical). Each pair's geodesic is
+/// in the canonical pose (V_original, V_canonical n x 3, F m x 3). Scale-free: A(c * V_canonical) = A(V_canonical). Each pair's geodesic is
 /// measured once (from the later sample's solve, see FarthestPointSampling::distances).
 GeodesicErrorResult geodesic_error(const Eigen::MatrixXd& V_original, const Eigen::MatrixXd& V_canonical,
                                    const Eigen::MatrixXi& F, const GeodesicErrorOptions& options = {});
 
-/// Same with heat geodesics from a solver already built on the original (first = -1: lowest
+/// Same with heat geodesics from a solver already built on the original (V_canonical n x 3 in
+/// its vertex order; first = -1: lowest
 /// vertex of the largest component).
 GeodesicErrorResult geodesic_error(const geodesic::HeatGeodesics& heat_original, const Eigen::MatrixXd& V_canonical,
                                    int samples = 1000, int first = -1);
@@ -63,6 +64,7 @@ struct Extent {
   Eigen::RowVector3d size() const { return max - min; }
   double diagonal() const { return (max - min).norm(); }
 };
+/// The Extent of V (n x 3) over the vertices F (m x 3, may be empty) references.
 Extent extent(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F);
 
 }  // namespace unfold::metrics

@@ -4,14 +4,16 @@
 
 namespace unfold::metrics {
 
-/// Total area of the triangles F of V (units^2).
+/// Total area of the triangles F (m x 3) of V (n x 3), in V's units squared.
 double surface_area(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F);
 
-/// Eq. 7: 100 (g1 - g0) / g0 with g0, g1 the largest geodesic distance before and after.
+/// Eq. 7 in percent: 100 (g1 - g0) / g0 with g0, g1 the largest geodesic distance before and
+/// after, V_original and V_canonical n x 3 (the same vertices), F m x 3.
 double stretch_percent(const Eigen::MatrixXd& V_original, const Eigen::MatrixXd& V_canonical,
                        const Eigen::MatrixXi& F);
 
-/// Pose consistency: aligned RMS vertex distance between two poses with identity correspondence,
+/// Pose consistency: aligned RMS vertex distance between two poses A and B (both n x 3, identity
+/// correspondence; F m x 3 the faces of both),
 /// divided by sqrt(surface area of `A`). Dimensionless. allow_reflections: the smaller of the
 /// distances after the best proper and the best improper orthogonal alignment (for forms defined
 /// only up to a reflection, as MDS forms are).

@@ -75,6 +75,7 @@ struct ViewFrame {
 /// raised 15 degrees (a 3/4 view). Figures whose largest extent is their height therefore stand
 /// upright; elongated horizontal shapes (a four-legged animal) stand on end unless `up` is given.
 /// Throws unfold::Error for a mesh that validate_mesh rejects.
+/// V is n x 3, F m x 3; view_direction and up are zero for automatic.
 ViewFrame view_frame(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
                      const Eigen::Vector3d& view_direction = Eigen::Vector3d::Zero(),
                      const Eigen::Vector3d& up = Eigen::Vector3d::Zero());
@@ -89,7 +90,7 @@ void validate_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const std
 Image render_meshes(const std::vector<std::pair<Eigen::MatrixXd, Eigen::MatrixXi>>& meshes,
                     const RenderOptions& options = {});
 
-/// One mesh filling the picture.
+/// One mesh (V n x 3, F m x 3) filling the picture.
 Image render_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const RenderOptions& options = {});
 
 /// The image as PNG bytes (8-bit RGB, no interlacing).
@@ -99,7 +100,8 @@ std::string encode_png(const Image& image);
 /// Throws unfold::Error(path, "...") on an empty image or a failed write.
 void write_png(const std::filesystem::path& path, const Image& image);
 
-/// Input pose (left) and canonical pose (right) of one surface (same F, vertex i corresponds to
+/// Input pose (left) and canonical pose (right) of one surface (V_input and V_canonical n x 3, the
+/// same F m x 3, vertex i corresponds to
 /// vertex i), seen from the same camera (the input's automatic view unless options set one) at the
 /// same scale. The canonical pose is rigidly aligned to the input first (best rotation +
 /// translation over the vertex correspondence), since the unfolding leaves its orientation free.

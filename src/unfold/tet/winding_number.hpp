@@ -19,7 +19,7 @@ class WindingNumber {
 
   /// Winding number at q. Exact (up to rounding) near the surface, within about 1e-3 far away.
   double operator()(const Eigen::Vector3d& q) const;
-  /// Winding numbers at each row of Q (parallel).
+  /// Winding numbers (q) at each row of Q (q x 3), in parallel.
   Eigen::VectorXd evaluate(const Eigen::MatrixXd& Q) const;
 
  private:
