@@ -3,46 +3,14 @@
 #include <fmt/format.h>
 
 #include <cmath>
-#include <functional>
 #include <limits>
-#include <queue>
-#include <utility>
 #include <vector>
 
 #include "unfold/common/error.hpp"
 #include "unfold/common/incidence.hpp"
+#include "unfold/common/shortest_paths.hpp"
 
 namespace unfold::energy {
-namespace {
-
-/// Shortest-path distances from `source` along the edges E (e x 2) of lengths `lengths` (e), with
-/// edges_of = vertex_incidence(n, E).
-Eigen::VectorXd graph_distances(const Incidence& edges_of, const Eigen::MatrixXi& E, const Eigen::VectorXd& lengths,
-                                int source) {
-  const int n = static_cast<int>(edges_of.offsets.size()) - 1;
-  Eigen::VectorXd d = Eigen::VectorXd::Constant(n, std::numeric_limits<double>::infinity());
-  using Item = std::pair<double, int>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
-  d[source] = 0.0;
-  queue.push({0.0, source});
-  while (!queue.empty()) {
-    const auto [di, i] = queue.top();
-    queue.pop();
-    if (di > d[i]) continue;
-    for (int s = edges_of.begin(i); s < edges_of.end(i); ++s) {
-      const int e = edges_of.elements[s];
-      const int j = E(e, 0) == i ? E(e, 1) : E(e, 0);
-      const double dj = di + lengths[e];
-      if (dj < d[j]) {
-        d[j] = dj;
-        queue.push({dj, j});
-      }
-    }
-  }
-  return d;
-}
-
-}  // namespace
 
 RegionCharge::RegionCharge(const Eigen::VectorXd& x_rest, const Eigen::MatrixXi& edges,
                            const Eigen::VectorXd& lengths, const Eigen::VectorXd& mass,
@@ -64,7 +32,7 @@ RegionCharge::RegionCharge(const Eigen::VectorXd& x_rest, const Eigen::MatrixXi&
   // Farthest-point centres, starting from the vertex farthest from vertex 0 (deterministic).
   const int K = std::min(options.regions, n);
   std::vector<Eigen::VectorXd> distance;
-  Eigen::VectorXd nearest = graph_distances(edges_of, edges, lengths, 0);
+  Eigen::VectorXd nearest = shortest_path_distances(edges_of, edges, lengths, 0);
   centres_.resize(K);
   double largest = 0.0;
   for (int k = 0; k < K; ++k) {
@@ -73,7 +41,7 @@ RegionCharge::RegionCharge(const Eigen::VectorXd& x_rest, const Eigen::MatrixXi&
       if (std::isfinite(nearest[i]) && nearest[i] > nearest[c]) c = i;
     if (k == 0) nearest.setConstant(std::numeric_limits<double>::infinity());
     centres_[k] = c;
-    distance.push_back(graph_distances(edges_of, edges, lengths, c));
+    distance.push_back(shortest_path_distances(edges_of, edges, lengths, c));
     for (int i = 0; i < n; ++i)
       if (std::isfinite(distance.back()[i])) largest = std::max(largest, distance.back()[i]);
     nearest = nearest.cwiseMin(distance.back());

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <unordered_set>
 
 #include "unfold/common/error.hpp"
 #include "unfold/energy/tet_volume.hpp"
@@ -81,14 +82,13 @@ UnfoldingProblem::UnfoldingProblem(const Eigen::MatrixXd& V_rest, const Eigen::M
   if (virtual_edges.size() == 0) return;
   if (virtual_edges.cols() != 2 || virtual_edges.minCoeff() < 0 || virtual_edges.maxCoeff() >= n_)
     throw Error("virtual edges must be m x 2 vertex indices in range");
-  std::vector<std::int64_t> added;
+  std::vector<std::int64_t> added;  // in input order
+  std::unordered_set<std::int64_t> seen;
   for (Eigen::Index v = 0; v < virtual_edges.rows(); ++v) {
     const std::int64_t a = std::min(virtual_edges(v, 0), virtual_edges(v, 1));
     const std::int64_t b = std::max(virtual_edges(v, 0), virtual_edges(v, 1));
     const std::int64_t key = a * n_ + b;
-    if (a == b || std::binary_search(edge_keys.begin(), edge_keys.end(), key) ||
-        std::find(added.begin(), added.end(), key) != added.end())
-      continue;
+    if (a == b || std::binary_search(edge_keys.begin(), edge_keys.end(), key) || !seen.insert(key).second) continue;
     added.push_back(key);
   }
   virtual_edges_ = static_cast<int>(added.size());

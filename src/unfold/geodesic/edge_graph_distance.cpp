@@ -2,67 +2,46 @@
 
 #include <algorithm>
 #include <limits>
-#include <queue>
 #include <utility>
 
 #include "unfold/common/error.hpp"
+#include "unfold/common/incidence.hpp"
+#include "unfold/common/shortest_paths.hpp"
 
 namespace unfold::geodesic {
 namespace {
 
-// Compressed adjacency (CSR) of the undirected edge graph with Euclidean edge lengths.
+// The undirected edges of F (each once) with their Euclidean lengths, and vertex -> edges.
 struct EdgeGraph {
-  std::vector<int> offsets;
-  std::vector<int> targets;
-  std::vector<double> lengths;
+  Eigen::MatrixXi E;
+  Eigen::VectorXd lengths;
+  Incidence edges_of;
 };
 
 EdgeGraph build_edge_graph(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
-  const int n = static_cast<int>(V.rows());
-  std::vector<std::pair<int, int>> half;
-  half.reserve(static_cast<size_t>(F.rows()) * 6);
+  std::vector<std::pair<int, int>> edges;
+  edges.reserve(static_cast<size_t>(F.rows()) * 3);
   for (Eigen::Index f = 0; f < F.rows(); ++f)
     for (int k = 0; k < 3; ++k) {
       const int a = F(f, k), b = F(f, (k + 1) % 3);
-      half.emplace_back(a, b);
-      half.emplace_back(b, a);
+      edges.emplace_back(std::min(a, b), std::max(a, b));
     }
-  std::sort(half.begin(), half.end());
-  half.erase(std::unique(half.begin(), half.end()), half.end());
+  std::sort(edges.begin(), edges.end());
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
   EdgeGraph g;
-  g.offsets.assign(n + 1, 0);
-  for (const auto& [a, b] : half) ++g.offsets[a + 1];
-  for (int i = 0; i < n; ++i) g.offsets[i + 1] += g.offsets[i];
-  g.targets.resize(half.size());
-  g.lengths.resize(half.size());
-  for (size_t e = 0; e < half.size(); ++e) {
-    g.targets[e] = half[e].second;
-    g.lengths[e] = (V.row(half[e].first) - V.row(half[e].second)).norm();
+  g.E.resize(static_cast<Eigen::Index>(edges.size()), 2);
+  g.lengths.resize(static_cast<Eigen::Index>(edges.size()));
+  for (size_t e = 0; e < edges.size(); ++e) {
+    g.E(e, 0) = edges[e].first;
+    g.E(e, 1) = edges[e].second;
+    g.lengths[e] = (V.row(edges[e].first) - V.row(edges[e].second)).norm();
   }
+  g.edges_of = vertex_incidence(static_cast<int>(V.rows()), g.E);
   return g;
 }
 
 Eigen::VectorXd dijkstra(const EdgeGraph& g, int source) {
-  const int n = static_cast<int>(g.offsets.size()) - 1;
-  Eigen::VectorXd dist = Eigen::VectorXd::Constant(n, std::numeric_limits<double>::infinity());
-  using Item = std::pair<double, int>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
-  dist[source] = 0.0;
-  queue.emplace(0.0, source);
-  while (!queue.empty()) {
-    const auto [d, u] = queue.top();
-    queue.pop();
-    if (d > dist[u]) continue;
-    for (int e = g.offsets[u]; e < g.offsets[u + 1]; ++e) {
-      const double nd = d + g.lengths[e];
-      const int v = g.targets[e];
-      if (nd < dist[v]) {
-        dist[v] = nd;
-        queue.emplace(nd, v);
-      }
-    }
-  }
-  return dist;
+  return shortest_path_distances(g.edges_of, g.E, g.lengths, source);
 }
 
 int farthest_finite(const Eigen::VectorXd& dist) {

@@ -7,6 +7,7 @@
 #include <numeric>
 
 #include "unfold/common/error.hpp"
+#include "unfold/common/union_find.hpp"
 
 namespace unfold::geodesic {
 
@@ -25,12 +26,7 @@ SurfaceComponents surface_components(const Eigen::MatrixXd& V, const Eigen::Matr
   SurfaceComponents c;
   c.referenced.assign(n, 0);
   c.usable_face.assign(F.rows(), 0);
-  std::vector<int> parent(n);
-  std::iota(parent.begin(), parent.end(), 0);
-  auto find = [&parent](int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  };
+  UnionFind sets(n);
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
     const int a = F(f, 0), b = F(f, 1), d = F(f, 2);
     if (a == b || b == d || a == d) continue;
@@ -40,16 +36,14 @@ SurfaceComponents surface_components(const Eigen::MatrixXd& V, const Eigen::Matr
     if (!(twice_area > 1e-12 * longest2)) continue;  // also rejects NaN coordinates
     c.usable_face[f] = 1;
     c.referenced[a] = c.referenced[b] = c.referenced[d] = 1;
-    for (int other : {b, d}) {
-      const int ra = find(a), ro = find(other);
-      if (ra != ro) parent[std::max(ra, ro)] = std::min(ra, ro);
-    }
+    sets.unite(a, b);
+    sets.unite(a, d);
   }
   // Roots are the lowest index of their class (union keeps the smaller root), so labelling in
   // vertex order numbers components by their first vertex.
   c.label.assign(n, -1);
   for (int v = 0; v < n; ++v) {
-    const int root = find(v);
+    const int root = sets.find(v);
     if (root == v) {
       c.label[v] = c.count++;
       c.vertex_count.push_back(0);

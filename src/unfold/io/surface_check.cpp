@@ -9,18 +9,10 @@
 #include <numeric>
 #include <vector>
 
+#include "unfold/common/union_find.hpp"
+
 namespace unfold::io {
 namespace {
-
-struct UnionFind {
-  std::vector<int> parent;
-  explicit UnionFind(size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int find(int a) {
-    while (parent[a] != a) a = parent[a] = parent[parent[a]];
-    return a;
-  }
-  void unite(int a, int b) { parent[find(a)] = find(b); }
-};
 
 struct HalfEdge {
   int lo, hi;        // vertex indices, lo < hi
@@ -138,7 +130,7 @@ SurfaceDefects check_surface(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F)
   }
   std::sort(edges.begin(), edges.end(),
             [](const HalfEdge& x, const HalfEdge& y) { return x.lo != y.lo ? x.lo < y.lo : x.hi < y.hi; });
-  UnionFind corners(static_cast<size_t>(3 * m));
+  UnionFind corners(3 * m);
   for (size_t i = 0; i < edges.size();) {
     size_t j = i;
     while (j < edges.size() && edges[j].lo == edges[i].lo && edges[j].hi == edges[i].hi) ++j;
@@ -169,7 +161,7 @@ SurfaceDefects check_surface(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F)
   }
 
   // Components of the faces (through shared vertices).
-  UnionFind vertices(static_cast<size_t>(n));
+  UnionFind vertices(n);
   for (int f = 0; f < m; ++f)
     if (usable[f]) {
       vertices.unite(F(f, 0), F(f, 1));

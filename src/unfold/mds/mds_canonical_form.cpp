@@ -10,6 +10,7 @@
 
 #include "unfold/align/rigid_alignment.hpp"
 #include "unfold/common/error.hpp"
+#include "unfold/common/union_find.hpp"
 #include "unfold/geodesic/heat_geodesics.hpp"
 #include "unfold/geodesic/virtual_edges.hpp"
 #include "unfold/mds/classical_mds.hpp"
@@ -21,33 +22,21 @@
 namespace unfold::mds {
 namespace {
 
-int find_root(std::vector<int>& parent, int v) {
-  while (parent[v] != v) {
-    parent[v] = parent[parent[v]];
-    v = parent[v];
-  }
-  return v;
-}
-
 // Vertices of the largest connected component of F (ties: the one with the lowest vertex id),
 // ascending.
 std::vector<int> largest_component(int n, const Eigen::MatrixXi& F) {
-  std::vector<int> parent(static_cast<size_t>(n));
-  std::iota(parent.begin(), parent.end(), 0);
+  UnionFind sets(n);  // root = lowest id of the component
   for (Eigen::Index f = 0; f < F.rows(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      const int a = find_root(parent, F(f, k)), b = find_root(parent, F(f, (k + 1) % 3));
-      if (a != b) parent[std::max(a, b)] = std::min(a, b);  // root = lowest id of the component
-    }
+    for (int k = 0; k < 3; ++k) sets.unite(F(f, k), F(f, (k + 1) % 3));
   std::vector<int> size(static_cast<size_t>(n), 0);
-  for (int v = 0; v < n; ++v) ++size[find_root(parent, v)];
+  for (int v = 0; v < n; ++v) ++size[sets.find(v)];
   int best = 0;
   for (int r = 1; r < n; ++r)
     if (size[r] > size[best]) best = r;  // roots are component minima, so ties go to the lowest id
   std::vector<int> out;
   out.reserve(static_cast<size_t>(size[best]));
   for (int v = 0; v < n; ++v)
-    if (find_root(parent, v) == best) out.push_back(v);
+    if (sets.find(v) == best) out.push_back(v);
   return out;
 }
 
