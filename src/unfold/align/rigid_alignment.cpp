@@ -1,7 +1,6 @@
 #include "unfold/align/rigid_alignment.hpp"
 
-#include <Eigen/LU>
-#include <Eigen/SVD>
+#include <Eigen/Geometry>
 
 #include "unfold/common/error.hpp"
 
@@ -11,14 +10,11 @@ void best_rigid_transform(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, Ei
                           Eigen::RowVector3d& t) {
   if (A.rows() != B.rows() || A.cols() != 3 || B.cols() != 3 || A.rows() == 0)
     throw Error("rigid alignment needs two non-empty n x 3 point sets of equal size");
-  const Eigen::RowVector3d ca = A.colwise().mean(), cb = B.colwise().mean();
-  const Eigen::Matrix3d H = (A.rowwise() - ca).transpose() * (B.rowwise() - cb);
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
-  // Reflections are not rigid motions: flip the weakest axis when needed.
-  if ((svd.matrixV() * svd.matrixU().transpose()).determinant() < 0) D(2, 2) = -1.0;
-  R = svd.matrixV() * D * svd.matrixU().transpose();
-  t = cb - ca * R.transpose();
+  // Umeyama's least-squares fit without scaling (Kabsch): reflections, which are not rigid
+  // motions, are excluded by flipping the weakest axis.
+  const Eigen::Matrix4d T = Eigen::umeyama(A.transpose(), B.transpose(), false);
+  R = T.topLeftCorner<3, 3>();
+  t = T.topRightCorner<3, 1>().transpose();
 }
 
 double aligned_rms_distance(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
