@@ -77,7 +77,7 @@ TEST(CorrespondMeasures, DistortionIsZeroForTheIdentityAndPositiveForAShuffle) {
   EXPECT_LE(calls.load(), 100 + some.diameter_sweeps);
   const um::Distortion b = um::ground_truth_distortion(shuffled, id, geodesics(s), some);
   EXPECT_EQ(a.value, b.value);
-  EXPECT_NEAR(a.value, d.value, 0.1);
+  EXPECT_NEAR(a.value, d.value, 0.05);  // measured 0.024 apart (0.459 against 0.483)
 }
 
 TEST(CorrespondMeasures, DistortionGroupsSourcesByGroundTruth) {

@@ -104,8 +104,8 @@ TEST(Sift, FeaturesPerViewAreSortedAndDeterministic) {
   const ViewFeatures& f = s.human;
   ASSERT_GT(f.rows(), 66 * 5);
   EXPECT_EQ(f.descriptors.rows(), f.rows());
-  for (int i = 1; i < f.rows(); ++i) {
-    ASSERT_LE(f.view[i - 1], f.view[i]);
+  for (int i = 0; i < f.rows(); ++i) {
+    if (i > 0) ASSERT_LE(f.view[i - 1], f.view[i]);
     ASSERT_GE(f.view[i], 0);
     ASSERT_LT(f.view[i], 66);
   }
@@ -449,8 +449,8 @@ TEST(Cmbof, DistanceIsInvariantToRotationScaleAndTranslation) {
   std::printf("CM-BOF distances: moved copy %.3f, ellipsoid %.3f, torus %.3f, ellipsoid-torus %.3f\n", same,
               to_ellipsoid, to_ring, cmbof_distance(ellipsoid, ring));
   // The cameras follow the octahedral rotations, so the moved copy's images are its images
-  // permuted and turned by quarter turns: nearly the same SIFT features (typically 0.01).
-  EXPECT_LT(same, 0.1);
+  // permuted and turned by quarter turns: nearly the same SIFT features (measured 0.009).
+  EXPECT_LT(same, 0.03);
   EXPECT_LT(same, 0.2 * std::min(to_ellipsoid, to_ring));
 }
 

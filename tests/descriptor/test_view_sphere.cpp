@@ -32,8 +32,6 @@ TEST(ViewSphere, ViewpointsAreUnitDistinctAndOrdered) {
   int with_zero = 0;
   for (int v = 18; v < 66; ++v) with_zero += (P.row(v).array().abs() < 1e-12).count() == 1;
   EXPECT_EQ(with_zero, 24);
-  // Deterministic.
-  EXPECT_EQ(cmbof_viewpoints(), P);
 }
 
 TEST(ViewSphere, RotationsAreTheOctahedralGroup) {

@@ -80,7 +80,8 @@ TEST_F(BadInputs, FilesThatCannotBeRead) {
 TEST_F(BadInputs, WrongFormatAndTruncatedFiles) {
   expect_rejected("tetrahedralize", write("obj_inside.off", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"), "bad header");
   expect_rejected("tetrahedralize", off("short.off", 4, 4, kTetrahedron, "3 0 2 1\n3 0 1 3\n"), "declared faces");
-  expect_rejected("tetrahedralize", off("few_vertices.off", 4, 4, "0 0 0\n1 0 0\n", ""), "line");
+  expect_rejected("tetrahedralize", off("few_vertices.off", 4, 4, "0 0 0\n1 0 0\n", ""),
+                  "line 5: file ends after 2 of the 4 declared vertices");
   expect_rejected("tetrahedralize", write("binary.stl", std::string(80, ' ') + std::string("\x05\0\0\0", 4) + "abc"),
                   "truncated file");
   expect_rejected("tetrahedralize",
@@ -113,8 +114,10 @@ TEST_F(BadInputs, BadNumbersAndIndices) {
                   "non-finite vertex coordinate");
   expect_rejected("tetrahedralize", off("index.off", 4, 4, kTetrahedron, "3 0 2 1\n3 0 1 3\n3 0 3 9\n3 1 2 3\n"),
                   "refers to vertex 9");
-  expect_rejected("tetrahedralize", write("index.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n"), "7");
-  expect_rejected("tetrahedralize", write("negative.obj", "v 0 0 0\nv 1 0 0\nf -1 -2 -5\n"), "-5");
+  expect_rejected("tetrahedralize", write("index.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n"),
+                  "line 4: face refers to vertex 7, but the file has 3 vertices");
+  expect_rejected("tetrahedralize", write("negative.obj", "v 0 0 0\nv 1 0 0\nf -1 -2 -5\n"),
+                  "face refers to relative vertex -5, but only 2 vertices precede it");
   expect_rejected("tetrahedralize", off("novertices.off", 0, 0, "", ""), "no vertices");
   expect_rejected("tetrahedralize", write("nofaces.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n"), "no faces");
 }
@@ -146,12 +149,10 @@ TEST_F(BadInputs, TopologicalDefectsNeedRepair) {
     expect_rejected("pose", c.file, c.what, "out.off");
     int status = 0;
     const std::string err = run("tetrahedralize --repair " + c.file + " -o " + (dir_ / "fixed.mesh").string(), status);
-    if (c.file.find("dupface") == std::string::npos) {  // a duplicated face leaves nothing to repair it into
-      EXPECT_EQ(status, 0) << c.file << ": " << err;
-      EXPECT_NE(err.find("warning: " + c.file + ": repairing "), std::string::npos) << err;
-      EXPECT_NE(err.find(c.what), std::string::npos) << err;
-      EXPECT_TRUE(fs::exists(dir_ / "fixed.mesh")) << c.file;
-    }
+    EXPECT_EQ(status, 0) << c.file << ": " << err;
+    EXPECT_NE(err.find("warning: " + c.file + ": repairing "), std::string::npos) << err;
+    EXPECT_NE(err.find(c.what), std::string::npos) << err;
+    EXPECT_TRUE(fs::exists(dir_ / "fixed.mesh")) << c.file;
     fs::remove(dir_ / "fixed.mesh");
   }
 }

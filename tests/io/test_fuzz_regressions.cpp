@@ -19,6 +19,7 @@ TEST(FuzzRegressions, EveryFileParsesOrFailsCleanly) {
   const std::set<std::string> valid = {"tetrahedron.off", "tetrahedron.obj", "tetrahedron.ply",
                                        "triangle.stl",    "tet.mesh",        "tet.node"};
   int files = 0;
+  std::set<std::string> parsed_seeds;
   for (const auto& entry : fs::directory_iterator(dir)) {
     const fs::path p = entry.path();
     const std::string ext = p.extension().string();
@@ -33,9 +34,11 @@ TEST(FuzzRegressions, EveryFileParsesOrFailsCleanly) {
         const auto m = unfold::io::read_surface(p);
         (void)unfold::io::check_surface(m.V, m.F).describe();
       }
+      if (valid.count(p.filename().string())) parsed_seeds.insert(p.filename().string());
     } catch (const unfold::Error& e) {
       EXPECT_FALSE(valid.count(p.filename().string())) << p << " is a valid seed but: " << e.what();
     }
   }
-  EXPECT_GE(files, static_cast<int>(valid.size()));
+  EXPECT_GT(files, static_cast<int>(valid.size()));  // the seeds and at least one crash input
+  EXPECT_EQ(parsed_seeds, valid);  // every seed is present and parses
 }

@@ -98,10 +98,10 @@ TEST(GeodesicMetrics, BentSheetIsPositiveAndItsUnrollingIsNearZero) {
   const double a_flat = geodesic_error(bent, flat, F, opt).value;
   EXPECT_GT(a_bent, 0.08);
   EXPECT_LT(a_flat, 0.025);
-  // Stretch: unrolling is an isometry, so S ~ 0 for both versions of Eq. 7 (measured 0.04 %;
-  // bound 0.5 %).
-  EXPECT_NEAR(stretch_percent_heat(bent, flat, F), 0.0, 0.5);
-  EXPECT_NEAR(stretch_percent(bent, flat, F), 0.0, 0.5);
+  // Stretch: unrolling is an isometry, so S ~ 0 for both versions of Eq. 7 (measured 0.040 and
+  // 0.041 %; bound 0.1 %).
+  EXPECT_NEAR(stretch_percent_heat(bent, flat, F), 0.0, 0.1);
+  EXPECT_NEAR(stretch_percent(bent, flat, F), 0.0, 0.1);
   EXPECT_THROW(geodesic_error(bent, flat.topRows(10), F, opt), unfold::Error);
 }
 

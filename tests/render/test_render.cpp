@@ -198,7 +198,7 @@ TEST(RenderSphere, BackgroundPixelsEqualBackgroundColour) {
   o.background = {0.2, 0.4, 0.6};
   const Image img = unfold::render::render_mesh(V, F, o);
   const auto bg = bytes(o.background);
-  EXPECT_EQ(bg, (std::array<std::uint8_t, 3>{51, 102, 153}));
+  EXPECT_EQ(img.at(0, 0), (std::array<std::uint8_t, 3>{51, 102, 153}));  // the corner shows the background
   const double radius = 0.5 * (1 - 2 * o.margin) * o.height;
   long outside = 0;
   for (int y = 0; y < img.height; ++y)

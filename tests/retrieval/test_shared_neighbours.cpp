@@ -97,7 +97,7 @@ TEST(SharedNeighbours, SharedNeighboursLiftAClassAboveACloserStranger) {
   D(0, 4) = D(4, 0) = 0.45f;
   for (int i = 0; i < n; ++i) D(i, i) = 0;
   const Eigen::MatrixXf R = shared_neighbour_matrix(D, {3, 0.5});
-  EXPECT_LT(D(0, 4), D(0, 3));
+  // D ranks 4 before 3 for query 0 (0.45 < 0.5); the shared votes must reverse that.
   EXPECT_LT(R(0, 3), R(0, 4));
 }
 

@@ -5,10 +5,13 @@
 #include "test_helpers.hpp"
 
 #include <Eigen/Geometry>
+#include <Eigen/LU>
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <set>
@@ -211,6 +214,35 @@ TEST(Tetrahedralize, QualityAndMaxVolumeAddOnlyInteriorPoints) {
   double largest = 0;
   for (Eigen::Index t = 0; t < r.T.rows(); ++t) largest = std::max(largest, tet_volume(r.V, r.T, t));
   EXPECT_LE(largest, 0.002 * vol * (1 + 1e-6));
+  // The radius-edge bound alone (no volume limit) is what --quality asks for: it removes the
+  // plain mesh's badly shaped tets (TetGen cannot always meet it next to the fixed surface).
+  TetrahedralizeOptions quality_only;
+  quality_only.quality = 1.5;
+  const auto q = unfold::tet::tetrahedralize(V, F, quality_only);
+  expect_valid(V, q);
+  auto above = [](const unfold::tet::TetrahedralizeResult& m, double bound) {
+    int count = 0;
+    for (Eigen::Index t = 0; t < m.T.rows(); ++t) {
+      Eigen::Vector3d p[4];
+      for (int k = 0; k < 4; ++k) p[k] = m.V.row(m.T(t, k)).transpose();
+      Eigen::Matrix3d A;
+      Eigen::Vector3d b;
+      for (int k = 0; k < 3; ++k) {
+        A.row(k) = (p[k + 1] - p[0]).transpose();
+        b[k] = 0.5 * (p[k + 1] - p[0]).squaredNorm();
+      }
+      const double circumradius = A.fullPivLu().solve(b).norm();
+      double shortest = std::numeric_limits<double>::infinity();
+      for (int a = 0; a < 4; ++a)
+        for (int c = a + 1; c < 4; ++c) shortest = std::min(shortest, (p[a] - p[c]).norm());
+      count += circumradius / shortest > bound;
+    }
+    return count;
+  };
+  const int bad_quality = above(q, 1.5), bad_plain = above(plain, 1.5);
+  std::printf("tets with radius-edge ratio > 1.5: %d of %lld with quality 1.5, %d of %lld without\n", bad_quality,
+              static_cast<long long>(q.T.rows()), bad_plain, static_cast<long long>(plain.T.rows()));
+  EXPECT_LT(bad_quality, bad_plain / 2);
 }
 
 TEST(Tetrahedralize, UnreferencedVertices) {
@@ -258,7 +290,8 @@ TEST(Tetrahedralize, FoldOverIsRepaired) {
   EXPECT_GT(r.repaired_vertices, 0);
   EXPECT_LT(r.repaired_vertices, 40);
   EXPECT_GT(r.max_repair_displacement, 0);
-  EXPECT_LT(r.max_repair_displacement, 0.2 * r.bbox_diagonal);
+  // Local: well under the length of the folded edge (measured 0.014 against 0.16).
+  EXPECT_LT(r.max_repair_displacement, 0.5 * (pu - pv).norm());
   EXPECT_EQ(oriented_boundary(r.T), face_set(F));
   // The repaired surface is clean and the tets fill exactly its volume.
   EXPECT_TRUE(unfold::tet::find_soup_defects(r.V.topRows(V.rows()), F).clean());
