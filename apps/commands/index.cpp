@@ -433,19 +433,20 @@ void add_index_command(CLI::App& app) {
   merge->add_option("--seed", margs->vocabulary.seed, "seed of the vocabulary's k-means")->capture_default_str();
   merge->callback([margs] {
     const auto limit = apply_thread_limit();
-    // Every input must open as a shape database before the output is created or changed.
-    for (const auto& in : margs->inputs) ShapeDatabase::open(in, ShapeDatabase::Mode::read_only);
+    // Every input must open as a shape database before the output is created or changed; their
+    // settings are read then, for the check against the output's below.
+    std::vector<std::optional<std::string>> input_settings;
+    for (const auto& in : margs->inputs)
+      input_settings.push_back(ShapeDatabase::open(in, ShapeDatabase::Mode::read_only).meta(kIndexSettingsMetaKey));
     io::check_output_path(margs->db);
     std::error_code ec;
     const bool created = !std::filesystem::exists(margs->db, ec);
     std::optional<ShapeDatabase> opened(ShapeDatabase::open(margs->db, ShapeDatabase::Mode::read_write_create));
     ShapeDatabase& db = *opened;
     try {
-      for (const auto& in : margs->inputs) {
-        {
-          const ShapeDatabase other = ShapeDatabase::open(in, ShapeDatabase::Mode::read_only);
-          if (const auto theirs = other.meta(kIndexSettingsMetaKey)) check_index_settings(db, *theirs, in);
-        }
+      for (std::size_t i = 0; i < margs->inputs.size(); ++i) {
+        const std::string& in = margs->inputs[i];
+        if (input_settings[i]) check_index_settings(db, *input_settings[i], in);
         const auto m = db.merge_from(in);
         info(fmt::format("{}: {} added, {} replaced, {} kept", in, m.added, m.replaced, m.kept));
       }
