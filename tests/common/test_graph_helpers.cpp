@@ -1,0 +1,40 @@
+// The shared graph helpers of src/unfold/common: disjoint sets and Dijkstra on an edge list.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "unfold/common/incidence.hpp"
+#include "unfold/common/shortest_paths.hpp"
+#include "unfold/common/union_find.hpp"
+
+TEST(UnionFind, RootsAreTheLowestIndexOfTheirSet) {
+  unfold::UnionFind sets(6);
+  sets.unite(4, 2);
+  sets.unite(5, 4);
+  sets.unite(3, 1);
+  EXPECT_EQ(sets.find(5), 2);
+  EXPECT_EQ(sets.find(4), 2);
+  EXPECT_EQ(sets.find(3), 1);
+  EXPECT_EQ(sets.find(0), 0);
+  sets.unite(5, 3);  // joins {2, 4, 5} and {1, 3}
+  for (int v : {1, 2, 3, 4, 5}) EXPECT_EQ(sets.find(v), 1) << v;
+  EXPECT_EQ(sets.find(0), 0);
+}
+
+TEST(ShortestPaths, DijkstraTakesTheShorterDetourAndLeavesOtherComponentsInfinite) {
+  // 0 -1- 1 -1- 2, a direct edge 0-2 of length 3 (longer than the detour), 3 -2- 4 apart.
+  Eigen::MatrixXi E(4, 2);
+  E << 0, 1, 1, 2, 0, 2, 3, 4;
+  const Eigen::VectorXd lengths = (Eigen::VectorXd(4) << 1.0, 1.0, 3.0, 2.0).finished();
+  const unfold::Incidence edges_of = unfold::vertex_incidence(5, E);
+  const Eigen::VectorXd d = unfold::shortest_path_distances(edges_of, E, lengths, 0);
+  ASSERT_EQ(d.size(), 5);
+  EXPECT_EQ(d[0], 0.0);
+  EXPECT_EQ(d[1], 1.0);
+  EXPECT_EQ(d[2], 2.0);
+  EXPECT_TRUE(std::isinf(d[3]));
+  EXPECT_TRUE(std::isinf(d[4]));
+  const Eigen::VectorXd from4 = unfold::shortest_path_distances(edges_of, E, lengths, 4);
+  EXPECT_EQ(from4[3], 2.0);
+  EXPECT_TRUE(std::isinf(from4[0]));
+}
