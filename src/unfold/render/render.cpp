@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <limits>
 
+#include "unfold/align/pca_alignment.hpp"
 #include "unfold/common/error.hpp"
 
 namespace unfold::render {
@@ -45,49 +46,6 @@ std::uint8_t to_byte(double c) {
 
 bool all_finite(const Eigen::Vector3d& v) { return v.allFinite(); }
 
-/// Area-weighted centroid and covariance of the surface; falls back to the referenced vertices
-/// when every face is degenerate.
-void surface_moments(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, Eigen::Vector3d& centroid,
-                     Eigen::Matrix3d& covariance) {
-  double area = 0;
-  Eigen::Vector3d first = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d second = Eigen::Matrix3d::Zero();
-  // Shift by one vertex for numerical stability (coordinates may be far from the origin).
-  const Eigen::Vector3d origin = V.row(F(0, 0)).transpose();
-  for (Eigen::Index f = 0; f < F.rows(); ++f) {
-    const Eigen::Vector3d a = V.row(F(f, 0)).transpose() - origin;
-    const Eigen::Vector3d b = V.row(F(f, 1)).transpose() - origin;
-    const Eigen::Vector3d c = V.row(F(f, 2)).transpose() - origin;
-    const double A = 0.5 * (b - a).cross(c - a).norm();
-    if (!(A > 0)) continue;
-    const Eigen::Vector3d s = a + b + c;
-    area += A;
-    first += A * s / 3.0;
-    // Exact second moment of a uniform triangle: (sum v v^T + s s^T) / 12.
-    second += A * (a * a.transpose() + b * b.transpose() + c * c.transpose() + s * s.transpose()) / 12.0;
-  }
-  if (area > 0) {
-    const Eigen::Vector3d m = first / area;
-    centroid = origin + m;
-    covariance = second / area - m * m.transpose();
-    return;
-  }
-  // Every face degenerate: referenced vertices, equally weighted.
-  std::vector<char> used(V.rows(), 0);
-  for (Eigen::Index f = 0; f < F.rows(); ++f)
-    for (int k = 0; k < 3; ++k) used[F(f, k)] = 1;
-  Eigen::Index count = 0;
-  for (Eigen::Index i = 0; i < V.rows(); ++i)
-    if (used[i]) {
-      const Eigen::Vector3d p = V.row(i).transpose() - origin;
-      first += p;
-      second += p * p.transpose();
-      ++count;
-    }
-  const Eigen::Vector3d m = first / static_cast<double>(count);
-  centroid = origin + m;
-  covariance = second / static_cast<double>(count) - m * m.transpose();
-}
 
 /// Flips v so that its largest-magnitude coordinate is positive (ties: the first such coordinate).
 Eigen::Vector3d positive_sign(const Eigen::Vector3d& v) {
@@ -193,9 +151,10 @@ ViewFrame view_frame(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const E
   validate_mesh(V, F, "render");
   if (!all_finite(view_direction) || !all_finite(up))
     throw Error("render", "the view direction and the up vector must be finite");
-  Eigen::Vector3d centroid;
-  Eigen::Matrix3d cov;
-  surface_moments(V, F, centroid, cov);
+  // The area-weighted covariance of the surface (align::principal_frame: exact moments of the
+  // uniform area measure, the vertices' when every face is degenerate).
+  const align::PrincipalFrame pf = align::principal_frame(V, F);
+  const Eigen::Matrix3d cov = pf.axes * pf.variances.asDiagonal() * pf.axes.transpose();
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
   // Eigen sorts ascending: column 2 is the largest axis.
   const Eigen::Vector3d e_large = positive_sign(eig.eigenvectors().col(2));
