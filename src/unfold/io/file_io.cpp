@@ -233,10 +233,8 @@ void detail::write_files_atomic(const std::vector<std::pair<fs::path, std::strin
   std::vector<fs::path> temps;
   std::vector<fs::path> created;  // renamed into place where no file was before
   try {
+    for (const auto& file : files) check_output_path(file.first);  // before any temp is written
     for (const auto& [path, bytes] : files) {
-      if (path.filename().empty()) throw Error(path.string(), "cannot create file (no file name)");
-      std::error_code ec;
-      if (fs::is_directory(path, ec)) throw Error(path.string(), "cannot create file (it is a directory)");
       temps.push_back(write_temp(path, maybe_compress(path, bytes)));
     }
     // Each rename is atomic; with several files a failing later rename undoes the earlier ones
