@@ -107,5 +107,7 @@ void add_index_command(CLI::App& app);
 void add_simplify_command(CLI::App& app);
 void add_query_command(CLI::App& app);
 void add_benchmark_command(CLI::App& app);
+void add_list_command(CLI::App& app);
+void add_export_command(CLI::App& app);
 
 }  // namespace unfold::cli

@@ -29,6 +29,8 @@ int main(int argc, char** argv) {
   add_simplify_command(app);
   add_query_command(app);
   add_benchmark_command(app);
+  add_list_command(app);
+  add_export_command(app);
   // The first word that is not a global option names the command; CLI11 would only say "A
   // subcommand is required" for a misspelt one.
   for (int i = 1; i < argc; ++i) {

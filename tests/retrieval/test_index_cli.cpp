@@ -434,4 +434,83 @@ TEST(IndexCli, BadUsesFailWithOneLine) {
   fs::remove_all(c.dir);
 }
 
+// unfold list shows every stored shape (failed ones with their errors), unfold export writes the
+// stored poses as mesh files, exactly, and refuses unknown or failed names before writing.
+TEST(IndexCli, ListAndExportShowTheStoredShapes) {
+  const Collection c = make_collection("list");
+  const fs::path broken = c.dir / "broken.off";
+  std::ofstream(broken) << "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";  // one open triangle
+  const fs::path db = c.dir / "list.db";
+  int status = 0;
+  std::string out = run_command(index_command(c, db, broken.string()), status);
+  ASSERT_EQ(status, 3) << out;
+  const ShapeDatabase d = ShapeDatabase::open(db, ShapeDatabase::Mode::read_only);
+
+  out = run_command(cli + " list --json --db " + db.string(), status, false);
+  ASSERT_EQ(status, 0) << out;
+  const nlohmann::json rows = nlohmann::json::parse(out);
+  ASSERT_EQ(rows.size(), 7u) << out;
+  int failed = 0;
+  for (const auto& row : rows) {
+    SCOPED_TRACE(row.dump());
+    const auto stored = d.shape(row.at("name").get<std::string>(), Columns::geometry | Columns::pose_report);
+    ASSERT_TRUE(stored.has_value());
+    EXPECT_EQ(row.at("ok").get<bool>(), stored->ok);
+    EXPECT_EQ(row.at("class").get<std::string>(), stored->label);
+    EXPECT_EQ(row.at("vertices").get<Eigen::Index>(), stored->V.rows());
+    if (stored->ok) {
+      EXPECT_EQ(row.at("converged"), nlohmann::json::parse(stored->pose_report).at("converged"));
+      EXPECT_GT(row.at("iterations").get<int>(), 0);
+    } else {
+      ++failed;
+      EXPECT_EQ(row.at("name"), "broken.off");
+      EXPECT_EQ(row.at("error").get<std::string>(), stored->error);
+    }
+  }
+  EXPECT_EQ(failed, 1);
+  out = run_command(cli + " list --failed --db " + db.string(), status, false);
+  ASSERT_EQ(status, 0) << out;
+  EXPECT_NE(out.find("broken.off"), std::string::npos) << out;
+  EXPECT_EQ(out.find("human1.off"), std::string::npos) << out;
+
+  // One shape to a file: the stored pose, bit for bit (shortest round-trip decimals).
+  const fs::path one = c.dir / "human2-pose.obj";
+  out = run_command(cli + " export human2.off -o " + one.string() + " --db " + db.string(), status);
+  ASSERT_EQ(status, 0) << out;
+  const auto human2 = d.shape("human2.off", Columns::geometry);
+  const auto exported = unfold::io::read_surface(one);
+  EXPECT_EQ(exported.V, human2->V);
+  EXPECT_EQ(exported.F, human2->F);
+  // Every successful shape into a folder, named after the stored name.
+  const fs::path dir = c.dir / "poses";
+  out = run_command(cli + " export --all --out-dir " + dir.string() + " --db " + db.string(), status);
+  ASSERT_EQ(status, 0) << out;
+  for (const auto& name : {"human1", "human2", "human3", "pebble1", "pebble2", "pebble3"}) {
+    SCOPED_TRACE(name);
+    const auto pose = unfold::io::read_surface(dir / (std::string(name) + ".off"));
+    EXPECT_EQ(pose.V, d.shape(std::string(name) + ".off", Columns::geometry)->V);
+  }
+  EXPECT_FALSE(fs::exists(dir / "broken.off"));
+
+  // Refusals, one line each, and nothing written.
+  const fs::path none = c.dir / "none.off";
+  out = run_command(cli + " export broken.off -o " + none.string() + " --db " + db.string(), status);
+  EXPECT_EQ(status, 1);
+  EXPECT_EQ(out, "unfold: error: " + db.string() + ": broken.off: indexing failed, no pose stored (" +
+                     d.shape("broken.off", Columns::summary)->error + ")\n");
+  out = run_command(cli + " export nope.off -o " + none.string() + " --db " + db.string(), status);
+  EXPECT_EQ(status, 1);
+  EXPECT_NE(out.find("no shape named 'nope.off'"), std::string::npos) << out;
+  out = run_command(cli + " export human1.off human2.off -o " + none.string() + " --db " + db.string(), status);
+  EXPECT_EQ(status, 2) << out;
+  out = run_command(cli + " export human1.off -o " + (c.dir / "x.png").string() + " --db " + db.string(), status);
+  EXPECT_EQ(status, 1) << out;
+  out = run_command(cli + " export human1.off nope.off --out-dir " + (c.dir / "partial").string() + " --db " +
+                        db.string(), status);
+  EXPECT_EQ(status, 1) << out;
+  EXPECT_FALSE(fs::exists(none));
+  EXPECT_FALSE(fs::exists(c.dir / "partial"));
+  fs::remove_all(c.dir);
+}
+
 }  // namespace
