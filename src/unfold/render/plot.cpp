@@ -1,4 +1,4 @@
-// Precision-recall plots: axes, grid, anti-aliased polylines, a legend, a tiny bitmap font.
+// Precision-recall plots: axes, grid, anti-aliased curves and a legend; text by OpenCV (imgproc).
 #include "unfold/render/plot.hpp"
 
 #include <algorithm>
@@ -8,86 +8,12 @@
 #include <string>
 
 #include "unfold/common/error.hpp"
+#include "unfold/descriptor/opencv.hpp"
 
 namespace unfold::render {
 namespace {
 
 constexpr const char* kContext = "plot";
-
-// ---- 5 x 7 bitmap font: 7 rows per glyph, bit 4 = leftmost column ----
-struct Glyph {
-  char c;
-  std::array<std::uint8_t, 7> rows;
-};
-
-constexpr Glyph kFont[] = {
-    {' ', {0, 0, 0, 0, 0, 0, 0}},
-    {'0', {0x0E, 0x11, 0x13, 0x15, 0x19, 0x11, 0x0E}},
-    {'1', {0x04, 0x0C, 0x04, 0x04, 0x04, 0x04, 0x0E}},
-    {'2', {0x0E, 0x11, 0x01, 0x02, 0x04, 0x08, 0x1F}},
-    {'3', {0x1F, 0x02, 0x04, 0x02, 0x01, 0x11, 0x0E}},
-    {'4', {0x02, 0x06, 0x0A, 0x12, 0x1F, 0x02, 0x02}},
-    {'5', {0x1F, 0x10, 0x1E, 0x01, 0x01, 0x11, 0x0E}},
-    {'6', {0x06, 0x08, 0x10, 0x1E, 0x11, 0x11, 0x0E}},
-    {'7', {0x1F, 0x01, 0x02, 0x04, 0x08, 0x08, 0x08}},
-    {'8', {0x0E, 0x11, 0x11, 0x0E, 0x11, 0x11, 0x0E}},
-    {'9', {0x0E, 0x11, 0x11, 0x0F, 0x01, 0x02, 0x0C}},
-    {'A', {0x0E, 0x11, 0x11, 0x11, 0x1F, 0x11, 0x11}},
-    {'B', {0x1E, 0x11, 0x11, 0x1E, 0x11, 0x11, 0x1E}},
-    {'C', {0x0E, 0x11, 0x10, 0x10, 0x10, 0x11, 0x0E}},
-    {'D', {0x1C, 0x12, 0x11, 0x11, 0x11, 0x12, 0x1C}},
-    {'E', {0x1F, 0x10, 0x10, 0x1E, 0x10, 0x10, 0x1F}},
-    {'F', {0x1F, 0x10, 0x10, 0x1E, 0x10, 0x10, 0x10}},
-    {'G', {0x0E, 0x11, 0x10, 0x17, 0x11, 0x11, 0x0F}},
-    {'H', {0x11, 0x11, 0x11, 0x1F, 0x11, 0x11, 0x11}},
-    {'I', {0x0E, 0x04, 0x04, 0x04, 0x04, 0x04, 0x0E}},
-    {'J', {0x07, 0x02, 0x02, 0x02, 0x02, 0x12, 0x0C}},
-    {'K', {0x11, 0x12, 0x14, 0x18, 0x14, 0x12, 0x11}},
-    {'L', {0x10, 0x10, 0x10, 0x10, 0x10, 0x10, 0x1F}},
-    {'M', {0x11, 0x1B, 0x15, 0x15, 0x11, 0x11, 0x11}},
-    {'N', {0x11, 0x11, 0x19, 0x15, 0x13, 0x11, 0x11}},
-    {'O', {0x0E, 0x11, 0x11, 0x11, 0x11, 0x11, 0x0E}},
-    {'P', {0x1E, 0x11, 0x11, 0x1E, 0x10, 0x10, 0x10}},
-    {'Q', {0x0E, 0x11, 0x11, 0x11, 0x15, 0x12, 0x0D}},
-    {'R', {0x1E, 0x11, 0x11, 0x1E, 0x14, 0x12, 0x11}},
-    {'S', {0x0F, 0x10, 0x10, 0x0E, 0x01, 0x01, 0x1E}},
-    {'T', {0x1F, 0x04, 0x04, 0x04, 0x04, 0x04, 0x04}},
-    {'U', {0x11, 0x11, 0x11, 0x11, 0x11, 0x11, 0x0E}},
-    {'V', {0x11, 0x11, 0x11, 0x11, 0x11, 0x0A, 0x04}},
-    {'W', {0x11, 0x11, 0x11, 0x15, 0x15, 0x15, 0x0A}},
-    {'X', {0x11, 0x11, 0x0A, 0x04, 0x0A, 0x11, 0x11}},
-    {'Y', {0x11, 0x11, 0x11, 0x0A, 0x04, 0x04, 0x04}},
-    {'Z', {0x1F, 0x01, 0x02, 0x04, 0x08, 0x10, 0x1F}},
-    {'.', {0, 0, 0, 0, 0, 0x0C, 0x0C}},
-    {',', {0, 0, 0, 0, 0x0C, 0x04, 0x08}},
-    {'-', {0, 0, 0, 0x1F, 0, 0, 0}},
-    {'_', {0, 0, 0, 0, 0, 0, 0x1F}},
-    {':', {0, 0x0C, 0x0C, 0, 0x0C, 0x0C, 0}},
-    {'/', {0, 0x01, 0x02, 0x04, 0x08, 0x10, 0}},
-    {'(', {0x02, 0x04, 0x08, 0x08, 0x08, 0x04, 0x02}},
-    {')', {0x08, 0x04, 0x02, 0x02, 0x02, 0x04, 0x08}},
-    {'[', {0x0E, 0x08, 0x08, 0x08, 0x08, 0x08, 0x0E}},
-    {']', {0x0E, 0x02, 0x02, 0x02, 0x02, 0x02, 0x0E}},
-    {'<', {0x02, 0x04, 0x08, 0x10, 0x08, 0x04, 0x02}},
-    {'>', {0x08, 0x04, 0x02, 0x01, 0x02, 0x04, 0x08}},
-    {'%', {0x18, 0x19, 0x02, 0x04, 0x08, 0x13, 0x03}},
-    {'+', {0, 0x04, 0x04, 0x1F, 0x04, 0x04, 0}},
-    {'=', {0, 0, 0x1F, 0, 0x1F, 0, 0}},
-    {'*', {0, 0x04, 0x15, 0x0E, 0x15, 0x04, 0}},
-    {'#', {0x0A, 0x0A, 0x1F, 0x0A, 0x1F, 0x0A, 0x0A}},
-    {'&', {0x0C, 0x12, 0x14, 0x08, 0x15, 0x12, 0x0D}},
-    {'\'', {0x0C, 0x04, 0x08, 0, 0, 0, 0}},
-    {'?', {0x0E, 0x11, 0x01, 0x02, 0x04, 0, 0x04}},
-};
-
-const std::array<std::uint8_t, 7>& glyph(char c) {
-  if (c >= 'a' && c <= 'z') c = static_cast<char>(c - 'a' + 'A');
-  for (const Glyph& g : kFont)
-    if (g.c == c) return g.rows;
-  for (const Glyph& g : kFont)
-    if (g.c == '?') return g.rows;
-  return kFont[0].rows;
-}
 
 using Rgb = std::array<std::uint8_t, 3>;
 
@@ -97,41 +23,47 @@ Rgb to_rgb(const Eigen::Vector3d& c) {
   return out;
 }
 
-void set_pixel(Image& img, int x, int y, const Rgb& c) {
-  if (x < 0 || y < 0 || x >= img.width || y >= img.height) return;
-  const std::size_t i = 3 * (static_cast<std::size_t>(y) * img.width + x);
-  img.rgb[i] = c[0];
-  img.rgb[i + 1] = c[1];
-  img.rgb[i + 2] = c[2];
+// The picture is an OpenCV 8-bit 3-channel image whose channels hold R, G, B in that order
+// (nothing here reads them as OpenCV's BGR).
+cv::Scalar colour(const Rgb& c) { return cv::Scalar(c[0], c[1], c[2]); }
+
+void fill_rect(cv::Mat& img, int x0, int y0, int x1, int y1, const Rgb& c) {  // [x0, x1) x [y0, y1)
+  const cv::Rect r = cv::Rect(x0, y0, x1 - x0, y1 - y0) & cv::Rect(0, 0, img.cols, img.rows);
+  if (r.area() > 0) img(r).setTo(colour(c));
 }
 
-void fill_rect(Image& img, int x0, int y0, int x1, int y1, const Rgb& c) {  // [x0, x1) x [y0, y1)
-  for (int y = std::max(0, y0); y < std::min(img.height, y1); ++y)
-    for (int x = std::max(0, x0); x < std::min(img.width, x1); ++x) set_pixel(img, x, y, c);
-}
-
-constexpr int kGlyphAdvance = 6;  // 5 columns + 1 space, times the scale
+// Text: OpenCV's Hershey simplex font, anti-aliased, its capitals about 7 x scale pixels high.
+constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
+double font_scale(int scale) { return scale * 7.0 / 22.0; }  // the font's capitals are 22 units high at 1.0
+int font_thickness(int scale) { return std::max(1, (scale + 1) / 3); }
+int text_height(int scale) { return 7 * scale; }
 
 int text_width(const std::string& text, int scale) {
-  return text.empty() ? 0 : static_cast<int>(text.size()) * kGlyphAdvance * scale - scale;
+  if (text.empty()) return 0;
+  int baseline = 0;
+  return cv::getTextSize(text, kFont, font_scale(scale), font_thickness(scale), &baseline).width;
 }
 
 /// Text with its top-left corner at (x, y); vertical = rotated 90 degrees counter-clockwise
 /// (reading upwards), then (x, y) is the bottom-left corner of the unrotated text's box.
-void draw_text(Image& img, int x, int y, const std::string& text, int scale, const Rgb& c, bool vertical = false) {
-  for (std::size_t k = 0; k < text.size(); ++k) {
-    const auto& rows = glyph(text[k]);
-    const int offset = static_cast<int>(k) * kGlyphAdvance * scale;
-    for (int gy = 0; gy < 7; ++gy)
-      for (int gx = 0; gx < 5; ++gx) {
-        if (!(rows[gy] & (0x10 >> gx))) continue;
-        const int u = offset + gx * scale, v = gy * scale;  // position in the unrotated text box
-        if (!vertical)
-          fill_rect(img, x + u, y + v, x + u + scale, y + v + scale, c);
-        else
-          fill_rect(img, x + v, y - u - scale, x + v + scale, y - u, c);
-      }
+void draw_text(cv::Mat& img, int x, int y, const std::string& text, int scale, const Rgb& c, bool vertical = false) {
+  if (text.empty()) return;
+  const int descent = 3 * scale;  // room below the baseline for g, p, y
+  if (!vertical) {
+    cv::putText(img, text, cv::Point(x, y + text_height(scale)), kFont, font_scale(scale), colour(c),
+                font_thickness(scale), cv::LINE_AA);
+    return;
   }
+  // Drawn on white, turned, then laid over the picture by the darker of the two (the text is dark).
+  cv::Mat box(text_height(scale) + descent + 2, text_width(text, scale) + 2, img.type(), cv::Scalar::all(255));
+  cv::putText(box, text, cv::Point(1, 1 + text_height(scale)), kFont, font_scale(scale), colour(c),
+              font_thickness(scale), cv::LINE_AA);
+  cv::rotate(box, box, cv::ROTATE_90_COUNTERCLOCKWISE);
+  const cv::Rect target(x - 1, y - box.rows + 1, box.cols, box.rows);
+  const cv::Rect inside = target & cv::Rect(0, 0, img.cols, img.rows);
+  if (inside.area() == 0) return;
+  cv::Mat roi = img(inside);
+  cv::min(roi, box(cv::Rect(inside.x - target.x, inside.y - target.y, inside.width, inside.height)), roi);
 }
 
 /// The plot frame: the axis lines are the pixel columns x0 and x1 and rows y0 (top) and y1
@@ -171,17 +103,20 @@ Eigen::Vector2d position(const Layout& L, double recall, double precision) {
 
 /// Anti-aliased polyline: per-pixel coverage from the distance of the pixel centre to the nearest
 /// segment (max over segments, so joints are not blended twice), then one blend per pixel.
-void draw_polyline(Image& img, const std::vector<Eigen::Vector2d>& points, double width, const Rgb& colour,
+/// Not cv::polylines: its thickness is a whole number and its anti-aliased lines come out wider
+/// than it (thickness 1, 2, 3 cover 2, 4 and 6 pixel rows at least half), where `width` is the
+/// curve's width in pixels, fractions included.
+void draw_polyline(cv::Mat& img, const std::vector<Eigen::Vector2d>& points, double width, const Rgb& colour,
                    std::vector<float>& coverage) {
   const double hw = width / 2;
   std::fill(coverage.begin(), coverage.end(), 0.0f);
-  int bx0 = img.width, by0 = img.height, bx1 = -1, by1 = -1;
+  int bx0 = img.cols, by0 = img.rows, bx1 = -1, by1 = -1;
   for (std::size_t k = 0; k < points.size(); ++k) {
     const Eigen::Vector2d a = points[k], b = points[k + 1 < points.size() ? k + 1 : k];
     const int xa = std::max(0, static_cast<int>(std::floor(std::min(a.x(), b.x()) - hw - 1)));
-    const int xb = std::min(img.width - 1, static_cast<int>(std::ceil(std::max(a.x(), b.x()) + hw + 1)));
+    const int xb = std::min(img.cols - 1, static_cast<int>(std::ceil(std::max(a.x(), b.x()) + hw + 1)));
     const int ya = std::max(0, static_cast<int>(std::floor(std::min(a.y(), b.y()) - hw - 1)));
-    const int yb = std::min(img.height - 1, static_cast<int>(std::ceil(std::max(a.y(), b.y()) + hw + 1)));
+    const int yb = std::min(img.rows - 1, static_cast<int>(std::ceil(std::max(a.y(), b.y()) + hw + 1)));
     const Eigen::Vector2d ab = b - a;
     const double len2 = ab.squaredNorm();
     for (int y = ya; y <= yb; ++y)
@@ -190,18 +125,17 @@ void draw_polyline(Image& img, const std::vector<Eigen::Vector2d>& points, doubl
         const double t = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
         const double d = (p - (a + t * ab)).norm();
         const double c = std::clamp(hw + 0.5 - d, 0.0, 1.0);
-        float& slot = coverage[static_cast<std::size_t>(y) * img.width + x];
+        float& slot = coverage[static_cast<std::size_t>(y) * img.cols + x];
         if (c > slot) slot = static_cast<float>(c);
       }
     bx0 = std::min(bx0, xa), by0 = std::min(by0, ya), bx1 = std::max(bx1, xb), by1 = std::max(by1, yb);
   }
   for (int y = by0; y <= by1; ++y)
     for (int x = bx0; x <= bx1; ++x) {
-      const float c = coverage[static_cast<std::size_t>(y) * img.width + x];
+      const float c = coverage[static_cast<std::size_t>(y) * img.cols + x];
       if (c <= 0) continue;
-      const std::size_t i = 3 * (static_cast<std::size_t>(y) * img.width + x);
-      for (int k = 0; k < 3; ++k)
-        img.rgb[i + k] = static_cast<std::uint8_t>(std::lround(img.rgb[i + k] * (1 - c) + colour[k] * c));
+      cv::Vec3b& pixel = img.at<cv::Vec3b>(y, x);
+      for (int k = 0; k < 3; ++k) pixel[k] = static_cast<std::uint8_t>(std::lround(pixel[k] * (1 - c) + colour[k] * c));
     }
 }
 
@@ -244,10 +178,7 @@ Image render_precision_recall_plot(const std::vector<PrCurve>& curves, const Plo
           throw Error(kContext, which + ": point " + std::to_string(k + 1) + " is not in [0, 1] x [0, 1]");
   }
 
-  Image img;
-  img.width = options.width;
-  img.height = options.height;
-  img.rgb.assign(static_cast<std::size_t>(img.width) * img.height * 3, 255);
+  cv::Mat img(options.height, options.width, CV_8UC3, cv::Scalar::all(255));
   const Rgb grid{225, 225, 225}, axis{40, 40, 40}, text{30, 30, 30};
   const int s = L.scale, tick = 5;
 
@@ -281,7 +212,7 @@ Image render_precision_recall_plot(const std::vector<PrCurve>& curves, const Plo
 
   // Curves, in order (later ones on top).
   const std::vector<Eigen::Vector3d>& palette = options.colors.empty() ? default_palette() : options.colors;
-  std::vector<float> coverage(static_cast<std::size_t>(img.width) * img.height, 0.0f);
+  std::vector<float> coverage(static_cast<std::size_t>(img.cols) * img.rows, 0.0f);
   for (std::size_t i = 0; i < curves.size(); ++i) {
     std::vector<Eigen::Vector2d> points;
     for (std::size_t k = 0; k < curves[i].recall.size(); ++k)
@@ -315,13 +246,16 @@ Image render_precision_recall_plot(const std::vector<PrCurve>& curves, const Plo
       fill_rect(img, bx0 + pad, mid - thick / 2, bx0 + pad + swatch, mid - thick / 2 + thick, colour);
       if (options.text && !curves[r].name.empty() && name_room > 0) {
         std::string name = curves[r].name;
-        const int fit = (name_room + s) / (kGlyphAdvance * s);
-        if (static_cast<int>(name.size()) > fit) name.resize(std::max(0, fit));
+        while (!name.empty() && text_width(name, s) > name_room) name.pop_back();
         draw_text(img, bx0 + 2 * pad + swatch, mid - 7 * s / 2, name, s, text);
       }
     }
   }
-  return img;
+  Image out;
+  out.width = img.cols;
+  out.height = img.rows;
+  out.rgb.assign(img.data, img.data + img.total() * img.elemSize());
+  return out;
 }
 
 }  // namespace unfold::render

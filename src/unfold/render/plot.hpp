@@ -1,10 +1,10 @@
 #pragma once
 // Precision-recall plots as RGB images (render::Image; write them with render::write_png).
 // White background, a square-ish plot area with axes from 0 to 1, tick marks and light grid lines
-// every 0.1, tick labels every 0.2 and axis titles in a small built-in 5 x 7 bitmap font (digits,
-// upper-case letters; lower case is drawn as upper case; a few punctuation marks), one
-// anti-aliased polyline per curve in a distinct colour, and a legend (colour swatch + curve name)
-// in the upper right of the plot area. Deterministic: the same input gives the same pixels.
+// every 0.1, tick labels every 0.2 and axis titles in OpenCV's Hershey simplex font (printable
+// ASCII), one anti-aliased polyline per curve in a distinct colour, and a legend (colour
+// swatch + curve name, cut to fit) in the upper right of the plot area. Deterministic: the same
+// input gives the same pixels.
 #include <Eigen/Core>
 #include <string>
 #include <vector>
