@@ -1,14 +1,15 @@
 #!/usr/bin/env python3
 """First tier per class of `unfold benchmark` outputs, side by side.
 
-Usage: scripts/per_class_tiers.py [--intruders] [--nn-errors] [--merge A=B,C=D] DIR_A [DIR_B ...]
+Usage: scripts/per_class_tiers.py [--intruders] [--nn-errors] [--worst-queries K] [--merge A=B,C=D] DIR_A [DIR_B ...]
 Each DIR is an `unfold benchmark --out` folder (models.tsv, distances.matrix: N x N little-endian
 float32). Prints one row per class (sorted by the first folder's value) with the first tier in
 percent (the query itself excluded, as the benchmark does) for every folder, and the change from
 the first folder to the last. --intruders: then, per class of the last folder, the other classes
 that fill its queries' first-tier slots (how many slots each, the largest four). --nn-errors:
 then, for the last folder, the queries whose nearest neighbour is of another class, counted per
-(query class, neighbour class) pair. --merge A=B,...: class A is counted as class B everywhere
+(query class, neighbour class) pair. --worst-queries K: then, for the last folder, the K queries
+with the lowest first tier, with the classes that fill their first-tier slots. --merge A=B,...: class A is counted as class B everywhere
 (e.g. the same kind of shape under two folders' names), and the overall NN, first and second tier
 (per query, averaged, the query excluded, as `unfold benchmark` does) are printed per folder.
 """
@@ -22,12 +23,34 @@ MERGE = {}  # class -> the class it is counted as (--merge)
 
 def read_benchmark(folder):
     """The class of every model (matrix order, after --merge) and the N x N distances, row-major."""
+    classes, d, _ = read_benchmark_with_names(folder)
+    return classes, d
+
+
+def read_benchmark_with_names(folder):
+    """read_benchmark and the file name of every model (models.tsv's second column)."""
     with open(folder + "/models.tsv") as f:
-        classes = [MERGE.get(c, c) for c in (line.rstrip("\n").split("\t")[2] for line in f)][1:]
+        rows = [line.rstrip("\n").split("\t") for line in f][1:]
+    classes = [MERGE.get(r[2], r[2]) for r in rows]
     n = len(classes)
     with open(folder + "/distances.matrix", "rb") as f:
         d = struct.unpack("<%df" % (n * n), f.read())
-    return classes, d
+    return classes, d, [r[1] for r in rows]
+
+
+def worst_queries(folder, count):
+    """The `count` queries of lowest first tier: (first tier %, file, class, Counter of intruders)."""
+    classes, d, names = read_benchmark_with_names(folder)
+    n = len(classes)
+    rows = []
+    for i in range(n):
+        k = classes.count(classes[i]) - 1
+        if k == 0 or not classes[i]:
+            continue
+        ranked = [j for _, j in sorted((d[i * n + j], j) for j in range(n) if j != i)][:k]
+        others = collections.Counter(classes[j] for j in ranked if classes[j] != classes[i])
+        rows.append((100.0 * (k - sum(others.values())) / k, names[i], classes[i], others))
+    return sorted(rows, key=lambda r: r[0])[:count]
 
 
 def nearest_neighbour_errors(folder):
@@ -88,6 +111,13 @@ def main():
             a, b = pair.split("=")
             MERGE[a] = b
         del args[at:at + 2]
+    worst = 0
+    if "--worst-queries" in args:
+        at = args.index("--worst-queries")
+        if at + 1 >= len(args) or not args[at + 1].isdigit():
+            sys.exit("per_class_tiers.py: error: --worst-queries needs a count")
+        worst = int(args[at + 1])
+        del args[at:at + 2]
     folders = [a for a in args if a not in ("--intruders", "--nn-errors")]
     if not folders:
         sys.exit(__doc__)
@@ -114,6 +144,10 @@ def main():
         print("nearest neighbour of another class (%s): %d queries" % (folders[-1], sum(errors.values())))
         for (query, neighbour), count in errors.most_common():
             print("%-12s -> %-12s %d" % (query, neighbour, count))
+    if worst:
+        print("the %d queries of lowest first tier (%s):" % (worst, folders[-1]))
+        for tier, name, c, others in worst_queries(folders[-1], worst):
+            print("%5.1f  %-40s %-12s %s" % (tier, name, c, ", ".join("%s %d" % kv for kv in others.most_common(4))))
 
 
 if __name__ == "__main__":
