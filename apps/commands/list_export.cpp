@@ -3,8 +3,8 @@
 // reachable only through SQL.
 #include <fmt/format.h>
 
-#include <algorithm>
 #include <filesystem>
+#include <map>
 #include <set>
 
 #include "cli_common.hpp"
@@ -43,7 +43,7 @@ std::string cell(const nlohmann::json& row, const char* key, const char* format)
 }
 
 /// Output file of shape `name` in folder `dir`: its name with the extension replaced ("b0.obj" ->
-/// "b0.off"), so every stored name gives a distinct file.
+/// "b0.off"). Two stored names can give one file (b0.obj and b0.off); the caller refuses that.
 std::filesystem::path export_path(const std::filesystem::path& dir, const std::string& name, const std::string& ext) {
   std::filesystem::path file(name);
   file.replace_extension(ext);
@@ -140,12 +140,15 @@ void add_export_command(CLI::App& app) {
       info(fmt::format("{}: {} -> {}", args->db, records.front().name, args->output));
       return;
     }
-    io::create_output_folder(args->out_dir);
     std::vector<std::filesystem::path> paths;
+    std::map<std::filesystem::path, std::string> taken;  // file -> the shape written there
     for (const ShapeRecord& r : records) {
       paths.push_back(export_path(args->out_dir, r.name, "." + args->format));
-      check_surface_output(paths.back().string());
+      if (const auto [at, fresh] = taken.emplace(paths.back(), r.name); !fresh)
+        throw Error(args->db, fmt::format("{} and {} would both be written to {}", at->second, r.name, paths.back().string()));
     }
+    io::create_output_folder(args->out_dir);
+    for (const std::filesystem::path& path : paths) check_surface_output(path.string());
     for (std::size_t i = 0; i < records.size(); ++i) io::write_surface(paths[i].string(), records[i].V, records[i].F);
     info(fmt::format("{}: {} poses -> {}", args->db, records.size(), args->out_dir));
   });

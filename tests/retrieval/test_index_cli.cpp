@@ -510,6 +510,16 @@ TEST(IndexCli, ListAndExportShowTheStoredShapes) {
   EXPECT_EQ(status, 1) << out;
   EXPECT_FALSE(fs::exists(none));
   EXPECT_FALSE(fs::exists(c.dir / "partial"));
+  // Two stored names that would give one file: refused before the folder is made.
+  const fs::path obj = c.dir / "human1.obj";
+  unfold::io::write_surface(obj, unfold::io::read_surface(c.files[0]).V, unfold::io::read_surface(c.files[0]).F);
+  out = run_command(index_command(c, db, broken.string() + " " + obj.string()), status);
+  ASSERT_EQ(status, 0) << out;  // broken.off, stored as failed, is skipped: only human1.obj is new
+  out = run_command(cli + " export --all --out-dir " + (c.dir / "twice").string() + " --db " + db.string(), status);
+  EXPECT_EQ(status, 1);
+  EXPECT_EQ(out, "unfold: error: " + db.string() + ": human1.obj and human1.off would both be written to " +
+                     (c.dir / "twice" / "human1.off").string() + "\n");
+  EXPECT_FALSE(fs::exists(c.dir / "twice"));
   fs::remove_all(c.dir);
 }
 
