@@ -47,10 +47,15 @@ def worst_queries(folder, count):
         k = classes.count(classes[i]) - 1
         if k == 0 or not classes[i]:
             continue
-        ranked = [j for _, j in sorted((d[i * n + j], j) for j in range(n) if j != i)][:k]
+        ranked = ranking(d, n, i)[:k]
         others = collections.Counter(classes[j] for j in ranked if classes[j] != classes[i])
         rows.append((100.0 * (k - sum(others.values())) / k, names[i], classes[i], others))
     return sorted(rows, key=lambda r: r[0])[:count]
+
+
+def ranking(d, n, i):
+    """The other models in order of distance from model i (ties by index)."""
+    return [j for _, j in sorted((d[i * n + j], j) for j in range(n) if j != i)]
 
 
 def nearest_neighbour_errors(folder):
@@ -73,7 +78,7 @@ def overall_tiers(folder):
         k = classes.count(classes[i]) - 1
         if k == 0 or not classes[i]:  # unlabelled shapes are never queries (nor relevant)
             continue
-        ranked = [j for _, j in sorted((d[i * n + j], j) for j in range(n) if j != i)]
+        ranked = ranking(d, n, i)
         relevant = [classes[j] == classes[i] for j in ranked]
         nn += relevant[0]
         ft += sum(relevant[:k]) / k
@@ -87,14 +92,14 @@ def first_tier_per_class(folder, intruders=None):
     n = len(classes)
     tiers = {}
     for i in range(n):
-        ranked = sorted((d[i * n + j], j) for j in range(n) if j != i)
         k = classes.count(classes[i]) - 1
         if k == 0:
             continue
-        hits = sum(1 for _, j in ranked[:k] if classes[j] == classes[i])
+        first = ranking(d, n, i)[:k]
+        hits = sum(1 for j in first if classes[j] == classes[i])
         if intruders is not None:
             intruders.setdefault(classes[i], collections.Counter()).update(
-                classes[j] for _, j in ranked[:k] if classes[j] != classes[i])
+                classes[j] for j in first if classes[j] != classes[i])
         tiers.setdefault(classes[i], []).append(hits / k)
     return {c: 100.0 * sum(v) / len(v) for c, v in tiers.items()}
 

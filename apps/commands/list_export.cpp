@@ -33,8 +33,10 @@ nlohmann::json list_row(const ShapeRecord& r) {
   return row;
 }
 
+/// A table cell: "-" for an absent, null or empty value.
 std::string cell(const nlohmann::json& row, const char* key, const char* format) {
-  if (!row.contains(key) || row[key].is_null()) return "-";
+  if (!row.contains(key) || row[key].is_null() || (row[key].is_string() && row[key].get<std::string>().empty()))
+    return "-";
   const nlohmann::json& v = row[key];
   if (v.is_boolean()) return v.get<bool>() ? "yes" : "no";
   if (v.is_number_integer()) return fmt::format(fmt::runtime(format), v.get<long long>());
@@ -65,13 +67,14 @@ void add_list_command(CLI::App& app) {
   cmd->callback([args] {
     const auto db = ShapeDatabase::open(args->db, ShapeDatabase::Mode::read_only);
     nlohmann::json rows = nlohmann::json::array();
-    int failed = 0, not_converged = 0;
+    // The counts are over the whole database, whatever --failed shows.
+    int shapes = 0, failed = 0, not_converged = 0;
     for (const ShapeRecord& r : db.shapes(retrieval::Columns::geometry | retrieval::Columns::pose_report)) {
-      failed += !r.ok;
-      if (args->failed && r.ok) continue;
       nlohmann::json row = list_row(r);
+      ++shapes;
+      failed += !r.ok;
       not_converged += row.contains("converged") && !row["converged"].get<bool>();
-      rows.push_back(std::move(row));
+      if (!args->failed || !r.ok) rows.push_back(std::move(row));
     }
     if (args->json) {
       std::printf("%s\n", rows.dump(2).c_str());
@@ -80,13 +83,13 @@ void add_list_command(CLI::App& app) {
                   "converged", "iterations", "stretch%", "seconds", "error");
       for (const auto& row : rows)
         std::printf("%-28s %-12s %-6s %9s %9s %-9s %10s %9s %9s  %s\n", cell(row, "name", "{}").c_str(),
-                    row["class"].get<std::string>().empty() ? "-" : row["class"].get<std::string>().c_str(),
+                    cell(row, "class", "{}").c_str(),
                     cell(row, "ok", "{}").c_str(), cell(row, "vertices", "{}").c_str(), cell(row, "faces", "{}").c_str(),
                     cell(row, "converged", "{}").c_str(), cell(row, "iterations", "{}").c_str(),
                     cell(row, "stretch_percent", "{:.1f}").c_str(), cell(row, "seconds", "{:.1f}").c_str(),
                     cell(row, "error", "{}").c_str());
     }
-    info(fmt::format("{}: {} shapes, {} failed, {} not converged", args->db, db.size(), failed, not_converged));
+    info(fmt::format("{}: {} shapes, {} failed, {} not converged", args->db, shapes, failed, not_converged));
   });
 }
 
