@@ -14,6 +14,7 @@ with the lowest first tier, with the classes that fill their first-tier slots. -
 (per query, averaged, the query excluded, as `unfold benchmark` does) are printed per folder.
 """
 import collections
+import os
 import struct
 import sys
 
@@ -106,6 +107,9 @@ def first_tier_per_class(folder, intruders=None):
 
 def main():
     args = sys.argv[1:]
+    if "-h" in args or "--help" in args:
+        print(__doc__.strip())
+        return
     show_intruders = "--intruders" in args
     show_nn_errors = "--nn-errors" in args
     if "--merge" in args:
@@ -126,6 +130,12 @@ def main():
     folders = [a for a in args if a not in ("--intruders", "--nn-errors")]
     if not folders:
         sys.exit(__doc__)
+    for folder in folders:
+        if folder.startswith("-"):
+            sys.exit("per_class_tiers.py: error: unknown option %s (--help lists them)" % folder)
+        for name in ("models.tsv", "distances.matrix"):
+            if not os.path.isfile(os.path.join(folder, name)):
+                sys.exit("per_class_tiers.py: error: %s: no %s (not an `unfold benchmark --out` folder)" % (folder, name))
     intruders = {}
     tables = [first_tier_per_class(folder, intruders if i == len(folders) - 1 else None)
               for i, folder in enumerate(folders)]

@@ -21,8 +21,8 @@ using retrieval::ShapeRecord;
 /// `--method input` have no solver).
 nlohmann::json list_row(const ShapeRecord& r) {
   nlohmann::json row = {{"name", r.name},     {"class", r.label}, {"ok", r.ok},
-                        {"source", r.source_path}, {"seconds", r.seconds}, {"vertices", r.V.rows()},
-                        {"faces", r.F.rows()}};
+                        {"source", r.source_path}, {"seconds", r.seconds}, {"vertices", r.num_vertices},
+                        {"faces", r.num_faces}};
   if (!r.ok) row["error"] = r.error;
   if (r.ok && !r.pose_report.empty()) {
     const nlohmann::json report = nlohmann::json::parse(r.pose_report, nullptr, false);
@@ -69,7 +69,7 @@ void add_list_command(CLI::App& app) {
     nlohmann::json rows = nlohmann::json::array();
     // The counts are over the whole database, whatever --failed shows.
     int shapes = 0, failed = 0, not_converged = 0;
-    for (const ShapeRecord& r : db.shapes(retrieval::Columns::geometry | retrieval::Columns::pose_report)) {
+    for (const ShapeRecord& r : db.shapes(retrieval::Columns::pose_report)) {
       nlohmann::json row = list_row(r);
       ++shapes;
       failed += !r.ok;

@@ -207,6 +207,10 @@ TEST_F(ShapeDatabaseTest, ShapesAreInNaturalOrderWithTheRequestedColumns) {
   EXPECT_EQ(summary[2].label, "class1");
   EXPECT_EQ(summary[2].seconds, 12.5);
   EXPECT_EQ(summary[2].V.size(), 0);
+  // The counts come with the summary, without the geometry.
+  EXPECT_EQ(summary[2].num_vertices, make_record("b10.obj", 10).V.rows());
+  EXPECT_EQ(summary[2].num_faces, make_record("b10.obj", 10).F.rows());
+  EXPECT_GT(summary[2].num_faces, 0);
   EXPECT_TRUE(summary[2].histograms.empty());
   EXPECT_TRUE(summary[2].pose_report.empty());
 

@@ -337,8 +337,10 @@ struct ShapeDatabase::Impl {
     r.ok = s.column_int(6) != 0;
     r.error = s.column_text(7);
     r.seconds = s.column_double(8);
+    r.num_vertices = s.column_int(9);
+    r.num_faces = s.column_int(10);
     if (has(which, Columns::geometry)) {
-      const std::int64_t n = s.column_int(9), m = s.column_int(10);
+      const std::int64_t n = r.num_vertices, m = r.num_faces;
       const std::string_view vb = s.column_blob_view(11);
       const std::string_view fb = s.column_blob_view(12);
       const std::string where = "shape '" + r.name + "'";
@@ -371,8 +373,8 @@ struct ShapeDatabase::Impl {
 
   /// SELECT list loading only what `which` needs (unused columns selected as NULL / 0).
   static std::string select_list(Columns which) {
-    std::string list = "id, name, source_path, content_hash, settings, label, ok, error, seconds, ";
-    list += has(which, Columns::geometry) ? "num_vertices, num_faces, vertices, faces, " : "0, 0, NULL, NULL, ";
+    std::string list = "id, name, source_path, content_hash, settings, label, ok, error, seconds, num_vertices, num_faces, ";
+    list += has(which, Columns::geometry) ? "vertices, faces, " : "NULL, NULL, ";
     list += has(which, Columns::pose_report) ? "pose_report, " : "NULL, ";
     list += has(which, Columns::features) ? "features, " : "NULL, ";
     list += has(which, Columns::histograms) ? "histograms" : "NULL";

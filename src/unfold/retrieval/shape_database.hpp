@@ -69,10 +69,13 @@ struct ShapeRecord {
   std::string features;       ///< opaque blob (e.g. local descriptors)
   std::string histograms;     ///< opaque blob (e.g. bag-of-features histograms)
   double seconds = 0;         ///< wall-clock time spent indexing, finite
+  /// Stored vertex and face counts of the pose, loaded with the summary (so a listing needs no
+  /// geometry); put() ignores them and stores V.rows() and F.rows().
+  std::int64_t num_vertices = 0, num_faces = 0;
 };
 
 /// Which columns shapes() and shape() load, as flags. The summary (id, name, source_path,
-/// content_hash, settings, label, ok, error, seconds) is always loaded; the rest stays empty
+/// content_hash, settings, label, ok, error, seconds, num_vertices, num_faces) is always loaded; the rest stays empty
 /// unless asked for.
 enum class Columns : unsigned {
   summary = 0,
