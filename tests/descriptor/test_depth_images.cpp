@@ -208,6 +208,29 @@ TEST(DepthImages, FitEachViewFramesTheSurfaceInEveryView) {
   EXPECT_THROW(render_depth_images(V, F, cameras, size, fit), unfold::Error);
 }
 
+TEST(DepthImages, VerticesNoFaceUsesAreIgnored) {
+  // A stray vertex far outside the unit ball (real files carry unreferenced ones) must neither be
+  // refused nor frame the views: the images equal those of the surface alone.
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi F;
+  ellipsoid(2, 1.0, 0.3, 0.2, V, F);
+  Eigen::MatrixXd V_stray(V.rows() + 1, 3);
+  V_stray << V, Eigen::RowVector3d(5.0, -7.0, 3.0);
+  const std::vector<DepthCamera> cameras = cmbof_cameras();
+  for (const bool fit_each_view : {false, true}) {
+    ViewFraming framing;
+    framing.fit_each_view = fit_each_view;
+    const auto alone = render_depth_images(V, F, cameras, 64, framing);
+    const auto stray = render_depth_images(V_stray, F, cameras, 64, framing);
+    ASSERT_EQ(alone.size(), stray.size());
+    for (std::size_t k = 0; k < alone.size(); ++k) EXPECT_EQ(alone[k].depth, stray[k].depth) << "view " << k;
+  }
+  // A vertex of the surface that far is still refused.
+  Eigen::MatrixXd V_far = V;
+  V_far.row(F(0, 0)) << 5.0, -7.0, 3.0;
+  EXPECT_THROW(render_depth_images(V_far, F, cameras, 64), unfold::Error);
+}
+
 TEST(DepthImages, FastOnA25kTriangleMesh) {
   Eigen::MatrixXi F;
   const Eigen::MatrixXd N = normalized_example(12500, F);

@@ -77,9 +77,10 @@ std::vector<DepthCamera> cmbof_cameras();
 /// (-1 + (2x + 1) / size, 1 - (2y + 1) / size). Every triangle is drawn whatever its orientation;
 /// surface outside [-1, 1]^2 is cut off. `framing` scales (right, up) by 1 - margin first, and
 /// with fit_each_view centres and scales them per camera so that the surface's bounding square in
-/// that view becomes [-(1 - margin), 1 - margin]^2 (depth keeps its common scale). Returns one
+/// that view becomes [-(1 - margin), 1 - margin]^2 (depth keeps its common scale). Vertices not
+/// used by F are ignored (as normalize_pose ignores them for the scale). Returns one
 /// size x size image per camera, in order. Throws unfold::Error("render_depth_images", ...) for a
-/// mesh validate_mesh rejects, a vertex farther than 2 from the origin, a camera that is not
+/// mesh validate_mesh rejects, a vertex of F farther than 2 from the origin, a camera that is not
 /// orthonormal, size outside 8..4096 or a margin outside [0, 1).
 std::vector<DepthImage> render_depth_images(const Eigen::MatrixXd& V_normalized, const Eigen::MatrixXi& F,
                                             const std::vector<DepthCamera>& cameras, int size = 256,
