@@ -2,6 +2,7 @@
 
 #include "solve/cube_unfolding_case.hpp"
 #include "test_helpers.hpp"
+#include "unfold/common/error.hpp"
 #include "unfold/energy/unfolding_problem.hpp"
 #include "unfold/solve/ipopt_solver.hpp"
 
@@ -97,6 +98,16 @@ TEST(IpoptSolver, LagrangianHessianMatchesFiniteDifferences) {
     }
     EXPECT_LT((d.hessian - fd).cwiseAbs().maxCoeff(), 1e-5 * (1 + fd.cwiseAbs().maxCoeff()));
   }
+}
+
+TEST(IpoptSolver, RefusesTermsItIsNotGiven) {
+  // Ipopt sees Eq. 4 only: with a pose guide it would minimize another energy than energy().
+  Fixture f;
+  UnfoldingProblem p(f.V, f.T);
+  std::vector<int> all(p.num_vertices());
+  for (int i = 0; i < p.num_vertices(); ++i) all[i] = i;
+  p.set_pose_guide(unfold::energy::PoseGuide(p.num_vertices(), all, f.V, 1.0));
+  EXPECT_THROW(unfold::solve::solve_with_ipopt(p), unfold::Error);
 }
 
 TEST(IpoptSolver, UnfoldsACubeKeepingVolumesAndCentroid) {

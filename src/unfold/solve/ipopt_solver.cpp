@@ -282,6 +282,10 @@ class UnfoldingTnlp final : public Ipopt::TNLP {
 }  // namespace
 
 SolveResult solve_with_ipopt(const energy::UnfoldingProblem& problem, const SolveOptions& options) {
+  // The adapter hands Ipopt Eq. 4's terms only: solving a problem with these terms set would
+  // minimize another energy than problem.energy() without a word.
+  if (problem.region_charge().active()) throw Error("solve_with_ipopt: the region charge needs the Newton solver");
+  if (problem.pose_guide().active()) throw Error("solve_with_ipopt: the pose guide needs the Newton solver");
   Ipopt::SmartPtr<UnfoldingTnlp> tnlp = new UnfoldingTnlp(problem, options);
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   // Ipopt's console journal writes to stdout, which is the caller's data: its log (-v -v) goes to

@@ -8,7 +8,9 @@ namespace unfold::solve {
 
 /// Minimizes Eq. 4 subject to Eq. 5, Eq. 6 and a fixed centroid, from the rest state.
 /// Constraints, in order: 3 centroid rows (sum x_i / n = 0), n one-ring rows (ring_i / l_i = 1),
-/// k tet rows (vol_t / vol0_t >= eps / vol0_t).
+/// k tet rows (vol_t / vol0_t >= eps / vol0_t). Ignores SolveOptions::initial_dofs and
+/// initial_barrier (Newton only). Throws unfold::Error for a problem with an active region charge
+/// or pose guide, whose terms the adapter does not hand Ipopt.
 SolveResult solve_with_ipopt(const energy::UnfoldingProblem& problem, const SolveOptions& options = {});
 
 }  // namespace unfold::solve
