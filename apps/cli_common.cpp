@@ -170,6 +170,13 @@ void check_output(const std::string& path) {
   if (!path.empty()) io::check_output_path(path);
 }
 
+void check_distinct_outputs(std::initializer_list<std::string> paths) {
+  std::vector<std::filesystem::path> given;
+  for (const std::string& p : paths)
+    if (!p.empty()) given.emplace_back(p);
+  io::check_distinct_outputs(given);
+}
+
 namespace {
 bool progress_line_open = false;
 }

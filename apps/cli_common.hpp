@@ -94,6 +94,8 @@ void check_surface_output(const std::string& path);
 void check_volume_output(const std::string& path);
 /// io::check_output_path for an optional output (--report FILE and the like; empty = none).
 void check_output(const std::string& path);
+/// Throws when two of a command's outputs (empty = not given) name one file.
+void check_distinct_outputs(std::initializer_list<std::string> paths);
 
 /// Adds the commands; each file in apps/commands defines one.
 void add_pose_command(CLI::App& app);

@@ -34,6 +34,10 @@ class BadInputs : public ::testing::Test {
     std::ofstream(p, std::ios::binary) << bytes;
     return p.string();
   }
+  static std::string read_text(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  }
   std::string off(const std::string& name, int v, int f, const std::string& vertices, const std::string& faces) {
     return write(name, "OFF\n" + std::to_string(v) + " " + std::to_string(f) + " 0\n" + vertices + faces);
   }
@@ -209,6 +213,22 @@ TEST_F(BadInputs, EveryOutputIsCheckedBeforeTheWork) {
   std::string err = run("example --generate-only -o " + file, status);
   EXPECT_EQ(status, 1);
   EXPECT_EQ(err, "unfold: error: " + file + ": cannot create folder (a file of that name is in the way)\n");
+}
+
+// An output that exists as a folder but takes no files (/proc), or two outputs on one file, fail
+// before the work: the main output already there is left as it was.
+TEST_F(BadInputs, UnwritableOrDuplicateOutputsLeaveTheOthersAlone) {
+  const std::string good = off("good.off", 4, 4, kTetrahedron, kTetrahedronFaces);
+  const std::string marker = write("marker.off", "MARKER\n");
+  int status = 0;
+  std::string err = run("pose " + good + " -o " + marker + " --report /proc/unfold-r.json", status);
+  EXPECT_EQ(status, 1);
+  EXPECT_EQ(err.find("unfold: error: /proc/unfold-r.json: cannot create file"), 0u) << err;
+  EXPECT_EQ(read_text(marker), "MARKER\n");
+  err = run("pose " + good + " -o " + marker + " --report " + (dir_ / "." / "marker.off").string(), status);
+  EXPECT_EQ(status, 1);
+  EXPECT_NE(err.find("cannot write two outputs to one file"), std::string::npos) << err;
+  EXPECT_EQ(read_text(marker), "MARKER\n");
 }
 
 // Option values: one short message, NaN refused, an unknown command named.

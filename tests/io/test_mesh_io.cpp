@@ -1,6 +1,7 @@
 // Tests of the mesh I/O stage (src/unfold/io): every reader variant, every writer's round trip,
 // compression, atomic writes, every error case, and the shared benchmark data when present.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <Eigen/Core>
@@ -15,12 +16,15 @@
 #include <limits>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "unfold/common/error.hpp"
 #include "unfold/io/mesh_io.hpp"
 
 namespace fs = std::filesystem;
+using unfold::io::check_distinct_outputs;
+using unfold::io::check_output_path;
 using unfold::io::mesh_extension;
 using unfold::io::read_file_bytes;
 using unfold::io::read_surface;
@@ -713,6 +717,42 @@ TEST_F(MeshIoAtomic, FailureLeavesNoPartialOutput) {
   fs::create_directory(dir_ / "pair.ele");
   EXPECT_THROW(write_tet_mesh(dir_ / "pair.node", t), unfold::Error);
   EXPECT_EQ(entries(), (std::vector<std::string>{"d.off", "keep.off", "pair.ele"}));
+}
+
+TEST_F(MeshIoAtomic, SymlinksAndSpecialFilesAreWrittenThroughNotReplaced) {
+  // A rename onto the path would turn a link into a plain file, and /dev/stdout (a link to the
+  // process's fd 1) or a FIFO into a regular file that nobody reads.
+  const fs::path target = put("target.off", "old");
+  fs::create_symlink("target.off", dir_ / "link.off");
+  write_surface(dir_ / "link.off", kSquareV, kSquareF);
+  EXPECT_TRUE(fs::is_symlink(fs::symlink_status(dir_ / "link.off")));
+  expect_square(read_surface(target));
+  EXPECT_EQ(entries(), (std::vector<std::string>{"link.off", "target.off"}));  // no temp file left
+  write_file_atomic("/dev/null", "discarded");
+  EXPECT_TRUE(fs::is_character_file("/dev/null"));
+  const fs::path fifo = dir_ / "fifo.txt";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  check_output_path(fifo);  // probing must not open it (its reader would see an end of file)
+  std::string got;
+  std::thread reader([&] { got = read_file_bytes(fifo); });
+  write_file_atomic(fifo, "through the pipe");
+  reader.join();
+  EXPECT_EQ(got, "through the pipe");
+  EXPECT_TRUE(fs::is_fifo(fifo));
+}
+
+TEST_F(MeshIoAtomic, UnwritablePlacesAndTwoOutputsOnOneFileFailTheCheck) {
+  // access() says yes to root in /proc; the probe file does not.
+  expect_error([&] { check_output_path("/proc/unfold-test.json"); }, "/proc/unfold-test.json", "cannot create file");
+  check_output_path(dir_ / "fine.off");
+  EXPECT_EQ(entries(), std::vector<std::string>{});  // the probe is gone
+  const fs::path a = dir_ / "a.off";
+  const fs::path a_again = dir_ / "sub" / ".." / "a.off";
+  fs::create_directory(dir_ / "sub");
+  EXPECT_THROW(check_distinct_outputs({a, dir_ / "b.off", a_again}), unfold::Error);
+  check_distinct_outputs({a, dir_ / "b.off"});
+  const fs::path rel = fs::relative(a);
+  EXPECT_THROW(check_distinct_outputs({rel, a}), unfold::Error);
 }
 
 // ---- error cases common to all formats ------------------------------------------------------------

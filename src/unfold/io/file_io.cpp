@@ -1,6 +1,7 @@
 // Whole-file reading with transparent .gz (zlib) / .xz (liblzma) decompression, and atomic
 // writing (temp file in the same folder + rename) with compression on .gz/.xz.
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <lzma.h>
 #include <unistd.h>
 #include <zlib.h>
@@ -206,6 +207,44 @@ fs::path write_temp(const fs::path& target, std::string_view bytes) {
   return tmp;
 }
 
+/// true when `path` exists (symlinks followed) and is not a regular file: a character device
+/// (/dev/null, a terminal), a FIFO or a socket. Such targets are written straight through: a
+/// rename would replace the device or the link to it with a plain file.
+bool is_special_target(const fs::path& path) {
+  struct stat st {};
+  return ::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode) && !S_ISDIR(st.st_mode);
+}
+
+/// Where the bytes for `path` end up: a symlink's final target (so the link stays a link),
+/// otherwise `path` itself.
+fs::path final_target(const fs::path& path) {
+  std::error_code ec;
+  if (!fs::is_symlink(fs::symlink_status(path, ec))) return path;
+  const fs::path resolved = fs::weakly_canonical(path, ec);
+  return ec ? path : resolved;
+}
+
+/// Writes bytes straight into an existing special file (no temp file, no rename).
+void write_through(const fs::path& path, std::string_view bytes) {
+  const std::string name = path.string();
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
+  if (fd < 0) throw Error(name, "cannot open file for writing (" + lower_first(errno_text(errno)) + ")");
+  const char* p = bytes.data();
+  std::size_t left = bytes.size();
+  while (left > 0) {
+    const ssize_t n = ::write(fd, p, std::min<std::size_t>(left, 1 << 30));
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      const int e = errno;
+      ::close(fd);
+      throw Error(name, "cannot write file (" + lower_first(errno_text(e)) + ")");
+    }
+    p += n;
+    left -= static_cast<std::size_t>(n);
+  }
+  ::close(fd);
+}
+
 std::string maybe_compress(const fs::path& path, std::string_view bytes) {
   const std::string comp = detail::compression_suffix(path);
   if (comp == ".gz") return gzip(bytes, path.string());
@@ -232,21 +271,33 @@ std::string read_file_bytes(const fs::path& path) {
 void detail::write_files_atomic(const std::vector<std::pair<fs::path, std::string>>& files) {
   std::vector<fs::path> temps;
   std::vector<fs::path> created;  // renamed into place where no file was before
+  std::vector<fs::path> targets;  // the regular files renamed onto (symlinks resolved); empty = special
   try {
     for (const auto& file : files) check_output_path(file.first);  // before any temp is written
+    check_distinct_outputs([&] {
+      std::vector<fs::path> paths;
+      for (const auto& file : files) paths.push_back(file.first);
+      return paths;
+    }());
     for (const auto& [path, bytes] : files) {
-      temps.push_back(write_temp(path, maybe_compress(path, bytes)));
+      const bool special = is_special_target(path);
+      targets.push_back(special ? fs::path() : final_target(path));
+      temps.push_back(special ? fs::path() : write_temp(targets.back(), maybe_compress(path, bytes)));
     }
     // Each rename is atomic; with several files a failing later rename undoes the earlier ones
-    // as far as possible (files that did not exist before are removed again).
+    // as far as possible (files that did not exist before are removed again). Special files
+    // (a device, a FIFO) are written last, straight through: they cannot be taken back.
     for (std::size_t i = 0; i < files.size(); ++i) {
+      if (targets[i].empty()) continue;
       std::error_code ec;
-      const bool existed = fs::exists(files[i].first, ec);
-      if (::rename(temps[i].c_str(), files[i].first.c_str()) != 0)
+      const bool existed = fs::exists(targets[i], ec);
+      if (::rename(temps[i].c_str(), targets[i].c_str()) != 0)
         throw Error(files[i].first.string(), "cannot create file (" + lower_first(errno_text(errno)) + ")");
       temps[i].clear();
-      if (!existed) created.push_back(files[i].first);
+      if (!existed) created.push_back(targets[i]);
     }
+    for (std::size_t i = 0; i < files.size(); ++i)
+      if (targets[i].empty()) write_through(files[i].first, maybe_compress(files[i].first, files[i].second));
   } catch (...) {
     for (const fs::path& t : temps)
       if (!t.empty()) ::unlink(t.c_str());
@@ -271,6 +322,43 @@ void check_output_path(const fs::path& path) {
   if (!fs::exists(st)) fail(lower_first(errno_text(ENOENT)));
   if (!fs::is_directory(st)) fail(lower_first(errno_text(ENOTDIR)));
   if (::access(dir.c_str(), W_OK | X_OK) != 0) fail(lower_first(errno_text(errno)));
+  if (is_special_target(path)) {  // written straight through
+    // Opening a FIFO to probe it would hand its reader an end of file; a device is probed.
+    struct stat st {};
+    if (::stat(path.c_str(), &st) == 0 && S_ISFIFO(st.st_mode)) return;
+    const int fd = ::open(path.c_str(), O_WRONLY | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0) fail(lower_first(errno_text(errno)));
+    ::close(fd);
+    return;
+  }
+  // access() says yes to root everywhere, also where no file can be made (/proc, a read-only
+  // mount): create and remove a probe where the temp file will go, so such a path fails here,
+  // before the command's work and before any of its other outputs is written.
+  const fs::path target = final_target(path);
+  const fs::path target_dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  const fs::path probe = target_dir / (".unfold-probe." + std::to_string(::getpid()));
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+  if (fd < 0) {
+    if (errno != EEXIST) fail(lower_first(errno_text(errno)));
+    return;  // another thread of this process probes the same folder right now: it is writable
+  }
+  ::close(fd);
+  ::unlink(probe.c_str());
+}
+
+void check_distinct_outputs(const std::vector<fs::path>& paths) {
+  std::vector<std::pair<fs::path, std::size_t>> resolved;
+  for (std::size_t i = 0; i < paths.size(); ++i) {
+    std::error_code ec;
+    const fs::path absolute = fs::absolute(paths[i], ec).lexically_normal();
+    fs::path r = fs::weakly_canonical(absolute, ec);
+    resolved.emplace_back(ec ? absolute : r, i);
+  }
+  for (std::size_t a = 0; a < resolved.size(); ++a)
+    for (std::size_t b = a + 1; b < resolved.size(); ++b)
+      if (resolved[a].first == resolved[b].first)
+        throw Error(paths[resolved[b].second].string(),
+                    "cannot write two outputs to one file (" + paths[resolved[a].second].string() + " is the other)");
 }
 
 void create_output_folder(const fs::path& dir) {

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace unfold::io {
 
@@ -49,12 +50,20 @@ void write_tet_mesh(const std::filesystem::path& path, const TetMesh& mesh);
 std::string read_file_bytes(const std::filesystem::path& path);
 
 /// Writes bytes atomically (temp file in the same folder, then rename); compresses on .gz/.xz.
+/// A symlink is written through to its target (the link stays); an existing special file (a
+/// device such as /dev/null or /dev/stdout, a FIFO) is written straight into, not replaced.
 void write_file_atomic(const std::filesystem::path& path, std::string_view bytes);
 
 /// Throws the Error write_file_atomic would give for `path` when it cannot be written at all:
 /// no file name, a folder of that name, a missing or unwritable folder. For checking every output
 /// of a command before its work, so a bad path fails at once and no other output is written.
+/// A file is created and removed in the target's folder to find out (root may write everywhere
+/// access() looks, but not into /proc or a read-only mount).
 void check_output_path(const std::filesystem::path& path);
+
+/// Throws Error(PATH, ...) when two of the paths name one file (after resolving symlinks and
+/// relative parts), so that one output of a command does not overwrite another.
+void check_distinct_outputs(const std::vector<std::filesystem::path>& paths);
 
 /// Creates folder `dir` and its parents if needed; Error(dir, ...) when a file of that name is in
 /// the way or the folder cannot be created.
