@@ -12,6 +12,7 @@
 #include "unfold/common/error.hpp"
 #include "unfold/io/mesh_io.hpp"
 #include "unfold/io/surface_check.hpp"
+#include "unfold/common/json_text.hpp"
 
 namespace unfold::cli {
 
@@ -142,7 +143,7 @@ void add_shared_neighbour_options(CLI::App& cmd, retrieval::SharedNeighbourOptio
 }
 
 void write_json(const std::string& path, const nlohmann::json& doc) {
-  io::write_file_atomic(path, doc.dump(2) + "\n");
+  io::write_file_atomic(path, json_text(doc, 2) + "\n");
 }
 
 std::unique_ptr<tbb::global_control> apply_thread_limit() {

@@ -8,6 +8,7 @@
 #include "unfold/retrieval/benchmark_report.hpp"
 #include "unfold/retrieval/shape_matching.hpp"
 #include "unfold/retrieval/shared_neighbours.hpp"
+#include "unfold/common/json_text.hpp"
 
 namespace unfold::cli {
 
@@ -71,7 +72,7 @@ void add_benchmark_command(CLI::App& app) {
     const nlohmann::json& metrics = report.metrics;
     const auto& a = report.evaluation.average;
     if (args->json) {
-      std::printf("%s\n", metrics.dump(2).c_str());
+      std::printf("%s\n", json_text(metrics, 2).c_str());
     } else {
       std::printf("%-8s %6s %6s %6s %6s %6s %6s\n", "match", "models", "NN", "1-tier", "2-tier", "E", "DCG");
       std::printf("%-8s %6d %6.1f %6.1f %6.1f %6.1f %6.1f\n", args->match.c_str(), n, a.nn, a.first_tier,

@@ -8,6 +8,7 @@
 #include "unfold/common/error.hpp"
 #include "unfold/io/mesh_io.hpp"
 #include "unfold/io/surface_check.hpp"
+#include "unfold/common/json_text.hpp"
 
 namespace unfold::cli {
 
@@ -52,7 +53,7 @@ void add_check_command(CLI::App& app) {
       }
       all.push_back(j);
     }
-    if (args->json) std::printf("%s\n", all.dump(2).c_str());
+    if (args->json) std::printf("%s\n", json_text(all, 2).c_str());
     if (bad > 0) throw CLI::RuntimeError(1);
   });
 }

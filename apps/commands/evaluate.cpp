@@ -12,6 +12,7 @@
 #include "unfold/geodesic/heat_geodesics.hpp"
 #include "unfold/io/mesh_io.hpp"
 #include "unfold/metrics/geodesic_metrics.hpp"
+#include "unfold/common/json_text.hpp"
 
 namespace unfold::cli {
 namespace {
@@ -105,7 +106,7 @@ void add_evaluate_command(CLI::App& app) {
                     {"total", seconds_since(start)}};
     if (!args->report.empty()) write_json(args->report, j);
     if (args->json) {
-      std::fputs((j.dump(2) + "\n").c_str(), stdout);
+      std::fputs((json_text(j, 2) + "\n").c_str(), stdout);
       return;
     }
     auto size = [](const metrics::Extent& e) {

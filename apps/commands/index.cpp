@@ -27,6 +27,7 @@
 #include "unfold/retrieval/database_vocabulary.hpp"
 #include "unfold/retrieval/shape_database.hpp"
 #include "unfold/retrieval/shape_labels.hpp"
+#include "unfold/common/json_text.hpp"
 
 extern char** environ;
 
@@ -115,7 +116,7 @@ ShapeRecord index_one_shape(const std::string& path, const std::string& name, co
     r.features = cmbof_feature_bytes(path, pose.V, mesh.F);
     r.V = std::move(pose.V);
     r.F = std::move(mesh.F);
-    r.pose_report = pose.report.dump();
+    r.pose_report = json_text(pose.report);
     r.ok = true;
     if (!pose.converged)
       warn(fmt::format("{}: the solver did not converge; indexed its last iterate", path));
@@ -191,7 +192,7 @@ void add_index_command(CLI::App& app) {
     const auto start = Clock::now();
     const auto limit = apply_thread_limit();
     auto& s = args->settings;
-    const std::string settings_json = index_settings_json(s).dump();
+    const std::string settings_json = json_text(index_settings_json(s));
 
     retrieval::ShapeLabels labels;
     for (const auto& file : args->labels)

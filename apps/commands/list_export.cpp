@@ -10,6 +10,7 @@
 #include "cli_common.hpp"
 #include "unfold/io/mesh_io.hpp"
 #include "unfold/retrieval/shape_database.hpp"
+#include "unfold/common/json_text.hpp"
 
 namespace unfold::cli {
 namespace {
@@ -77,7 +78,7 @@ void add_list_command(CLI::App& app) {
       if (!args->failed || !r.ok) rows.push_back(std::move(row));
     }
     if (args->json) {
-      std::printf("%s\n", rows.dump(2).c_str());
+      std::printf("%s\n", json_text(rows, 2).c_str());
     } else {
       std::printf("%-28s %-12s %-6s %9s %9s %-9s %10s %9s %9s  %s\n", "name", "class", "ok", "vertices", "faces",
                   "converged", "iterations", "stretch%", "seconds", "error");

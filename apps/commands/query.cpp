@@ -14,6 +14,7 @@
 #include "unfold/retrieval/database_neighbours.hpp"
 #include "unfold/retrieval/database_vocabulary.hpp"
 #include "unfold/retrieval/shape_matching.hpp"
+#include "unfold/common/json_text.hpp"
 
 namespace unfold::cli {
 namespace {
@@ -124,7 +125,7 @@ void add_query_command(CLI::App& app) {
                     {"total", seconds_since(start)}};
     if (!args->report.empty()) write_json(args->report, j);
     if (args->json) {
-      std::printf("%s\n", j.dump(2).c_str());
+      std::printf("%s\n", json_text(j, 2).c_str());
     } else {
       std::printf("%-5s %-12s %-28s %s\n", "rank", "distance", "name", "class");
       for (const auto& row : j["results"])

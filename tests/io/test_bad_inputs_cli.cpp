@@ -2,6 +2,8 @@
 // and the problem, a non-zero exit code and no output file; repairable cases succeed with
 // --repair and say what they repaired. `unfold check` names the defects.
 #include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
 #include <unistd.h>
 
 #include <filesystem>
@@ -229,6 +231,18 @@ TEST_F(BadInputs, UnwritableOrDuplicateOutputsLeaveTheOthersAlone) {
   EXPECT_EQ(status, 1);
   EXPECT_NE(err.find("cannot write two outputs to one file"), std::string::npos) << err;
   EXPECT_EQ(read_text(marker), "MARKER\n");
+}
+
+// Linux file names are bytes: one that is not UTF-8 still gets its JSON report (the bad bytes
+// replaced by U+FFFD) instead of an internal JSON error.
+TEST_F(BadInputs, FileNamesThatAreNotUtf8StillGetJsonReports) {
+  const std::string bad = off("bad\xff\xfename.off", 4, 4, kTetrahedron, kTetrahedronFaces);
+  const std::string report = (dir_ / "r.json").string();
+  int status = 0;
+  const std::string err = run("-q pose '" + bad + "' -o " + (dir_ / "p.off").string() + " --report " + report, status);
+  EXPECT_EQ(status, 0) << err;
+  const nlohmann::json j = nlohmann::json::parse(read_text(report));
+  EXPECT_NE(j["input"].get<std::string>().find("bad\xef\xbf\xbd\xef\xbf\xbdname.off"), std::string::npos);
 }
 
 // Option values: one short message, NaN refused, an unknown command named.

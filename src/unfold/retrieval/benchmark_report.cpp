@@ -7,6 +7,7 @@
 #include "unfold/io/mesh_io.hpp"
 #include "unfold/render/plot.hpp"
 #include "unfold/render/render.hpp"
+#include "unfold/common/json_text.hpp"
 
 namespace unfold::retrieval {
 
@@ -48,7 +49,7 @@ BenchmarkReport write_benchmark_report(const std::filesystem::path& out, const E
   report.metrics = {{"NN", a.nn},    {"FT", a.first_tier}, {"ST", a.second_tier},         {"E", a.e_measure},
                     {"DCG", a.dcg}, {"models", n},        {"queries", e.queries.size()}};
   for (const auto& [key, value] : extra.items()) report.metrics[key] = value;
-  io::write_file_atomic(out / "metrics.json", report.metrics.dump(2) + "\n");
+  io::write_file_atomic(out / "metrics.json", json_text(report.metrics, 2) + "\n");
   return report;
 }
 

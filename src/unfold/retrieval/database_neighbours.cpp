@@ -6,6 +6,7 @@
 
 #include "unfold/common/error.hpp"
 #include "unfold/retrieval/shared_neighbours.hpp"
+#include "unfold/common/json_text.hpp"
 
 namespace unfold::retrieval {
 
@@ -25,7 +26,7 @@ NeighbourListsUpdate update_neighbour_lists(ShapeDatabase& db,
     by_name[shapes.names[i]] = std::move(names);
   }
   db.set_meta(kNeighbourListsMetaKey,
-              nlohmann::json{{"fingerprint", shapes.fingerprint}, {"count", kStoredNeighbours}, {"lists", by_name}}.dump());
+              json_text(nlohmann::json{{"fingerprint", shapes.fingerprint}, {"count", kStoredNeighbours}, {"lists", by_name}}));
   update.computed = true;
   update.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return update;
