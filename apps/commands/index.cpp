@@ -450,19 +450,25 @@ void add_index_command(CLI::App& app) {
         if (input_settings[i]) check_index_settings(db, *input_settings[i], in);
         const auto m = db.merge_from(in);
         info(fmt::format("{}: {} added, {} replaced, {} kept", in, m.added, m.replaced, m.kept));
+        if (!m.other_inputs.empty())
+          warn(fmt::format("{}: {} shape name{} already in {} but from another file ({}{}): one shape per name is kept "
+                           "(an indexed one over a failed one, else the later database's)",
+                           in, m.other_inputs.size(), m.other_inputs.size() == 1 ? " is" : "s are", margs->db,
+                           m.other_inputs.front(), m.other_inputs.size() > 1 ? ", ..." : ""));
       }
+      const auto u = retrieval::update_vocabulary(db, margs->vocabulary);
+      print_vocabulary_update(u, margs->vocabulary.words);
+      update_neighbour_lists_with_progress(db);
     } catch (...) {
-      // An input of other settings, found after earlier ones were merged: a database this run
-      // created is removed again (an existing one keeps what each committed merge added).
+      // An input of other settings, found after earlier ones were merged, or a vocabulary that
+      // cannot be trained: a database this run created is removed again (an existing one keeps
+      // what each committed merge added).
       if (created) {
         opened.reset();
         for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(margs->db + suffix, ec);
       }
       throw;
     }
-    const auto u = retrieval::update_vocabulary(db, margs->vocabulary);
-    print_vocabulary_update(u, margs->vocabulary.words);
-    update_neighbour_lists_with_progress(db);
     if (!global_options().quiet) std::fprintf(stderr, "%zu shapes in %s\n", db.size(), margs->db.c_str());
   });
 }

@@ -171,6 +171,12 @@ TEST(IndexCli, KilledAndResumedRunEqualsACleanRun) {
   EXPECT_EQ(status, 1) << bad_merge;
   EXPECT_NE(bad_merge.find(not_db.string() + ": not an SQLite database"), std::string::npos) << bad_merge;
   EXPECT_FALSE(fs::exists(half));
+  // So does a vocabulary that cannot be trained (more words than descriptors) after the merge.
+  const std::string bad_words =
+      run_command(cli + " -q merge " + s1.string() + " --db " + half.string() + " --words 100000", status);
+  EXPECT_EQ(status, 1) << bad_words;
+  EXPECT_NE(bad_words.find("training descriptors for 100000 words"), std::string::npos) << bad_words;
+  EXPECT_FALSE(fs::exists(half));
   // So does an index run with an input that cannot be read.
   const std::string bad_index =
       run_command(cli + " -q index " + (c.dir / "missing.off").string() + " --db " + half.string(), status);

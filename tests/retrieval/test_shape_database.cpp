@@ -298,6 +298,9 @@ TEST_F(ShapeDatabaseTest, MergeCopiesShapesAndMetaWithDeterministicConflicts) {
   EXPECT_EQ(s2.added, 1);
   EXPECT_EQ(s2.replaced, 2);  // b1 (changed hash), b3 (ok beats failed)
   EXPECT_EQ(s2.kept, 2);      // b2 (same input), b4 (ok kept)
+  EXPECT_TRUE(s1.other_inputs.empty());
+  // The names whose two rows come from other files, one of them now gone, in b.db's order: b3, b4, b1 (b2 is equal).
+  EXPECT_EQ(s2.other_inputs, (std::vector<std::string>{"b3.obj", "b4.obj", "b1.obj"}));
   EXPECT_EQ(s2.meta_copied, 1);
   EXPECT_EQ(s2.meta_conflicts, (std::vector<std::string>{"codebook"}));
   EXPECT_EQ(*all.meta("codebook"), "CA");

@@ -614,6 +614,7 @@ MergeSummary ShapeDatabase::merge_from(const fs::path& other_path) {
       const bool ours_ok = existing.column_int(0) != 0;
       const bool same_input = existing.column_text(1) == r.content_hash && existing.column_text(2) == r.settings;
       const bool take = ours_ok != r.ok ? r.ok : !same_input;
+      if (existing.column_text(1) != r.content_hash) summary.other_inputs.push_back(r.name);
       existing.reset();
       if (!take) {
         ++summary.kept;

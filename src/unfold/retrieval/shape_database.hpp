@@ -98,6 +98,9 @@ struct MergeSummary {
   int added = 0;     ///< shapes whose name was new
   int replaced = 0;  ///< existing rows overwritten by the other database's row
   int kept = 0;      ///< existing rows kept (the other database's row lost the conflict)
+  /// Names in both whose rows come from different files (other content hashes): one of the two
+  /// shapes is gone from the result (replaced or kept as above), so callers should say so.
+  std::vector<std::string> other_inputs;
   int meta_copied = 0;                     ///< meta keys copied (absent here before)
   std::vector<std::string> meta_conflicts; ///< meta keys present in both with different values (ours kept)
 };
