@@ -210,6 +210,13 @@ TEST(IndexCli, KilledAndResumedRunEqualsACleanRun) {
   ASSERT_EQ(status, 0) << shared;
   EXPECT_NE(shared.find("\"NN\": 100.0"), std::string::npos) << shared;
   EXPECT_NE(shared.find("\"shared_neighbours\""), std::string::npos) << shared;
+  // Classes of 3 and --min-class-size 4: no query, so an error and no files, not zeros.
+  const fs::path none_out = c.dir / "bench-none";
+  const std::string none = run_command(cli + " -q benchmark --db " + clean.string() + " --min-class-size 4 --out " +
+                                           none_out.string(), status);
+  EXPECT_EQ(status, 1) << none;
+  EXPECT_NE(none.find("nothing to measure"), std::string::npos) << none;
+  EXPECT_FALSE(fs::exists(none_out));
 
   const std::string q = run_command(cli + " -q query " + c.files[1] + " --db " + clean.string() + " -k 3", status, false);
   ASSERT_EQ(status, 0) << q;

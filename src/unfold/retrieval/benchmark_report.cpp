@@ -20,6 +20,10 @@ BenchmarkReport write_benchmark_report(const std::filesystem::path& out, const E
   BenchmarkReport report;
   report.evaluation = evaluate_retrieval(D, labels, options);
   const RetrievalEvaluation& e = report.evaluation;
+  // All-zero metrics from no query at all would read as a result.
+  if (e.queries.empty())
+    throw Error(out.string(), fmt::format("nothing to measure: no class has {} or more labelled shapes, so there is no query",
+                                          options.min_class_size));
   io::create_output_folder(out);
   // Every file checked before the first is written, so a bad one leaves none behind.
   for (const char* file : {"distances.matrix", "models.tsv", "ranks.tsv", "precision_recall.csv",
@@ -44,7 +48,11 @@ BenchmarkReport write_benchmark_report(const std::filesystem::path& out, const E
     }
   }
   io::write_file_atomic(out / "precision_recall.csv", pr);
-  if (!curve.recall.empty()) render::write_png(out / "precision_recall.png", render::render_precision_recall_plot({curve}));
+  if (!curve.recall.empty()) {
+    render::write_png(out / "precision_recall.png", render::render_precision_recall_plot({curve}));
+  } else {
+    std::filesystem::remove(out / "precision_recall.png");  // an earlier run's plot would not match the files
+  }
   const auto& a = e.average;
   report.metrics = {{"NN", a.nn},    {"FT", a.first_tier}, {"ST", a.second_tier},         {"E", a.e_measure},
                     {"DCG", a.dcg}, {"models", n},        {"queries", e.queries.size()}};
