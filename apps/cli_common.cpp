@@ -100,6 +100,11 @@ CLI::Validator non_negative() { return number_check([](double v) { return v >= 0
 
 CLI::Validator positive() { return number_check([](double v) { return v > 0; }, "> 0", "POSITIVE"); }
 
+CLI::Validator zero_or_at_least(double lo) {
+  const std::string rule = fmt::format("0 or >= {}", lo);
+  return number_check([lo](double v) { return v == 0 || v >= lo; }, rule, rule);
+}
+
 CLI::Validator within(double lo, double hi) {
   const std::string range = fmt::format("in [{}, {}]", lo, hi);
   return number_check([lo, hi](double v) { return v >= lo && v <= hi; }, range, range);

@@ -67,6 +67,8 @@ void check_input_surface(const std::string& path, const Eigen::MatrixXd& V, cons
 CLI::Validator non_negative();
 CLI::Validator positive();
 CLI::Validator within(double lo, double hi);
+/// 0 (off) or a value >= lo, e.g. a vertex count to simplify to.
+CLI::Validator zero_or_at_least(double lo);
 CLI::Validator count_within(long long lo, long long hi);
 
 /// --repair (sets repair_topology, see check_input_surface) and --no-repair (tet.repair = false:

@@ -41,7 +41,7 @@ void add_index_settings_options(CLI::App& cmd, IndexSettings& s) {
   cmd.add_option("--simplify", s.simplify_vertices,
                  "simplify inputs with more vertices to about this many before posing (0 = full resolution)")
       ->capture_default_str()
-      ->check(non_negative());
+      ->check(zero_or_at_least(mesh::kMinSimplifiedVertices));
   add_pose_options(cmd, s.pose);
 }
 

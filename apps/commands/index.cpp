@@ -41,13 +41,13 @@ using retrieval::ShapeDatabase;
 using retrieval::ShapeRecord;
 using Clock = std::chrono::steady_clock;
 
-/// "K/N" with 1 <= K <= N.
-std::pair<int, int> parse_shard(const std::string& s) {
+/// "K/N" with 1 <= K <= N, or nothing.
+std::optional<std::pair<int, int>> parse_shard(const std::string& s) {
   int k = 0, n = 0;
   char slash = 0, extra = 0;
   if (std::sscanf(s.c_str(), "%d%c%d%c", &k, &slash, &n, &extra) != 3 || slash != '/' || n < 1 || k < 1 || k > n)
-    throw Error("--shard", fmt::format("'{}' is not K/N with 1 <= K <= N", s));
-  return {k, n};
+    return std::nullopt;
+  return std::pair{k, n};
 }
 
 /// One line of progress on a terminal: shapes done, failures, ETA.
@@ -177,7 +177,12 @@ void add_index_command(CLI::App& app) {
       ->check(non_negative());
   cmd->add_option("--shard", args->shard,
                   "K/N: index only every N-th input starting at the K-th (for batch schedulers; combine the "
-                  "shard databases with `unfold merge`, which trains the vocabulary)");
+                  "shard databases with `unfold merge`, which trains the vocabulary)")
+      ->check(CLI::Validator(
+          [](std::string& s) -> std::string {
+            return parse_shard(s) ? std::string() : fmt::format("'{}' is not K/N with 1 <= K <= N", s);
+          },
+          "K/N"));
   cmd->add_option("--words", args->vocabulary.words, "CM-BOF visual vocabulary size")
       ->capture_default_str()
       ->check(count_within(2, 100000));
@@ -200,7 +205,7 @@ void add_index_command(CLI::App& app) {
 
     std::vector<std::string> inputs = args->inputs;
     if (!args->shard.empty()) {
-      const auto [k, n] = parse_shard(args->shard);
+      const auto [k, n] = *parse_shard(args->shard);  // checked by the option's validator
       std::vector<std::string> mine;
       for (std::size_t i = 0; i < inputs.size(); ++i)
         if (static_cast<int>(i % n) == k - 1) mine.push_back(inputs[i]);

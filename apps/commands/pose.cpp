@@ -8,6 +8,7 @@
 #include "unfold/common/error.hpp"
 #include "unfold/energy/unfolding_problem.hpp"
 #include "unfold/geodesic/virtual_edges.hpp"
+#include "unfold/mesh/simplify_surface.hpp"
 #include "unfold/io/mesh_io.hpp"
 #include "unfold/mds/mds_canonical_form.hpp"
 #include "unfold/metrics/surface_measures.hpp"
@@ -56,7 +57,7 @@ void add_pose_options(CLI::App& cmd, PoseSettings& s) {
                  "newton solver: first unfold a simplification of the surface to about this many vertices, then "
                  "start the solve from that pose carried through the coarse tets (0 = start from the input pose)")
       ->capture_default_str()
-      ->check(non_negative());
+      ->check(zero_or_at_least(mesh::kMinSimplifiedVertices));
   cmd.add_option("--coarse-barrier", o.coarse_start_barrier,
                  "barrier parameter the solve starts with after --coarse-start")
       ->capture_default_str()
@@ -65,7 +66,8 @@ void add_pose_options(CLI::App& cmd, PoseSettings& s) {
                "newton solver: in the first barrier stage, factorize a convexified Newton matrix (compressive "
                "spring curvature and tet-volume Hessians dropped) instead of shifting the exact one far "
                "(--coarse-start turns it on for the solve it starts)");
-  cmd.add_flag("!--no-projected-fallback", o.solve.projected_fallback,
+  // A callback flag: CLI11's "!--flag" form prints "--no-projected-fallback{false}" in --help.
+  cmd.add_flag_callback("--no-projected-fallback", [&o] { o.solve.projected_fallback = false; },
                "newton solver: when the exact Newton matrix needs a shift, raise the shift instead of first "
                "trying the matrix with each near-bound tet's barrier block projected to positive semidefinite "
                "(the solver before session 19)");

@@ -261,6 +261,9 @@ TEST_F(BadInputs, BadOptionValuesAndCommands) {
   expect_usage_error("pose " + good + " -o " + out + " --alpha 0", "--alpha: must be > 0, got 0");
   expect_usage_error("simplify " + good + " -o " + out + " --vertices abc", "--vertices: not an integer: 'abc'");
   expect_usage_error("simplify " + good + " -o " + out + " --vertices 3", "--vertices: must be an integer in [4, 100000000], got 3");
+  expect_usage_error("pose " + good + " -o " + out + " --coarse-start 3", "--coarse-start: must be 0 or >= 4, got 3");
+  expect_usage_error("index " + good + " --db " + out + " --simplify 3", "--simplify: must be 0 or >= 4, got 3");
+  expect_usage_error("index " + good + " --db " + out + " --shard ''", "--shard: '' is not K/N with 1 <= K <= N");
   expect_usage_error("-q tetrahedralise " + good, "unknown command 'tetrahedralise' (`unfold --help` lists the commands)");
 }
 

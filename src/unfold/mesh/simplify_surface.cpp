@@ -26,7 +26,8 @@ namespace SMS = CGAL::Surface_mesh_simplification;
 
 SimplifyStatistics simplify_surface(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, int target_vertices,
                                     Eigen::MatrixXd& V_out, Eigen::MatrixXi& F_out) {
-  if (target_vertices < 4) throw Error("simplify: the target must be at least 4 vertices");
+  if (target_vertices < kMinSimplifiedVertices)
+    throw Error("simplify: the target must be at least " + std::to_string(kMinSimplifiedVertices) + " vertices");
   if (V.cols() != 3 || F.cols() != 3) throw Error("simplify: V must be n x 3 and F m x 3");
   if (F.size() > 0 && (F.minCoeff() < 0 || F.maxCoeff() >= V.rows())) throw Error("simplify: face index out of range");
   if (!V.allFinite()) throw Error("simplify: non-finite coordinates");

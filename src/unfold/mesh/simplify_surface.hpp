@@ -6,6 +6,9 @@
 
 namespace unfold::mesh {
 
+/// The fewest vertices a simplification can target: a tetrahedron's.
+constexpr int kMinSimplifiedVertices = 4;
+
 struct SimplifyStatistics {
   int input_vertices = 0, output_vertices = 0;
   int collapsed_edges = 0;
@@ -17,7 +20,8 @@ struct SimplifyStatistics {
 /// most target_vertices vertices are returned unchanged. Before simplifying, coincident vertices
 /// are merged and degenerate faces dropped, and non-manifold vertices are split (CGAL polygon soup
 /// repair and orientation), so any soup gives a valid mesh; the output is a new mesh (vertex order
-/// is not kept). Throws unfold::Error when no face survives the repair or target_vertices < 4.
+/// is not kept). Throws unfold::Error when no face survives the repair or target_vertices <
+/// kMinSimplifiedVertices.
 SimplifyStatistics simplify_surface(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, int target_vertices,
                                     Eigen::MatrixXd& V_out, Eigen::MatrixXi& F_out);
 
