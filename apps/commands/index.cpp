@@ -219,6 +219,16 @@ void add_index_command(CLI::App& app) {
         if (!fresh) throw Error(in, fmt::format("has the same name as {} (shapes are keyed by file name)", it->second));
       }
     }
+    // A labels file that misses inputs (or is another folder's) would store them unclassified,
+    // and a benchmark would then leave them out of every query without a word here.
+    if (!args->labels.empty()) {
+      std::vector<std::string> unlabelled;
+      for (const auto& in : inputs)
+        if (retrieval::label_of(labels, retrieval::shape_name(in)).empty()) unlabelled.push_back(retrieval::shape_name(in));
+      if (!unlabelled.empty())
+        warn(fmt::format("{} of {} inputs have no class in the labels ({}{}): they are stored unclassified",
+                         unlabelled.size(), inputs.size(), unlabelled.front(), unlabelled.size() > 1 ? ", ..." : ""));
+    }
 
     // Every input is read (hashed) and every output checked before the database is touched, so a
     // missing input or a bad path leaves no new database behind.

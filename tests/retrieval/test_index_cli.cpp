@@ -393,6 +393,13 @@ TEST(IndexCli, BadUsesFailWithOneLine) {
   out = run_command(index_command(c, db, "--no-projected-fallback"), status);
   EXPECT_NE(status, 0);
   EXPECT_NE(out.find("unfold: error: " + db.string() + ": indexed with other settings"), std::string::npos) << out;
+  // Inputs the labels file does not name are warned about (here before a bad --db stops the run).
+  const std::string stray = (c.dir / "stray.off").string();
+  fs::copy_file(c.files[0], stray);
+  out = run_command(cli + " --threads 1 index " + c.files[0] + " " + stray + " --labels " + c.labels + " --db " +
+                        (c.dir / "no_such_dir" / "x.db").string(),
+                    status);
+  EXPECT_NE(out.find("unfold: warning: 1 of 2 inputs have no class in the labels (stray.off)"), std::string::npos) << out;
   // Poses from an older solver revision (here: one from before revisions were recorded) are not
   // matched against queries posed by this one.
   {
