@@ -2,8 +2,11 @@
 
 #include <fmt/format.h>
 
+#include <set>
+
 #include "cli_common.hpp"
 #include "unfold/common/error.hpp"
+#include "unfold/common/json_text.hpp"
 #include "unfold/mesh/simplify_surface.hpp"
 
 namespace unfold::cli {
@@ -165,6 +168,37 @@ bool same_poses_other_descriptor(const std::string& a, const std::string& b) {
   return ja == jb;
 }
 
+namespace {
+
+/// The settings that differ between two settings documents, "key: A here, B there; ..." (values
+/// as compact JSON, cut at 40 characters), or both documents whole when one is not a JSON object.
+std::string settings_difference(const std::string& here, const std::string& there, const std::string& there_name) {
+  nlohmann::json a, b;
+  try {
+    a = nlohmann::json::parse(here);
+    b = nlohmann::json::parse(there);
+  } catch (const nlohmann::json::exception&) {
+  }
+  if (!a.is_object() || !b.is_object()) return fmt::format("{} here, {} in {}", here, there, there_name);
+  auto shown = [](const nlohmann::json& j, const std::string& key) {
+    if (!j.contains(key)) return std::string("absent");
+    std::string s = json_text(j.at(key));
+    return s.size() > 40 ? s.substr(0, 37) + "..." : s;
+  };
+  std::set<std::string> keys;
+  for (const auto& [k, v] : a.items()) keys.insert(k);
+  for (const auto& [k, v] : b.items()) keys.insert(k);
+  std::string out;
+  for (const std::string& k : keys) {
+    if (a.contains(k) && b.contains(k) && a.at(k) == b.at(k)) continue;
+    if (!out.empty()) out += "; ";
+    out += fmt::format("{}: {} here, {} in {}", k, shown(a, k), shown(b, k), there_name);
+  }
+  return out;
+}
+
+}  // namespace
+
 bool check_index_settings(retrieval::ShapeDatabase& db, const std::string& settings_json, const std::string& context,
                           bool new_descriptor_ok) {
   const auto stored = db.meta(kIndexSettingsMetaKey);
@@ -177,9 +211,13 @@ bool check_index_settings(retrieval::ShapeDatabase& db, const std::string& setti
     db.set_meta(kIndexSettingsMetaKey, settings_json);
     return true;
   }
-  throw Error(context.empty() ? db.path().string() : context,
-              fmt::format("indexed with other settings ({}) than these ({}); use another database", *stored,
-                          settings_json));
+  // Index: the stored settings against this run's; merge (context = an input database): the
+  // input's against the output's.
+  if (context.empty())
+    throw Error(db.path().string(), fmt::format("indexed with other settings than this run's ({}); use another database",
+                                                settings_difference(settings_json, *stored, "the database")));
+  throw Error(context, fmt::format("indexed with other settings than {} ({}); merge only databases of one setting",
+                                   db.path().string(), settings_difference(settings_json, *stored, db.path().string())));
 }
 
 IndexSettings stored_index_settings(const retrieval::ShapeDatabase& db) {
