@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include "test_helpers.hpp"
+#include "unfold/common/error.hpp"
 #include "unfold/geodesic/edge_graph_distance.hpp"
 #include "unfold/metrics/surface_measures.hpp"
 
@@ -24,4 +25,15 @@ TEST(EdgeGraphDistance, StretchOfScaledCopyIsTheScale) {
   grid(6, V, F);
   EXPECT_NEAR(unfold::metrics::stretch_percent(V, 1.14 * V, F), 14.0, 1e-9);
   EXPECT_NEAR(unfold::metrics::surface_area(V, F), 1.0, 1e-12);
+}
+
+TEST(EdgeGraphDistance, BadFaceIndicesAreAnError) {
+  Eigen::MatrixXd V(3, 3);
+  V << 0, 0, 0, 1, 0, 0, 0, 1, 0;
+  Eigen::MatrixXi F(1, 3);
+  F << 0, 1, 7;
+  EXPECT_THROW(unfold::geodesic::edge_graph_distances(V, F, 0), unfold::Error);
+  EXPECT_THROW(unfold::geodesic::edge_graph_diameter(V, F), unfold::Error);
+  F << 0, 1, -1;
+  EXPECT_THROW(unfold::geodesic::edge_graph_distances(V, F, 0), unfold::Error);
 }

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <limits>
 
 #include "unfold/common/error.hpp"
 #include "unfold/tet/tet_embedding.hpp"
@@ -46,4 +47,15 @@ TEST(TetEmbedding, InsidePointsGetTheirTetAndAnAffineMapCarriesEveryPointExactly
 TEST(TetEmbedding, AnEmptyTetMeshIsAnError) {
   EXPECT_THROW(unfold::tet::embed_in_tets(Eigen::MatrixXd::Zero(4, 3), Eigen::MatrixXi(0, 4), Eigen::MatrixXd::Zero(1, 3)),
                unfold::Error);
+}
+
+TEST(TetEmbedding, NonFinitePointsAreAnError) {
+  // A NaN point has no nearest vertex: it must be refused, not looked up at index -1.
+  Eigen::MatrixXd V(4, 3);
+  V << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1;
+  Eigen::MatrixXi T(1, 4);
+  T << 0, 1, 2, 3;
+  Eigen::MatrixXd P = Eigen::MatrixXd::Constant(1, 3, 0.1);
+  P(0, 1) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(unfold::tet::embed_in_tets(V, T, P), unfold::Error);
 }

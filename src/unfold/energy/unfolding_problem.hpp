@@ -19,8 +19,9 @@
 //   constraints   ring_i(x) / l_i = 1 (Eq. 5) and vol_t(x) / vol0_t >= eps / vol0_t (Eq. 6), with
 //                 eps = min_t vol0_t / 100: every constraint is relative to its rest value.
 // Scaling the input by s therefore scales the solution by exactly s, and refining the tet mesh
-// leaves both terms' magnitudes unchanged. kappa (kAlphaCalibration) is fixed once so that the
-// paper's default alpha = 5000 stretches SCAPE mesh000 by about Table I's 14 %.
+// leaves both terms' magnitudes unchanged. kappa (alpha_calibration(): kAlphaCalibration for the
+// linear charge, kAlphaCalibrationLog for the log one) is fixed once per form so that the paper's
+// default alpha = 5000 stretches SCAPE mesh000 by about Table I's 14 %.
 #include <Eigen/Core>
 #include <optional>
 #include <string_view>
@@ -36,8 +37,9 @@ inline constexpr int kTetEdgeVertices[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {
 
 /// Multiplies alpha with the linear charge; see the header comment and README ("Calibration of alpha").
 inline constexpr double kAlphaCalibration = 0.08;
-/// Multiplies alpha with the log charge (the default form): 0.5 kAlphaCalibration / I*, I* = 2.4217
-/// the moment of SCAPE mesh000's canonical pose under the linear charge. 0.08 / I* made the two forms
+/// Multiplies alpha with the log charge (CanonicalPoseOptions' default form; UnfoldingProblem's
+/// constructor defaults to linear): 0.5 kAlphaCalibration / I*, I* = 2.4217 the moment of SCAPE
+/// mesh000's canonical pose under the linear charge. 0.08 / I* made the two forms
 /// share mesh000's canonical pose on its TetGen -pY mesh (the log gradient is the linear one over I);
 /// the factor 0.5 recalibrates for the default quality tet mesh (radius-edge 2), which is stiffer:
 /// alpha 5000 stretches SCAPE mesh000 by 14.3 % on it, Table I's 14 % (README, "Calibration of
@@ -89,6 +91,7 @@ class UnfoldingProblem {
   int num_dofs() const { return 3 * n_; }
   double alpha() const { return alpha_; }
   ChargeForm charge_form() const { return charge_; }
+  /// k x 4 tets, as given to the constructor.
   const Eigen::MatrixXi& tets() const { return T_; }
   /// e x 2 unique tet-mesh edges (i < j), then the virtual edges (num_virtual_edges() of them).
   const Eigen::MatrixXi& edges() const { return edges_; }
@@ -104,11 +107,11 @@ class UnfoldingProblem {
   /// Normalized dofs (3n, x[3i + c]) of file-unit positions V (n x 3): positions() inverted.
   Eigen::VectorXd dofs(const Eigen::MatrixXd& V) const;
 
-  /// Eq. 4 in normalized form (dimensionless), plus the region charge when set. The charge term
-  /// takes x as centered (I = |x|^2 / n).
+  /// Eq. 4 in normalized form (dimensionless) at dofs x (3n, vertex-major), plus the region charge
+  /// and the pose guide when set. The charge term takes x as centered (I = |x|^2 / n).
   double energy(const Eigen::VectorXd& x) const;
-  /// Adds the gradient of energy() times `scale` into g (size 3n), the charge's as that of
-  /// phi(|x|^2 / n).
+  /// Adds the gradient of energy() (region charge and pose guide included) times `scale` into g
+  /// (size 3n) at dofs x (3n), the charge's as that of phi(|x|^2 / n).
   void add_energy_gradient(const Eigen::VectorXd& x, double scale, Eigen::VectorXd& g) const;
   /// The charge term phi(|x|^2 / n) of Eq. 4 at dofs x (3n, centered), dimensionless.
   double charge_energy(const Eigen::VectorXd& x) const;

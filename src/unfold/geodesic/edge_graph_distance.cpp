@@ -19,6 +19,9 @@ struct EdgeGraph {
 };
 
 EdgeGraph build_edge_graph(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
+  // Bad indices would write outside the incidence lists below.
+  if (F.size() > 0 && (F.cols() != 3 || F.minCoeff() < 0 || F.maxCoeff() >= V.rows()))
+    throw Error("edge graph: F must be m x 3 with vertex indices in 0.." + std::to_string(V.rows() - 1));
   std::vector<std::pair<int, int>> edges;
   edges.reserve(static_cast<size_t>(F.rows()) * 3);
   for (Eigen::Index f = 0; f < F.rows(); ++f)

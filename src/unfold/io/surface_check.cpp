@@ -9,6 +9,7 @@
 #include <numeric>
 #include <vector>
 
+#include "unfold/common/error.hpp"
 #include "unfold/common/union_find.hpp"
 
 namespace unfold::io {
@@ -56,6 +57,10 @@ std::string SurfaceDefects::describe() const {
 }
 
 SurfaceDefects check_surface(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
+  // The shapes are the caller's contract (the readers always give n x 3 and m x 3); bad content
+  // is counted below, a wrong shape would read outside the matrices.
+  if ((V.size() > 0 && V.cols() != 3) || (F.size() > 0 && F.cols() != 3))
+    throw Error("check_surface: V must be n x 3 and F m x 3");
   SurfaceDefects d;
   const int n = static_cast<int>(V.rows());
   const int m = static_cast<int>(F.rows());

@@ -29,7 +29,8 @@ struct SurfaceDefects {
   std::string describe() const;
 };
 
-/// Checks V (n x 3) and F (m x 3, 0-based). Never throws on bad content: every problem is counted.
+/// Checks V (n x 3) and F (m x 3, 0-based). Never throws on bad content: every problem is counted
+/// (it throws unfold::Error only for matrices of other shapes).
 /// Time O(n log n + m log m), memory O(n + m).
 SurfaceDefects check_surface(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F);
 

@@ -59,8 +59,10 @@ struct MdsOptions {
 /// so they keep their input shape and relative placement. Finally everything is translated so the
 /// mean of all n rows is 0. Deterministic for a given seed; no NaN.
 ///
-/// The callback is called from largest-component vertices only: once per MDS point, plus once for
-/// the start (twice with sampling: farthest_point_samples draws the same start again).
+/// The callback is called from largest-component vertices only: once per start tried for the main
+/// component (1 to 5), then once per MDS point, plus once more with sampling for
+/// farthest_point_samples' own start (the same vertex again when the first start reached the whole
+/// component).
 /// Time O(samples * (callback + n)) plus O(samples^3) for the eigensolver, plus for LeastSquares
 /// O(samples^2 + n * samples) per iteration; memory O(n * samples): no n x n matrix.
 /// Negative distances (numerical noise) count as 0.

@@ -6,8 +6,9 @@
 namespace unfold::mds::detail {
 
 /// Top `dims` eigenpairs of B = -1/2 J (D.^2) J for a k x k distance matrix (symmetrized):
-/// values descending (k-vector padded with 0 when dims > k), vectors k x dims, each column's
-/// largest-magnitude entry positive. Also the row means of D.^2 (delta_mu of de Silva-Tenenbaum).
+/// values descending (dims-vector, 0 past the first min(dims, k)), vectors k x dims (zero columns
+/// past k), each column's largest-magnitude entry positive. Also the row means of D.^2 (delta_mu of
+/// de Silva-Tenenbaum).
 struct CenteredEigen {
   Eigen::VectorXd values;
   Eigen::MatrixXd vectors;

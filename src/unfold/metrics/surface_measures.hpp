@@ -7,8 +7,9 @@ namespace unfold::metrics {
 /// Total area of the triangles F (m x 3) of V (n x 3), in V's units squared.
 double surface_area(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F);
 
-/// Eq. 7 in percent: 100 (g1 - g0) / g0 with g0, g1 the largest geodesic distance before and
-/// after, V_original and V_canonical n x 3 (the same vertices), F m x 3.
+/// Eq. 7 in percent: 100 (g1 - g0) / g0 with g0, g1 the geodesic diameter before and after,
+/// estimated by geodesic::edge_graph_diameter (a lower bound of the largest edge-path distance,
+/// not exact geodesics); V_original and V_canonical n x 3 (the same vertices), F m x 3. 0 when g0 is 0.
 double stretch_percent(const Eigen::MatrixXd& V_original, const Eigen::MatrixXd& V_canonical,
                        const Eigen::MatrixXi& F);
 

@@ -171,14 +171,15 @@ CanonicalPoseResult canonical_pose(const Eigen::MatrixXd& V, const Eigen::Matrix
   for (Eigen::Index t = 0; t < tets.T.rows(); ++t)
     for (int k = 0; k < 4; ++k) T_used(t, k) = compact[tets.T(t, k)];
 
-  Eigen::MatrixXi virtual_edges(0, 2);
+  Eigen::MatrixXi virtual_edges(options.virtual_edges.rows(), 2);
+  Eigen::Index kept_edges = 0;
   for (Eigen::Index e = 0; e < options.virtual_edges.rows(); ++e) {
     const int a = options.virtual_edges(e, 0), b = options.virtual_edges(e, 1);
     if (a < 0 || b < 0 || a >= V.rows() || b >= V.rows()) throw Error("virtual edge vertex out of range");
     if (compact[a] < 0 || compact[b] < 0) continue;  // a vertex in no tet: nothing to pull
-    virtual_edges.conservativeResize(virtual_edges.rows() + 1, 2);
-    virtual_edges.row(virtual_edges.rows() - 1) << compact[a], compact[b];
+    virtual_edges.row(kept_edges++) << compact[a], compact[b];
   }
+  virtual_edges.conservativeResize(kept_edges, 2);  // once: growing it per edge copied it each time
   energy::UnfoldingProblem problem(V_used, T_used, options.alpha, virtual_edges, options.charge);
   if (options.region.weight > 0) problem.set_region_charge(options.region);
   t0 = std::chrono::steady_clock::now();

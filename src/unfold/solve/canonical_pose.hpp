@@ -86,7 +86,10 @@ struct CanonicalPoseResult {
   int repaired_vertices = 0;
   int dropped_flat_tets = 0;  ///< zero-volume tets the tetrahedralizer returned (tet::TetrahedralizeResult)
   int vertices_outside_tets = 0;  ///< surface vertices in no tet: left where they were
-  SolveResult solve;  ///< the final solve; iterations, factorizations and seconds include the guided stage
+  /// The final solve, except that iterations and factorizations add those of the coarse level's
+  /// solve and of the guided stage, and seconds adds coarse.seconds (the whole coarse stage) and
+  /// guide.seconds_solve (not guide.seconds_mds).
+  SolveResult solve;
   GuideStage guide;
   CoarseStage coarse;
   double max_relative_volume_error = 0, min_tet_volume_over_eps = 0;

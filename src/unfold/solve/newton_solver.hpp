@@ -22,16 +22,20 @@
 //  - Ipopt's monotone barrier update (mu_init 0.1, kappa 0.2, theta 1.5; SolveOptions::initial_barrier);
 //  - optionally (SolveOptions::convex_first_stage) a convexified matrix instead of large shifts in
 //    the first barrier stage.
-// Same problem, start and stopping rule as solve_with_ipopt: the scaled first-order optimality
-// (objective scaled by n, dual residual divided by Ipopt's multiplier scaling s_d, complementarity
-// by s_c) below options.optimality_tolerance and the largest relative volume error below
-// options.constraint_tolerance.
+// Same problem and stopping rule as solve_with_ipopt, and by default the same start (the rest
+// state), but unlike Ipopt it honours SolveOptions::initial_dofs and initial_barrier (and takes a
+// region charge or pose guide, which Ipopt refuses). The stopping rule: the scaled first-order
+// optimality (objective scaled by n, dual residual divided by Ipopt's multiplier scaling s_d,
+// complementarity by s_c) below options.optimality_tolerance and the largest relative volume
+// error below options.constraint_tolerance.
 #include "unfold/energy/unfolding_problem.hpp"
 #include "unfold/solve/solve_options.hpp"
 
 namespace unfold::solve {
 
-/// Minimizes Eq. 4 subject to Eqs. 5 and 6 from the rest state; the result's centroid is 0.
+/// Minimizes Eq. 4 (plus the problem's region charge and pose guide, when set) subject to Eqs. 5
+/// and 6 from options.initial_dofs (the rest state when empty) with first barrier
+/// options.initial_barrier; the result's centroid is 0. energy_initial is the rest state's.
 SolveResult solve_with_newton(const energy::UnfoldingProblem& problem, const SolveOptions& options = {});
 
 }  // namespace unfold::solve

@@ -29,6 +29,8 @@ constexpr double kInsideTolerance = -1e-9;
 
 TetEmbedding embed_in_tets(const Eigen::MatrixXd& V, const Eigen::MatrixXi& T, const Eigen::MatrixXd& P) {
   if (T.rows() == 0) throw Error("cannot embed points in an empty tet mesh");
+  // A NaN point has no nearest vertex (the kd-tree answers -1).
+  if (!P.allFinite()) throw Error("cannot embed points with non-finite coordinates in a tet mesh");
   const int n = static_cast<int>(V.rows());
   const Incidence tets_of = vertex_incidence(n, T);
   // Only vertices that some tet uses can be the starting vertex.

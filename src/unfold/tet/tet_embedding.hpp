@@ -16,7 +16,7 @@ struct TetEmbedding {
 
 /// Locates the rows of P (q x 3) in the tet mesh (V n x 3, T k x 4, positively oriented tets,
 /// same units as P). O((n + q) log n): a kd-tree over V, then the tets around the nearest vertex.
-/// Throws unfold::Error when T is empty.
+/// Throws unfold::Error when T is empty or P has a non-finite coordinate.
 TetEmbedding embed_in_tets(const Eigen::MatrixXd& V, const Eigen::MatrixXi& T, const Eigen::MatrixXd& P);
 
 /// The embedded points carried by the tet mesh's vertex positions X (n x 3): q x 3.
