@@ -12,6 +12,7 @@
 #include "unfold/common/error.hpp"
 #include "unfold/geodesic/edge_graph_distance.hpp"
 #include "unfold/io/mesh_io.hpp"
+#include "unfold/io/text_scanner.hpp"
 #include "unfold/metrics/correspondence_measures.hpp"
 
 namespace unfold::cli {
@@ -70,7 +71,9 @@ Eigen::VectorXi read_ground_truth(const std::string& spec, Eigen::Index source_v
     } catch (const std::exception&) {
       used = 0;
     }
-    if (used != s.size()) throw Error(spec, fmt::format("line {}: expected one vertex index, found '{}'", line, s));
+    // Quoted as the mesh readers do: control bytes replaced, long lines cut.
+    if (used != s.size())
+      throw Error(spec, fmt::format("line {}: expected one vertex index, found {}", line, io::detail::quote(s)));
     if (v < -1 || v >= target_vertices)
       throw Error(spec, fmt::format("line {}: vertex index {} out of range (target has {} vertices; -1 = unknown)",
                                     line, v, target_vertices));

@@ -14,6 +14,9 @@
 namespace unfold::cli {
 namespace {
 
+/// Most supersamples (width x height x antialias^2) a picture may take: 16384 x 16384 at 2 x 2.
+constexpr double kMaxRenderSamples = 1073741824.0;
+
 Eigen::Vector3d vector3(const std::vector<double>& v, const std::string& what) {
   if (v.empty()) return Eigen::Vector3d::Zero();
   // Bad option values are usage errors (exit code 2), as CLI11's own checks report them.
@@ -66,6 +69,13 @@ void add_render_command(CLI::App& app) {
     check_output(args->output);
     args->options.view_direction = vector3(args->view, "--view");
     args->options.up = vector3(args->up, "--up");
+    // Time grows with the supersamples: 16384 x 16384 at 4 x 4 (4.3e9 of them) ran for minutes.
+    const double samples = static_cast<double>(args->options.width) * args->options.height * args->options.antialias *
+                           args->options.antialias;
+    if (samples > kMaxRenderSamples)
+      throw CLI::ValidationError("--width", fmt::format("{} x {} pixels at --antialias {} are {:.3g} samples, more than {:.3g}",
+                                                        args->options.width, args->options.height, args->options.antialias,
+                                                        samples, kMaxRenderSamples));
     if (static_cast<int>(args->inputs.size()) * 16 > args->options.width)
       throw CLI::ValidationError("--width", fmt::format("{} pixels are too narrow for {} panels (at least 16 pixels each)",
                                          args->options.width, args->inputs.size()));

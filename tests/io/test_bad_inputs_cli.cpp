@@ -262,6 +262,9 @@ TEST_F(BadInputs, BadOptionValuesAndCommands) {
   expect_usage_error("simplify " + good + " -o " + out + " --vertices abc", "--vertices: not an integer: 'abc'");
   expect_usage_error("simplify " + good + " -o " + out + " --vertices 3", "--vertices: must be an integer in [4, 100000000], got 3");
   expect_usage_error("pose " + good + " -o " + out + " --coarse-start 3", "--coarse-start: must be 0 or >= 4, got 3");
+  expect_usage_error("render " + good + " -o " + (dir_ / "r.png").string() + " --width 16384 --height 16384 --antialias 4",
+                     "--width: 16384 x 16384 pixels at --antialias 4 are 4.29e+09 samples, more than 1.07e+09");
+  EXPECT_FALSE(fs::exists(dir_ / "r.png"));
   expect_usage_error("index " + good + " --db " + out + " --simplify 3", "--simplify: must be 0 or >= 4, got 3");
   expect_usage_error("index " + good + " --db " + out + " --shard ''", "--shard: '' is not K/N with 1 <= K <= N");
   expect_usage_error("-q tetrahedralise " + good, "unknown command 'tetrahedralise' (`unfold --help` lists the commands)");
