@@ -227,6 +227,19 @@ TEST_F(ShapeDatabaseTest, ShapesAreInNaturalOrderWithTheRequestedColumns) {
   EXPECT_TRUE(geo[0].histograms.empty());
 }
 
+TEST_F(ShapeDatabaseTest, ReadersLeaveNoWalFilesBehind) {
+  const fs::path p = dir_ / "r.db";
+  { ShapeDatabase::open(p, Mode::read_write_create).put(make_record("b1.obj", 1)); }
+  ASSERT_FALSE(fs::exists(p.string() + "-wal"));  // the writer's last close removes them
+  {
+    ShapeDatabase db = ShapeDatabase::open(p, Mode::read_only);
+    EXPECT_EQ(db.shapes().size(), 1u);
+    EXPECT_THROW(db.put(make_record("b2.obj", 2)), std::exception);
+  }
+  EXPECT_FALSE(fs::exists(p.string() + "-wal"));
+  EXPECT_FALSE(fs::exists(p.string() + "-shm"));
+}
+
 TEST_F(ShapeDatabaseTest, HistogramsAndMeta) {
   ShapeDatabase db = ShapeDatabase::open(dir_ / "s.db", Mode::read_write_create);
   const std::int64_t a = db.put(make_record("a.obj", 1)), b = db.put(make_record("b.obj", 2));

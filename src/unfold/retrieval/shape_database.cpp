@@ -3,6 +3,7 @@
 
 #include <openssl/evp.h>
 #include <sqlite3.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <bit>
@@ -460,11 +461,20 @@ ShapeDatabase ShapeDatabase::open(const fs::path& path, Mode mode) {
   if (!exists && !path.parent_path().empty() && !fs::is_directory(path.parent_path(), ec))
     throw Error(ctx, "cannot create the database: the folder " + path.parent_path().string() + " does not exist");
 
-  const int flags = impl->read_only ? SQLITE_OPEN_READONLY : (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
+  // A reader opens a writable file read-write but query-only: SQLite removes a WAL database's -wal
+  // and -shm files when its last connection closes, which a SQLITE_OPEN_READONLY connection may
+  // not do, so every `unfold list` or `query` left both behind. Files it may not write are
+  // opened read-only.
+  const bool writable = ::access(path.c_str(), R_OK | W_OK) == 0 &&
+                        ::access((path.has_parent_path() ? path.parent_path() : fs::path(".")).c_str(), W_OK | X_OK) == 0;
+  const int flags = !impl->read_only ? (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE)
+                    : writable      ? SQLITE_OPEN_READWRITE
+                                    : SQLITE_OPEN_READONLY;
   if (sqlite3_open_v2(path.c_str(), &impl->db, flags, nullptr) != SQLITE_OK) {
     const std::string message = impl->db ? sqlite3_errmsg(impl->db) : "out of memory";
     throw Error(ctx, "cannot open the database: " + message);
   }
+  if (impl->read_only && writable) exec(impl->db, ctx, "PRAGMA query_only = 1");
   sqlite3_extended_result_codes(impl->db, 1);
   sqlite3_busy_timeout(impl->db, 30000);
 
