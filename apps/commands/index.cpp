@@ -249,11 +249,13 @@ void add_index_command(CLI::App& app) {
     };
     std::vector<Todo> todo, refresh;
     int skipped = 0;
+    std::vector<std::string> stored_failed;  // skipped, but stored as failed by an earlier run
     for (std::size_t i = 0; i < inputs.size(); ++i) {
       const std::string& in = inputs[i];
       Todo t{in, retrieval::shape_name(in), hashes[i], retrieval::label_of(labels, retrieval::shape_name(in))};
       if (db.contains(t.name, t.hash, settings_json, !args->retry_failed)) {
         ++skipped;
+        if (!db.contains(t.name, t.hash, settings_json, false)) stored_failed.push_back(t.name);
         continue;
       }
       const auto stored = db.shape(t.name, retrieval::Columns::summary);
@@ -385,6 +387,7 @@ void add_index_command(CLI::App& app) {
                              {"described_again", refreshed},
                              {"failed", static_cast<int>(failures.size())},
                              {"skipped", skipped},
+                             {"skipped_failed", stored_failed},
                              {"failures", failures},
                              {"jobs", jobs},
                              {"settings", nlohmann::json::parse(settings_json)}};
@@ -405,6 +408,15 @@ void add_index_command(CLI::App& app) {
       end_progress();
       std::fprintf(stderr, "unfold: error: %s: %zu of %zu shapes failed (stored with their errors; --retry-failed "
                    "tries them again)\n", args->db.c_str(), failures.size(), todo.size() + refresh.size());
+      throw CLI::RuntimeError(kExitSomeShapesFailed);
+    }
+    // Inputs an earlier run stored as failed are not indexed either: the exit code says so, so a
+    // re-run in a script does not report the database complete.
+    if (!stored_failed.empty()) {
+      end_progress();
+      std::fprintf(stderr, "unfold: error: %s: %zu of the inputs are stored as failed by an earlier run (%s%s; "
+                   "--retry-failed tries them again)\n", args->db.c_str(), stored_failed.size(),
+                   stored_failed.front().c_str(), stored_failed.size() > 1 ? ", ..." : "");
       throw CLI::RuntimeError(kExitSomeShapesFailed);
     }
   });

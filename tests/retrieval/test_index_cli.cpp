@@ -534,7 +534,10 @@ TEST(IndexCli, ListAndExportShowTheStoredShapes) {
   const fs::path obj = c.dir / "human1.obj";
   unfold::io::write_surface(obj, unfold::io::read_surface(c.files[0]).V, unfold::io::read_surface(c.files[0]).F);
   out = run_command(index_command(c, db, broken.string() + " " + obj.string()), status);
-  ASSERT_EQ(status, 0) << out;  // broken.off, stored as failed, is skipped: only human1.obj is new
+  // broken.off, stored as failed, is skipped (only human1.obj is new), and the exit code says it is
+  // not indexed.
+  ASSERT_EQ(status, 3) << out;
+  EXPECT_NE(out.find("1 of the inputs are stored as failed by an earlier run (broken.off;"), std::string::npos) << out;
   out = run_command(cli + " export --all --out-dir " + (c.dir / "twice").string() + " --db " + db.string(), status);
   EXPECT_EQ(status, 1);
   EXPECT_EQ(out, "unfold: error: " + db.string() + ": human1.obj and human1.off would both be written to " +
