@@ -165,6 +165,22 @@ std::string xz(std::string_view in, const std::string& name) {
   return out;
 }
 
+/// Writes all of bytes to fd; 0 or the errno of the failed write.
+int write_all(int fd, std::string_view bytes) {
+  const char* p = bytes.data();
+  std::size_t left = bytes.size();
+  while (left > 0) {
+    const ssize_t n = ::write(fd, p, std::min<std::size_t>(left, 1 << 30));
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      return errno;
+    }
+    p += n;
+    left -= static_cast<std::size_t>(n);
+  }
+  return 0;
+}
+
 /// Writes bytes to a fresh temp file next to target; returns its path. Throws (leaving nothing
 /// behind) on failure.
 fs::path write_temp(const fs::path& target, std::string_view bytes) {
@@ -185,19 +201,7 @@ fs::path write_temp(const fs::path& target, std::string_view bytes) {
     if (fd < 0 && errno != EEXIST) break;
   }
   if (fd < 0) throw Error(name, "cannot create file (" + lower_first(errno_text(errno)) + ")");
-  const char* p = bytes.data();
-  std::size_t left = bytes.size();
-  int err = 0;
-  while (left > 0) {
-    const ssize_t n = ::write(fd, p, std::min<std::size_t>(left, 1 << 30));
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      err = errno;
-      break;
-    }
-    p += n;
-    left -= static_cast<std::size_t>(n);
-  }
+  int err = write_all(fd, bytes);
   if (err == 0 && ::fsync(fd) != 0) err = errno;
   if (::close(fd) != 0 && err == 0) err = errno;
   if (err != 0) {
@@ -229,20 +233,9 @@ void write_through(const fs::path& path, std::string_view bytes) {
   const std::string name = path.string();
   const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
   if (fd < 0) throw Error(name, "cannot open file for writing (" + lower_first(errno_text(errno)) + ")");
-  const char* p = bytes.data();
-  std::size_t left = bytes.size();
-  while (left > 0) {
-    const ssize_t n = ::write(fd, p, std::min<std::size_t>(left, 1 << 30));
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      const int e = errno;
-      ::close(fd);
-      throw Error(name, "cannot write file (" + lower_first(errno_text(e)) + ")");
-    }
-    p += n;
-    left -= static_cast<std::size_t>(n);
-  }
+  const int err = write_all(fd, bytes);
   ::close(fd);
+  if (err != 0) throw Error(name, "cannot write file (" + lower_first(errno_text(err)) + ")");
 }
 
 std::string maybe_compress(const fs::path& path, std::string_view bytes) {
