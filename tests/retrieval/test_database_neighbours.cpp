@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <random>
 
+#include "unfold/common/error.hpp"
 #include "unfold/descriptor/cmbof.hpp"
 #include "unfold/retrieval/database_neighbours.hpp"
 #include "unfold/retrieval/shared_neighbours.hpp"
@@ -66,5 +67,27 @@ TEST(DatabaseNeighbours, StoredListsFollowTheHistograms) {
   EXPECT_FALSE(stored_neighbour_lists(db, load_matchable_shapes(db, Matcher::cmbof)));
   EXPECT_TRUE(update_neighbour_lists(db).computed);
   EXPECT_TRUE(stored_neighbour_lists(db, load_matchable_shapes(db, Matcher::cmbof)));
+  fs::remove_all(dir);
+}
+
+TEST(MatchableShapes, AnUnreadableStoredDescriptorNamesTheDatabaseAndTheShape) {
+  const fs::path dir = fs::temp_directory_path() / ("unfold-matchable-test-" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path path = dir / "m.db";
+  {
+    ShapeDatabase db = ShapeDatabase::open(path, ShapeDatabase::Mode::read_write_create);
+    db.put(record_with_histograms("good.off", 1));
+    ShapeRecord bad = record_with_histograms("bad.off", 2);
+    bad.histograms.resize(bad.histograms.size() / 2);  // cut: malformed bytes
+    db.put(bad);
+  }
+  const ShapeDatabase db = ShapeDatabase::open(path, ShapeDatabase::Mode::read_only);
+  try {
+    load_matchable_shapes(db, Matcher::cmbof);
+    ADD_FAILURE() << "no error";
+  } catch (const unfold::Error& e) {
+    EXPECT_EQ(std::string(e.what()).find(path.string() + ": bad.off: view histograms"), 0u) << e.what();
+  }
   fs::remove_all(dir);
 }

@@ -82,8 +82,13 @@ MatchableShapes load_matchable_shapes(const ShapeDatabase& db, Matcher matcher, 
     records.push_back(std::move(r));
   }
   m.descriptors.resize(records.size());
-  tbb::parallel_for(std::size_t(0), records.size(),
-                    [&](std::size_t i) { m.descriptors[i] = matching_descriptor(records[i], matcher); });
+  // A stored descriptor that cannot be read is the database's problem: name it before the shape.
+  try {
+    tbb::parallel_for(std::size_t(0), records.size(),
+                      [&](std::size_t i) { m.descriptors[i] = matching_descriptor(records[i], matcher); });
+  } catch (const Error& e) {
+    throw Error(db.path().string(), e.what());
+  }
   if (matcher == Matcher::cmbof && weighting == WordWeighting::idf && !m.descriptors.empty()) {
     std::vector<const descriptor::ViewHistograms*> histograms;
     for (const auto& d : m.descriptors) histograms.push_back(&d.histograms);

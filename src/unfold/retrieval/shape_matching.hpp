@@ -71,7 +71,8 @@ struct MatchableShapes {
 };
 
 /// Loads and decodes (in parallel) what `matcher` needs of every ok shape of db, and the word
-/// weights `weighting` asks for (CM-BOF only).
+/// weights `weighting` asks for (CM-BOF only). Throws unfold::Error("DB: NAME: ...") for a stored
+/// descriptor that cannot be decoded.
 MatchableShapes load_matchable_shapes(const ShapeDatabase& db, Matcher matcher,
                                       WordWeighting weighting = WordWeighting::idf);
 
