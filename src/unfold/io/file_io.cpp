@@ -211,13 +211,15 @@ fs::path write_temp(const fs::path& target, std::string_view bytes) {
   return tmp;
 }
 
-/// true when `path` exists (symlinks followed) and is not a regular file: a character device
-/// (/dev/null, a terminal), a FIFO or a socket. Such targets are written straight through: a
-/// rename would replace the device or the link to it with a plain file.
-bool is_special_target(const fs::path& path) {
+/// The file type bits (S_IFMT) of what `path` names, symlinks followed; 0 when nothing is there.
+mode_t file_type(const fs::path& path) {
   struct stat st {};
-  return ::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode) && !S_ISDIR(st.st_mode);
+  return ::stat(path.c_str(), &st) == 0 ? (st.st_mode & S_IFMT) : 0;
 }
+
+/// A character device (/dev/null, a terminal), a FIFO or a socket. Such targets are written
+/// straight through: a rename would replace the device, or the link to it, with a plain file.
+bool is_special(mode_t type) { return type != 0 && type != S_IFREG && type != S_IFDIR; }
 
 /// Where the bytes for `path` end up: a symlink's final target (so the link stays a link),
 /// otherwise `path` itself.
@@ -266,14 +268,14 @@ void detail::write_files_atomic(const std::vector<std::pair<fs::path, std::strin
   std::vector<fs::path> created;  // renamed into place where no file was before
   std::vector<fs::path> targets;  // the regular files renamed onto (symlinks resolved); empty = special
   try {
-    for (const auto& file : files) check_output_path(file.first);  // before any temp is written
-    check_distinct_outputs([&] {
-      std::vector<fs::path> paths;
-      for (const auto& file : files) paths.push_back(file.first);
-      return paths;
-    }());
+    std::vector<fs::path> paths;
+    for (const auto& file : files) {
+      check_output_path(file.first);  // before any temp is written
+      paths.push_back(file.first);
+    }
+    check_distinct_outputs(paths);
     for (const auto& [path, bytes] : files) {
-      const bool special = is_special_target(path);
+      const bool special = is_special(file_type(path));
       targets.push_back(special ? fs::path() : final_target(path));
       temps.push_back(special ? fs::path() : write_temp(targets.back(), maybe_compress(path, bytes)));
     }
@@ -315,10 +317,9 @@ void check_output_path(const fs::path& path) {
   if (!fs::exists(st)) fail(lower_first(errno_text(ENOENT)));
   if (!fs::is_directory(st)) fail(lower_first(errno_text(ENOTDIR)));
   if (::access(dir.c_str(), W_OK | X_OK) != 0) fail(lower_first(errno_text(errno)));
-  if (is_special_target(path)) {  // written straight through
+  if (const mode_t type = file_type(path); is_special(type)) {  // written straight through
     // Opening a FIFO to probe it would hand its reader an end of file; a device is probed.
-    struct stat st {};
-    if (::stat(path.c_str(), &st) == 0 && S_ISFIFO(st.st_mode)) return;
+    if (type == S_IFIFO) return;
     const int fd = ::open(path.c_str(), O_WRONLY | O_NONBLOCK | O_CLOEXEC);
     if (fd < 0) fail(lower_first(errno_text(errno)));
     ::close(fd);
