@@ -176,6 +176,10 @@ void check_output(const std::string& path) {
   if (!path.empty()) io::check_output_path(path);
 }
 
+std::string first_of(const std::vector<std::string>& names) {
+  return names.front() + (names.size() > 1 ? ", ..." : "");
+}
+
 void check_distinct_outputs(std::initializer_list<std::string> paths) {
   std::vector<std::filesystem::path> given;
   for (const std::string& p : paths)

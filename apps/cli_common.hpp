@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <tbb/global_control.h>
 
@@ -96,6 +97,9 @@ void check_surface_output(const std::string& path);
 void check_volume_output(const std::string& path);
 /// io::check_output_path for an optional output (--report FILE and the like; empty = none).
 void check_output(const std::string& path);
+/// The first of `names` and ", ..." when there are more: a list named in a one-line message.
+/// Precondition: names is not empty.
+std::string first_of(const std::vector<std::string>& names);
 /// Throws when two of a command's outputs (empty = not given) name one file.
 void check_distinct_outputs(std::initializer_list<std::string> paths);
 

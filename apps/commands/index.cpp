@@ -226,8 +226,8 @@ void add_index_command(CLI::App& app) {
       for (const auto& in : inputs)
         if (retrieval::label_of(labels, retrieval::shape_name(in)).empty()) unlabelled.push_back(retrieval::shape_name(in));
       if (!unlabelled.empty())
-        warn(fmt::format("{} of {} inputs have no class in the labels ({}{}): they are stored unclassified",
-                         unlabelled.size(), inputs.size(), unlabelled.front(), unlabelled.size() > 1 ? ", ..." : ""));
+        warn(fmt::format("{} of {} inputs have no class in the labels ({}): they are stored unclassified",
+                         unlabelled.size(), inputs.size(), first_of(unlabelled)));
     }
 
     // Every input is read (hashed) and every output checked before the database is touched, so a
@@ -414,9 +414,9 @@ void add_index_command(CLI::App& app) {
     // re-run in a script does not report the database complete.
     if (!stored_failed.empty()) {
       end_progress();
-      std::fprintf(stderr, "unfold: error: %s: %zu of the inputs are stored as failed by an earlier run (%s%s; "
+      std::fprintf(stderr, "unfold: error: %s: %zu of the inputs are stored as failed by an earlier run (%s; "
                    "--retry-failed tries them again)\n", args->db.c_str(), stored_failed.size(),
-                   stored_failed.front().c_str(), stored_failed.size() > 1 ? ", ..." : "");
+                   first_of(stored_failed).c_str());
       throw CLI::RuntimeError(kExitSomeShapesFailed);
     }
   });
@@ -478,10 +478,10 @@ void add_index_command(CLI::App& app) {
         const auto m = db.merge_from(in);
         info(fmt::format("{}: {} added, {} replaced, {} kept", in, m.added, m.replaced, m.kept));
         if (!m.other_inputs.empty())
-          warn(fmt::format("{}: {} shape name{} already in {} but from another file ({}{}): one shape per name is kept "
+          warn(fmt::format("{}: {} shape name{} already in {} but from another file ({}): one shape per name is kept "
                            "(an indexed one over a failed one, else the later database's)",
                            in, m.other_inputs.size(), m.other_inputs.size() == 1 ? " is" : "s are", margs->db,
-                           m.other_inputs.front(), m.other_inputs.size() > 1 ? ", ..." : ""));
+                           first_of(m.other_inputs)));
       }
       const auto u = retrieval::update_vocabulary(db, margs->vocabulary);
       print_vocabulary_update(u, margs->vocabulary.words);
