@@ -465,8 +465,9 @@ ShapeDatabase ShapeDatabase::open(const fs::path& path, Mode mode) {
   // and -shm files when its last connection closes, which a SQLITE_OPEN_READONLY connection may
   // not do, so every `unfold list` or `query` left both behind. Files it may not write are
   // opened read-only.
-  const bool writable = ::access(path.c_str(), R_OK | W_OK) == 0 &&
-                        ::access((path.has_parent_path() ? path.parent_path() : fs::path(".")).c_str(), W_OK | X_OK) == 0;
+  const bool writable =
+      impl->read_only && ::access(path.c_str(), R_OK | W_OK) == 0 &&
+      ::access((path.has_parent_path() ? path.parent_path() : fs::path(".")).c_str(), W_OK | X_OK) == 0;
   const int flags = !impl->read_only ? (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE)
                     : writable      ? SQLITE_OPEN_READWRITE
                                     : SQLITE_OPEN_READONLY;
