@@ -62,14 +62,20 @@ void add_evaluate_command(CLI::App& app) {
 
     // Eq. 7 along edges.
     auto t0 = std::chrono::steady_clock::now();
-    const double g0_edge = geodesic::edge_graph_diameter(original.V, F);
-    const double g1_edge = geodesic::edge_graph_diameter(canonical.V, F);
+    // Each stage's error names the surface it measured (the stages do not know the files).
+    const std::string& orig = args->original;
+    const std::string& canon = args->canonical;
+    const double g0_edge = with_file_context(orig, [&] { return geodesic::edge_graph_diameter(original.V, F); });
+    const double g1_edge = with_file_context(canon, [&] { return geodesic::edge_graph_diameter(canonical.V, F); });
     const double seconds_edge = seconds_since(t0);
     // Eq. 7 with heat geodesics; the original's solver is reused for Eq. 8.
     t0 = std::chrono::steady_clock::now();
-    const geodesic::HeatGeodesics heat_original(original.V, F);
-    const geodesic::DiameterEstimate g0 = geodesic::heat_geodesic_diameter(heat_original);
-    const geodesic::DiameterEstimate g1 = geodesic::heat_geodesic_diameter(geodesic::HeatGeodesics(canonical.V, F));
+    const geodesic::HeatGeodesics heat_original =
+        with_file_context(orig, [&] { return geodesic::HeatGeodesics(original.V, F); });
+    const geodesic::DiameterEstimate g0 =
+        with_file_context(orig, [&] { return geodesic::heat_geodesic_diameter(heat_original); });
+    const geodesic::DiameterEstimate g1 = with_file_context(
+        canon, [&] { return geodesic::heat_geodesic_diameter(geodesic::HeatGeodesics(canonical.V, F)); });
     const double seconds_heat = seconds_since(t0);
     const auto& comps = heat_original.components();
     if (comps.count > 1 || comps.largest < 0 || comps.vertex_count[comps.largest] < original.V.rows())
@@ -77,7 +83,8 @@ void add_evaluate_command(CLI::App& app) {
                        comps.largest < 0 ? 0 : comps.vertex_count[comps.largest], original.V.rows()));
     // Eq. 8.
     t0 = std::chrono::steady_clock::now();
-    const metrics::GeodesicErrorResult A = metrics::geodesic_error(heat_original, canonical.V, args->samples);
+    const metrics::GeodesicErrorResult A =
+        with_file_context(orig, [&] { return metrics::geodesic_error(heat_original, canonical.V, args->samples); });
     const double seconds_A = seconds_since(t0);
 
     const metrics::Extent x0 = metrics::extent(original.V, F), x1 = metrics::extent(canonical.V, F);

@@ -104,7 +104,7 @@ void add_export_command(CLI::App& app) {
   auto args = std::make_shared<Args>();
   cmd->add_option("names", args->names, "stored shape names (as `unfold list` prints them, e.g. b0.obj)");
   cmd->add_option("--db", args->db, "shape database made by `unfold index`")->required();
-  cmd->add_option("-o,--output", args->output, "the pose of the one named shape (.off .obj .ply .stl, optionally .gz)");
+  cmd->add_option("-o,--output", args->output, "the pose of the one named shape (.off .obj .ply .stl, optionally .gz/.xz)");
   cmd->add_option("--out-dir", args->out_dir,
                   "write every named shape (or with --all every indexed one) into this folder as NAME.FORMAT");
   cmd->add_flag("--all", args->all, "every successfully indexed shape (with --out-dir)");

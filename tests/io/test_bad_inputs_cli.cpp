@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -231,6 +232,16 @@ TEST_F(BadInputs, UnwritableOrDuplicateOutputsLeaveTheOthersAlone) {
   EXPECT_EQ(status, 1);
   EXPECT_NE(err.find("cannot write two outputs to one file"), std::string::npos) << err;
   EXPECT_EQ(read_text(marker), "MARKER\n");
+}
+
+// A measurement that fails on a surface says which file it measured.
+TEST_F(BadInputs, EvaluateErrorsNameTheSurface) {
+  const std::string flat = off("flat.off", 2, 1, "0 0 0\n1 0 0\n", "3 0 1 1\n");  // one degenerate face
+  int status = 0;
+  const std::string err = run("evaluate " + flat + " " + flat, status);
+  EXPECT_EQ(status, 1);
+  EXPECT_EQ(err.find("unfold: error: " + flat + ": "), 0u) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
 }
 
 // Linux file names are bytes: one that is not UTF-8 still gets its JSON report (the bad bytes
