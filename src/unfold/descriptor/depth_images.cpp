@@ -24,9 +24,8 @@ constexpr float kMinDepth = 1.0f / 65536.0f;
 
 /// One view rendered into `out` (size x size, pre-filled with 0). fit: the picture is the
 /// surface's bounding square in this view (centred, its half-side mapped to 1 - margin) instead of
-/// the square [-1, 1]^2; the square spans the vertices with used[i] (those of F) only.
-void rasterize_view(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const std::vector<char>& used,
-                    const DepthCamera& cam, int size, bool fit,
+/// the square [-1, 1]^2; the square spans the vertices of F only.
+void rasterize_view(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const DepthCamera& cam, int size, bool fit,
                     double margin, std::vector<std::int64_t>& X, std::vector<std::int64_t>& Y, std::vector<float>& Z,
                     std::vector<float>& out) {
   const Eigen::Index n = V.rows();
@@ -42,12 +41,12 @@ void rasterize_view(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const st
   double scale = 1.0 - margin;
   if (fit && F.rows() > 0) {
     Eigen::Vector2d lo = picture(F(0, 0)), hi = lo;
-    for (Eigen::Index i = 0; i < n; ++i) {
-      if (!used[i]) continue;
-      const Eigen::Vector2d p = picture(i);
-      lo = lo.cwiseMin(p);
-      hi = hi.cwiseMax(p);
-    }
+    for (Eigen::Index f = 0; f < F.rows(); ++f)
+      for (int k = 0; k < 3; ++k) {
+        const Eigen::Vector2d p = picture(F(f, k));
+        lo = lo.cwiseMin(p);
+        hi = hi.cwiseMax(p);
+      }
     centre = 0.5 * (lo + hi);
     const double half_side = 0.5 * (hi - lo).maxCoeff();
     if (half_side > 0.0) scale /= half_side;
@@ -191,13 +190,12 @@ std::vector<DepthImage> render_depth_images(const Eigen::MatrixXd& V_normalized,
   render::validate_mesh(V_normalized, F, context);
   if (size < 8 || size > 4096) throw Error(context, "image size must be 8..4096, got " + std::to_string(size));
   if (!(framing.margin >= 0.0 && framing.margin < 1.0)) throw Error(context, "the margin must be in [0, 1)");
-  // Vertices no face uses are not drawn: they neither frame the views nor need to be near.
-  std::vector<char> used(static_cast<std::size_t>(V_normalized.rows()), 0);
+  // Vertices no face uses are not drawn: they neither frame the views nor need to be near (the
+  // corners of F are checked, as centred_rotated_unit scales by them).
   for (Eigen::Index f = 0; f < F.rows(); ++f)
-    for (int c = 0; c < 3; ++c) used[F(f, c)] = 1;
-  for (Eigen::Index i = 0; i < V_normalized.rows(); ++i)
-    if (used[i] && V_normalized.row(i).squaredNorm() > 4.0)
-      throw Error(context, "a vertex of the surface is farther than 2 from the origin (normalize the pose first)");
+    for (int c = 0; c < 3; ++c)
+      if (V_normalized.row(F(f, c)).squaredNorm() > 4.0)
+        throw Error(context, "a vertex of the surface is farther than 2 from the origin (normalize the pose first)");
   for (std::size_t k = 0; k < cameras.size(); ++k) {
     const DepthCamera& c = cameras[k];
     Eigen::Matrix3d B;
@@ -212,7 +210,7 @@ std::vector<DepthImage> render_depth_images(const Eigen::MatrixXd& V_normalized,
     DepthImage& image = images[k];
     image.size = size;
     image.depth.assign(static_cast<std::size_t>(size) * size, 0.0f);
-    rasterize_view(V_normalized, F, used, cameras[k], size, framing.fit_each_view, framing.margin, X, Y, Z, image.depth);
+    rasterize_view(V_normalized, F, cameras[k], size, framing.fit_each_view, framing.margin, X, Y, Z, image.depth);
   });
   return images;
 }

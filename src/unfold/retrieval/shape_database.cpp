@@ -469,13 +469,13 @@ ShapeDatabase ShapeDatabase::open(const fs::path& path, Mode mode) {
       impl->read_only && ::access(path.c_str(), R_OK | W_OK) == 0 &&
       ::access((path.has_parent_path() ? path.parent_path() : fs::path(".")).c_str(), W_OK | X_OK) == 0;
   const int flags = !impl->read_only ? (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE)
-                    : writable      ? SQLITE_OPEN_READWRITE
-                                    : SQLITE_OPEN_READONLY;
+                    : writable        ? SQLITE_OPEN_READWRITE
+                                      : SQLITE_OPEN_READONLY;
   if (sqlite3_open_v2(path.c_str(), &impl->db, flags, nullptr) != SQLITE_OK) {
     const std::string message = impl->db ? sqlite3_errmsg(impl->db) : "out of memory";
     throw Error(ctx, "cannot open the database: " + message);
   }
-  if (impl->read_only && writable) exec(impl->db, ctx, "PRAGMA query_only = 1");
+  if (writable) exec(impl->db, ctx, "PRAGMA query_only = 1");  // writable implies a reader
   sqlite3_extended_result_codes(impl->db, 1);
   sqlite3_busy_timeout(impl->db, 30000);
 
