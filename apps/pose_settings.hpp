@@ -29,6 +29,10 @@ struct PoseSettings {
 /// --virtual-edges, --noise-seed.
 void add_pose_options(CLI::App& cmd, PoseSettings& settings);
 
+/// Usage errors for options the chosen method would silently ignore (--samples outside the MDS
+/// methods): throws CLI::ValidationError naming the option.
+void check_pose_settings(const PoseSettings& settings);
+
 /// Runs the pipeline with progress display; warns when the solver did not converge.
 solve::CanonicalPoseResult run_canonical_pose(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
                                               PoseSettings& settings);

@@ -15,8 +15,9 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.fallthrough();
   auto& g = global_options();
-  app.add_flag("-q,--quiet", g.quiet, "no progress or warnings on stderr");
-  app.add_flag("-v,--verbose", g.verbose, "more detail on stderr (solver iterations)");
+  auto* quiet = app.add_flag("-q,--quiet", g.quiet, "no progress or warnings on stderr");
+  auto* verbose = app.add_flag("-v,--verbose", g.verbose, "more detail on stderr (solver iterations)");
+  quiet->excludes(verbose);  // which would win is a guess either way
   app.add_option("--threads", g.threads, "worker threads (0 = all cores)")->check(non_negative());
   add_pose_command(app);
   add_tetrahedralize_command(app);

@@ -194,6 +194,7 @@ void add_index_command(CLI::App& app) {
   cmd->add_option("--report", args->report, "write a JSON report of this run");
   add_index_settings_options(*cmd, args->settings);
   cmd->callback([args] {
+    check_pose_settings(args->settings.pose);
     const auto start = Clock::now();
     const auto limit = apply_thread_limit();
     auto& s = args->settings;

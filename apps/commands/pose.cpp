@@ -15,6 +15,12 @@
 
 namespace unfold::cli {
 
+void check_pose_settings(const PoseSettings& s) {
+  const bool mds = s.method == "cmds" || s.method == "lsmds" || s.method == "lmds";
+  if (s.mds_samples > 0 && !mds)
+    throw CLI::ValidationError("--samples", "applies to the MDS methods only (--method cmds, lsmds or lmds), not to --method " + s.method);
+}
+
 void add_pose_options(CLI::App& cmd, PoseSettings& s) {
   auto& o = s.options;
   cmd.add_option("--alpha", o.alpha, "edge-spring weight of Eq. 4 (larger keeps details stiffer, stretches less)")
@@ -90,7 +96,9 @@ void add_pose_options(CLI::App& cmd, PoseSettings& s) {
                  "geodesic shortcuts for MDS), as in the paper's robustness experiment")
       ->capture_default_str()
       ->check(non_negative());
-  cmd.add_option("--noise-seed", s.noise_seed, "seed of the virtual edges' vertex pairs")->capture_default_str();
+  cmd.add_option("--noise-seed", s.noise_seed, "seed of the virtual edges' vertex pairs")
+      ->capture_default_str()
+      ->check(non_negative());  // CLI11 reads -1 into the unsigned seed as 2^64 - 1
 }
 
 solve::CanonicalPoseResult run_canonical_pose(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, PoseSettings& s) {
@@ -269,6 +277,7 @@ void add_pose_command(CLI::App& app) {
       ->check(count_within(4, 100000));
   add_pose_options(*cmd, args->settings);
   cmd->callback([args] {
+    check_pose_settings(args->settings);
     const auto start = std::chrono::steady_clock::now();
     const auto limit = apply_thread_limit();
     // Fail on a bad output name before spending minutes on the solve.

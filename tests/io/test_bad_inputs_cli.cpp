@@ -278,6 +278,13 @@ TEST_F(BadInputs, BadOptionValuesAndCommands) {
   EXPECT_FALSE(fs::exists(dir_ / "r.png"));
   expect_usage_error("index " + good + " --db " + out + " --simplify 3", "--simplify: must be 0 or >= 4, got 3");
   expect_usage_error("index " + good + " --db " + out + " --shard ''", "--shard: '' is not K/N with 1 <= K <= N");
+  // Options that would otherwise be ignored or read as something else.
+  expect_usage_error("-q -v pose " + good + " -o " + out, "--quiet excludes --verbose");
+  expect_usage_error("pose " + good + " -o " + out + " --samples 50",
+                     "--samples: applies to the MDS methods only (--method cmds, lsmds or lmds), not to --method unfold");
+  expect_usage_error("index " + good + " --db " + out + " --method input --samples 50",
+                     "--samples: applies to the MDS methods only (--method cmds, lsmds or lmds), not to --method input");
+  expect_usage_error("pose " + good + " -o " + out + " --virtual-edges 3 --noise-seed -1", "--noise-seed: must be >= 0, got -1");
   expect_usage_error("-q tetrahedralise " + good, "unknown command 'tetrahedralise' (`unfold --help` lists the commands)");
 }
 
