@@ -38,3 +38,11 @@ TEST(ShortestPaths, DijkstraTakesTheShorterDetourAndLeavesOtherComponentsInfinit
   EXPECT_EQ(from4[3], 2.0);
   EXPECT_TRUE(std::isinf(from4[0]));
 }
+
+TEST(Incidence, UsedVerticesMarksReferencedVerticesAndSkipsIndicesOutOfRange) {
+  Eigen::MatrixXi F(2, 3);
+  F << 0, 2, 3,  //
+      3, 2, 7;   // 7 is past n = 6 (a Steiner point), so it is skipped, not written out of bounds
+  EXPECT_EQ(unfold::used_vertices(6, F), (std::vector<char>{1, 0, 1, 1, 0, 0}));
+  EXPECT_EQ(unfold::used_vertices(3, Eigen::MatrixXi(0, 3)), (std::vector<char>{0, 0, 0}));
+}

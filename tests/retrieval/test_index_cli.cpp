@@ -252,12 +252,19 @@ TEST(IndexCli, KilledAndResumedRunEqualsACleanRun) {
                                          " -k 0 --shared-neighbours 2 --report " + ru.string(),
                                      status);
   ASSERT_EQ(status, 0) << qu;
-  EXPECT_NE(qu.find("no stored neighbour lists"), std::string::npos) << qu;
+  EXPECT_NE(qu.find("no usable stored neighbour lists: none are stored for these histograms"), std::string::npos) << qu;
   const std::string qa = run_command(cli + " query " + c.files[1] + " --db " + clean.string() +
                                          " -k 0 --shared-neighbours 2 --report " + ra.string(),
                                      status);
   ASSERT_EQ(status, 0) << qa;
-  EXPECT_EQ(qa.find("no stored neighbour lists"), std::string::npos) << qa;
+  EXPECT_EQ(qa.find("no usable stored neighbour lists"), std::string::npos) << qa;
+  // The warning says why the stored lists do not serve.
+  const std::string qn = run_command(cli + " query " + c.files[1] + " --db " + clean.string() +
+                                         " -k 1 --shared-neighbours 2 --word-weights none",
+                                     status);
+  ASSERT_EQ(status, 0) << qn;
+  EXPECT_NE(qn.find("no usable stored neighbour lists: they are stored for --word-weights idf only"), std::string::npos)
+      << qn;
   // A re-index repairs the unreadable lists.
   ASSERT_EQ((run_command(index_command(c, unlisted), status), status), 0);
   EXPECT_EQ(ShapeDatabase::open(unlisted, ShapeDatabase::Mode::read_only).meta(unfold::retrieval::kNeighbourListsMetaKey),

@@ -15,4 +15,12 @@ Incidence vertex_incidence(int n, const Eigen::MatrixXi& M) {
   return out;
 }
 
+std::vector<char> used_vertices(int n, const Eigen::MatrixXi& M) {
+  std::vector<char> used(n, 0);
+  for (Eigen::Index r = 0; r < M.rows(); ++r)
+    for (Eigen::Index k = 0; k < M.cols(); ++k)
+      if (M(r, k) >= 0 && M(r, k) < n) used[M(r, k)] = 1;
+  return used;
+}
+
 }  // namespace unfold

@@ -21,4 +21,9 @@ struct Incidence {
 /// that contain it. An edge list E (e x 2) gives vertex -> incident edges.
 Incidence vertex_incidence(int n, const Eigen::MatrixXi& M);
 
+/// used[i] = 1 if some row of M (m x k vertex indices: tets, faces) contains vertex i, else 0;
+/// n entries. Indices outside [0, n) are skipped (Steiner points past the input's vertices,
+/// faces not yet checked).
+std::vector<char> used_vertices(int n, const Eigen::MatrixXi& M);
+
 }  // namespace unfold

@@ -7,6 +7,7 @@
 #include <unordered_set>
 
 #include "unfold/common/error.hpp"
+#include "unfold/common/incidence.hpp"
 #include "unfold/energy/tet_volume.hpp"
 
 namespace unfold::energy {
@@ -36,9 +37,7 @@ UnfoldingProblem::UnfoldingProblem(const Eigen::MatrixXd& V_rest, const Eigen::M
   for (Eigen::Index t = 0; t < vol.size(); ++t)
     if (!(vol[t] > 1e-14 * std::abs(total_volume / vol.size())))
       throw Error(fmt::format("input tet {} is {} (volume {:.3g})", t, vol[t] < 0 ? "inverted" : "degenerate", vol[t]));
-  std::vector<char> used(n_, 0);
-  for (Eigen::Index t = 0; t < T.rows(); ++t)
-    for (int k = 0; k < 4; ++k) used[T(t, k)] = 1;
+  const std::vector<char> used = used_vertices(n_, T);
   const auto unused = std::count(used.begin(), used.end(), 0);
   if (unused > 0) throw Error(fmt::format("{} vertices belong to no tet", unused));
 

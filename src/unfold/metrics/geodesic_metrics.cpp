@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "unfold/common/error.hpp"
+#include "unfold/common/incidence.hpp"
 #include "unfold/geodesic/exact_geodesics.hpp"
 #include "unfold/geodesic/farthest_point_sampling.hpp"
 #include "unfold/geodesic/heat_geodesics.hpp"
@@ -81,10 +82,8 @@ GeodesicErrorResult geodesic_error(const geodesic::HeatGeodesics& heat_original,
 
 Extent extent(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
   Extent e;
-  std::vector<char> used(V.rows(), F.rows() == 0);
-  for (Eigen::Index f = 0; f < F.rows(); ++f)
-    for (int k = 0; k < 3; ++k)
-      if (F(f, k) >= 0 && F(f, k) < V.rows()) used[F(f, k)] = 1;
+  std::vector<char> used = used_vertices(static_cast<int>(V.rows()), F);
+  if (F.rows() == 0) used.assign(V.rows(), 1);  // a point cloud: every vertex counts
   bool any = false;
   for (Eigen::Index v = 0; v < V.rows(); ++v) {
     if (!used[v]) continue;

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "unfold/common/error.hpp"
+#include "unfold/common/incidence.hpp"
 #include "unfold/tet/self_intersections.hpp"
 #include "unfold/tet/tetgen_process.hpp"
 #include "unfold/tet/winding_number.hpp"
@@ -510,10 +511,7 @@ bool assemble(const Eigen::MatrixXd& W, const Eigen::MatrixXi& F, const std::vec
   std::sort(input.begin(), input.end());
   input.erase(std::unique(input.begin(), input.end()), input.end());
   res.boundary_matches_input = bnd == input;  // both sorted
-  std::vector<char> used(n, 0);
-  for (Eigen::Index t = 0; t < res.T.rows(); ++t)
-    for (int j = 0; j < 4; ++j)
-      if (res.T(t, j) < n) used[res.T(t, j)] = 1;
+  const std::vector<char> used = used_vertices(n, res.T);  // Steiner points (>= n) skipped
   res.isolated_vertices.clear();
   for (int i = 0; i < n; ++i)
     if (!used[i]) res.isolated_vertices.push_back(i);
@@ -554,9 +552,7 @@ double divergence_volume(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
 // Points given to TetGen: every vertex used by a face, plus unused vertices strictly inside the
 // surface that do not coincide with another vertex.
 std::vector<int> tetgen_points(const Problem& pb, const Eigen::MatrixXd& W, const Eigen::MatrixXi& F) {
-  std::vector<char> used(pb.n, 0);
-  for (Eigen::Index f = 0; f < F.rows(); ++f)
-    for (int j = 0; j < 3; ++j) used[F(f, j)] = 1;
+  std::vector<char> used = used_vertices(pb.n, F);
   std::vector<int> loose;
   for (int i = 0; i < pb.n; ++i)
     if (!used[i]) loose.push_back(i);
@@ -608,9 +604,7 @@ std::string try_delaunay_winding(const Problem& pb, const Eigen::MatrixXd& W, co
   // Unique positions only: TetGen would skip duplicates anyway.
   std::map<std::array<double, 3>, int> pos;
   std::vector<int> ids;
-  std::vector<char> used(pb.n, 0);
-  for (Eigen::Index f = 0; f < F.rows(); ++f)
-    for (int j = 0; j < 3; ++j) used[F(f, j)] = 1;
+  const std::vector<char> used = used_vertices(pb.n, F);
   WindingNumber wn(W, F);
   for (int i = 0; i < pb.n; ++i) {
     if (!used[i] && pb.orientation * wn(W.row(i).transpose()) <= 0.5) continue;  // loose and outside
