@@ -88,11 +88,20 @@ void add_query_command(CLI::App& app) {
       const auto neighbour_start = Clock::now();
       auto lists = retrieval::stored_neighbour_lists(db, models);
       const std::size_t needed = std::min<std::size_t>(args->shared.neighbours, models.names.size() - 1);
-      if (lists && !lists->empty() && lists->front().size() < needed) lists.reset();
+      // Why the stored lists do not serve, for the warning: they exist for CM-BOF, idf and
+      // K <= kStoredNeighbours only, and only for the histograms they were computed from.
+      std::string why;
+      if (matcher != retrieval::Matcher::cmbof) why = "the correspondence cost has none stored";
+      else if (args->word_weights != "idf") why = "they are stored for --word-weights idf only";
+      else if (lists && !lists->empty() && lists->front().size() < needed)
+        why = fmt::format("--shared-neighbours {} is more than the {} stored", args->shared.neighbours,
+                          retrieval::kStoredNeighbours);
+      else if (!lists)
+        why = "none are stored for these histograms (`unfold index` or `unfold merge` on the database stores them)";
+      if (!why.empty()) lists.reset();
       if (!lists) {
-        warn(fmt::format("{}: no stored neighbour lists for this matcher, word weighting and K (stored: CM-BOF, "
-                         "idf, K <= {}); matching its {} shapes pairwise",
-                         args->db, retrieval::kStoredNeighbours, models.names.size()));
+        warn(fmt::format("{}: no usable stored neighbour lists: {}; matching its {} shapes pairwise", args->db, why,
+                         models.names.size()));
         lists = retrieval::nearest_neighbour_lists(
             retrieval::distance_matrix(models.descriptors, matcher, models.word_weights), args->shared.neighbours + 1);
       }
