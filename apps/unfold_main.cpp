@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <exception>
 #include <string>
+#include <vector>
 
 #include "cli_common.hpp"
 #include "unfold/common/error.hpp"
@@ -34,6 +35,7 @@ int main(int argc, char** argv) {
   add_export_command(app);
   // The first word that is not a global option names the command; CLI11 would only say "A
   // subcommand is required" for a misspelt one.
+  int command_index = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string word = argv[i];
     if (word == "--threads") {
@@ -47,10 +49,22 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "unfold: error: unknown command '%s' (`unfold --help` lists the commands)\n", word.c_str());
       return 2;
     }
+    command_index = i;
     break;
   }
+  // --help wins over everything else on the line: CLI11 validates the other options first, so
+  // `unfold pose --help --alpha 0` printed an --alpha error instead of the help.
+  std::vector<char*> help_argv;
+  for (int i = 1; i < argc; ++i)
+    if (std::string(argv[i]) == "-h" || std::string(argv[i]) == "--help") {
+      help_argv = {argv[0]};
+      if (command_index > 0) help_argv.push_back(argv[command_index]);
+      help_argv.push_back(argv[i]);
+      break;
+    }
   try {
-    app.parse(argc, argv);
+    if (help_argv.empty()) app.parse(argc, argv);
+    else app.parse(static_cast<int>(help_argv.size()), help_argv.data());
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {

@@ -288,6 +288,19 @@ TEST_F(BadInputs, BadOptionValuesAndCommands) {
   expect_usage_error("-q tetrahedralise " + good, "unknown command 'tetrahedralise' (`unfold --help` lists the commands)");
 }
 
+// --help anywhere on the line prints the command's help and succeeds, whatever else is wrong with
+// the line (CLI11 validated the other options first: an --alpha error instead of the help).
+TEST_F(BadInputs, HelpWinsOverBadOptions) {
+  for (const std::string args : {"pose --help --alpha 0", "pose --alpha 0 -h", "-q index --shard 9/2 --help"}) {
+    int status = 0;
+    const std::string out = unfold::testing::run_command(std::string(UNFOLD_CLI_PATH) + " " + args, status);
+    EXPECT_EQ(status, 0) << args << ": " << out;
+    const std::string command = args.find("pose") != std::string::npos ? "pose" : "index";
+    EXPECT_NE(out.find("Usage: unfold " + command + " [OPTIONS]"), std::string::npos) << args << ": " << out;
+    EXPECT_EQ(out.find("unfold: error"), std::string::npos) << args << ": " << out;
+  }
+}
+
 // Data goes to stdout, diagnostics to stderr, at every verbosity: the logs of TetGen and Ipopt
 // (-v -v) once went to stdout and broke `unfold -v -v query --json`.
 TEST_F(BadInputs, VerboseDiagnosticsStayOffStdout) {
