@@ -45,6 +45,12 @@ std::vector<MUMPS_INT> blockwise_metis_order(int n, const std::vector<int>& rows
   for (int i = 0; i < n; ++i) perm_in[i] = static_cast<MUMPS_INT>(iperm[i / block_size] * block_size + i % block_size + 1);
   return perm_in;
 }
+// The error of a failed MUMPS phase (INFOG(1) < 0), saying in words the one cause a user can act
+// on: -5 and -7 (analysis) and -13 (factorization, solve) are failed allocations.
+Error mumps_failure(const char* phase, int info) {
+  const bool out_of_memory = info == -5 || info == -7 || info == -13;
+  return Error(fmt::format("MUMPS {} failed{} (INFOG(1) = {})", phase, out_of_memory ? ": out of memory" : "", info));
+}
 }  // namespace
 
 struct SymmetricIndefiniteSolver::Impl {
@@ -114,7 +120,7 @@ SymmetricIndefiniteSolver::SymmetricIndefiniteSolver(int n, const std::vector<in
     m.id.perm_in = order.empty() ? nullptr : const_cast<MUMPS_INT*>(order.data());
     m.run(kJobAnalyse);
     m.id.perm_in = nullptr;  // read by the analysis only
-    if (m.id.infog[0] < 0) throw Error(fmt::format("MUMPS analysis failed (INFOG(1) = {})", m.id.infog[0]));
+    if (m.id.infog[0] < 0) throw mumps_failure("analysis", m.id.infog[0]);
     return m.id.rinfog[0];  // RINFOG(1): predicted flops of the elimination
   };
   // METIS first: QAMD wins more often (every -pY mesh, the small quality meshes of indexing), and
@@ -159,7 +165,7 @@ bool SymmetricIndefiniteSolver::factorize(const std::vector<double>& values) {
     }
     m.factorized = info >= 0;
     if (info == -10) return false;  // numerically singular
-    if (info < 0) throw Error(fmt::format("MUMPS factorization failed (INFOG(1) = {})", info));
+    if (info < 0) throw mumps_failure("factorization", info);
     return true;
   }
   throw Error("MUMPS factorization ran out of working space");
@@ -181,7 +187,7 @@ Eigen::MatrixXd SymmetricIndefiniteSolver::solve_columns(const Eigen::MatrixXd& 
   m.id.nrhs = static_cast<MUMPS_INT>(X.cols());
   m.id.lrhs = static_cast<MUMPS_INT>(X.rows());
   m.run(kJobSolve);
-  if (m.id.infog[0] < 0) throw Error(fmt::format("MUMPS solve failed (INFOG(1) = {})", m.id.infog[0]));
+  if (m.id.infog[0] < 0) throw mumps_failure("solve", m.id.infog[0]);
   return X;
 }
 
