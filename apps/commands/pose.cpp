@@ -2,6 +2,7 @@
 #include <fmt/format.h>
 
 #include <chrono>
+#include <optional>
 
 #include "cli_common.hpp"
 #include "pose_settings.hpp"
@@ -15,9 +16,20 @@
 
 namespace unfold::cli {
 
+namespace {
+
+// The MDS baseline a --method names, or nullopt for the others (unfold, input).
+std::optional<mds::MdsMethod> mds_method_of(const std::string& method) {
+  if (method == "cmds") return mds::MdsMethod::Classical;
+  if (method == "lsmds") return mds::MdsMethod::LeastSquares;
+  if (method == "lmds") return mds::MdsMethod::Landmark;
+  return std::nullopt;
+}
+
+}  // namespace
+
 void check_pose_settings(const PoseSettings& s) {
-  const bool mds = s.method == "cmds" || s.method == "lsmds" || s.method == "lmds";
-  if (s.mds_samples > 0 && !mds)
+  if (s.mds_samples > 0 && !mds_method_of(s.method))
     throw CLI::ValidationError("--samples", "applies to the MDS methods only (--method cmds, lsmds or lmds), not to --method " + s.method);
 }
 
@@ -192,16 +204,6 @@ nlohmann::json pose_report(const std::string& input, const PoseSettings& s, cons
   return j;
 }
 
-namespace {
-
-mds::MdsMethod mds_method_of(const std::string& method) {
-  if (method == "cmds") return mds::MdsMethod::Classical;
-  if (method == "lsmds") return mds::MdsMethod::LeastSquares;
-  return mds::MdsMethod::Landmark;
-}
-
-}  // namespace
-
 PoseOutput compute_pose(const std::string& input, const io::SurfaceMesh& mesh, PoseSettings& s) {
   const auto start = std::chrono::steady_clock::now();
   PoseOutput out;
@@ -236,7 +238,7 @@ PoseOutput compute_pose(const std::string& input, const io::SurfaceMesh& mesh, P
   // and mds_canonical_form handles open surfaces, several components (they ride along rigidly)
   // and degenerate faces itself.
   mds::MdsOptions options;
-  const mds::MdsMethod method = mds_method_of(s.method);
+  const mds::MdsMethod method = mds_method_of(s.method).value_or(mds::MdsMethod::Landmark);
   options.samples = s.mds_samples > 0 ? s.mds_samples : (method == mds::MdsMethod::Landmark ? 100 : 1000);
   options.virtual_edges = virtual_edges;
   out.V = with_file_context(input, [&] { return mds::mds_canonical_form(mesh.V, mesh.F, method, options); });

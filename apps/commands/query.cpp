@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <chrono>
 #include <numeric>
+#include <optional>
+#include <vector>
 
 #include "cli_common.hpp"
 #include "index_settings.hpp"
@@ -86,19 +88,25 @@ void add_query_command(CLI::App& app) {
     std::vector<double> d = matched;
     if (rerank) {
       const auto neighbour_start = Clock::now();
-      auto lists = retrieval::stored_neighbour_lists(db, models);
-      const std::size_t needed = std::min<std::size_t>(args->shared.neighbours, models.names.size() - 1);
-      // Why the stored lists do not serve, for the warning: they exist for CM-BOF, idf and
-      // K <= kStoredNeighbours only, and only for the histograms they were computed from.
+      // The stored lists exist for CM-BOF, idf and K <= kStoredNeighbours only, and only for the
+      // histograms they were computed from; the warning says which of these failed.
+      std::optional<std::vector<std::vector<int>>> lists;
       std::string why;
-      if (matcher != retrieval::Matcher::cmbof) why = "the correspondence cost has none stored";
-      else if (args->word_weights != "idf") why = "they are stored for --word-weights idf only";
-      else if (lists && !lists->empty() && lists->front().size() < needed)
-        why = fmt::format("--shared-neighbours {} is more than the {} stored", args->shared.neighbours,
-                          retrieval::kStoredNeighbours);
-      else if (!lists)
-        why = "none are stored for these histograms (`unfold index` or `unfold merge` on the database stores them)";
-      if (!why.empty()) lists.reset();
+      if (matcher != retrieval::Matcher::cmbof) {
+        why = "the correspondence cost has none stored";
+      } else if (args->word_weights != "idf") {
+        why = "they are stored for --word-weights idf only";
+      } else {
+        lists = retrieval::stored_neighbour_lists(db, models);
+        const std::size_t needed = std::min<std::size_t>(args->shared.neighbours, models.names.size() - 1);
+        if (!lists) {
+          why = "none are stored for these histograms (`unfold index` or `unfold merge` on the database stores them)";
+        } else if (!lists->empty() && lists->front().size() < needed) {
+          why = fmt::format("--shared-neighbours {} is more than the {} stored", args->shared.neighbours,
+                            retrieval::kStoredNeighbours);
+          lists.reset();
+        }
+      }
       if (!lists) {
         warn(fmt::format("{}: no usable stored neighbour lists: {}; matching its {} shapes pairwise", args->db, why,
                          models.names.size()));
