@@ -52,9 +52,12 @@ def main():
     args = sys.argv[1:]
     show_steps = "--steps" in args
     args = [a for a in args if a != "--steps"]
-    if len(args) != 1 or args[0] in ("-h", "--help"):
+    if args in (["-h"], ["--help"]):
         print(__doc__.strip())
-        return 0 if args and args[0] in ("-h", "--help") else 2
+        return 0
+    if len(args) != 1:
+        print(__doc__.strip(), file=sys.stderr)  # a usage error: the usage on stderr, rc 2
+        return 2
     with open(args[0], errors="replace") as f:
         steps, seconds = parse(f)
     if not steps:
