@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "unfold/common/error.hpp"
+#include "unfold/io/io_detail.hpp"
 #include "unfold/io/mesh_io.hpp"
 
 namespace fs = std::filesystem;
@@ -630,6 +631,29 @@ TEST_F(MeshIoCompression, GzAndXzRoundTripBytes) {
   EXPECT_EQ(read_file_bytes(dir_ / "e.xz"), "");
   write_file_atomic(dir_ / "e.gz", "");
   EXPECT_EQ(read_file_bytes(dir_ / "e.gz"), "");
+}
+
+// zlib counts in 32 bits, so gzip and gunzip feed it bounded chunks (1 GiB); with chunks of a few
+// bytes the same loops must still give the bytes back, across member boundaries, and still tell a
+// truncated stream from a whole one. (Before, a 4 GiB+ input was silently compressed short.)
+TEST(GzipChunks, SmallChunksRoundTripAndTruncationIsStillFound) {
+  std::string bytes;
+  for (int i = 0; i < 50000; ++i) bytes += static_cast<char>((i * 7919 + i / 97) % 251);
+  for (const std::size_t chunk : {std::size_t{1}, std::size_t{7}, std::size_t{4096}, std::size_t{1} << 30}) {
+    SCOPED_TRACE(chunk);
+    const std::string gz = unfold::io::detail::gzip(bytes, "x.gz", chunk);
+    EXPECT_EQ(gz, unfold::io::detail::gzip(bytes, "x.gz"));  // the chunking does not change the stream
+    EXPECT_EQ(unfold::io::detail::gunzip(gz, "x.gz", chunk), bytes);
+    EXPECT_EQ(unfold::io::detail::gunzip(gz + unfold::io::detail::gzip("tail", "y.gz", chunk), "x.gz", chunk), bytes + "tail");
+    EXPECT_EQ(unfold::io::detail::gunzip(gz + std::string(5, '\0'), "x.gz", chunk), bytes);  // zero padding
+    try {
+      unfold::io::detail::gunzip(gz.substr(0, gz.size() - 9), "x.gz", chunk);
+      ADD_FAILURE() << "a truncated stream was accepted";
+    } catch (const unfold::Error& e) {
+      EXPECT_NE(std::string(e.what()).find("truncated"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_EQ(unfold::io::detail::gunzip(unfold::io::detail::gzip("", "e.gz", 3), "e.gz", 3), "");
 }
 
 TEST_F(MeshIoCompression, ConcatenatedStreams) {

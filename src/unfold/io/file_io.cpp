@@ -56,31 +56,43 @@ std::string read_raw(const fs::path& path) {
   return data;
 }
 
-std::string gunzip(const std::string& in, const std::string& name) {
+}  // namespace
+
+// zlib counts bytes in 32-bit uInt: both directions feed it at most max_chunk bytes of input and
+// output at a time, so files of 4 GiB or more are neither cut short nor called truncated.
+std::string detail::gunzip(std::string_view in, const std::string& name, std::size_t max_chunk) {
   std::string out;
   out.resize(std::max<std::size_t>(in.size() * 4, 1 << 16));
   z_stream zs{};
   // 15 + 32: zlib or gzip header, detected automatically.
   if (inflateInit2(&zs, 15 + 32) != Z_OK) throw Error(name, "cannot initialise zlib");
-  zs.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(in.data()));
-  zs.avail_in = static_cast<uInt>(in.size());
+  const char* next_in = in.data();
+  std::size_t left_in = in.size();  // not yet given to zlib
   std::size_t produced = 0;
   for (;;) {
+    if (zs.avail_in == 0 && left_in > 0) {
+      zs.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(next_in));
+      zs.avail_in = static_cast<uInt>(std::min(left_in, max_chunk));
+      next_in += zs.avail_in;
+      left_in -= zs.avail_in;
+    }
     if (produced == out.size()) out.resize(out.size() * 2);
     zs.next_out = reinterpret_cast<Bytef*>(out.data() + produced);
-    zs.avail_out = static_cast<uInt>(std::min<std::size_t>(out.size() - produced, 1u << 30));
+    zs.avail_out = static_cast<uInt>(std::min(out.size() - produced, max_chunk));
     const uInt before = zs.avail_out;
     const int rc = inflate(&zs, Z_NO_FLUSH);
     produced += before - zs.avail_out;
     if (rc == Z_STREAM_END) {
-      if (zs.avail_in == 0) break;
+      if (zs.avail_in == 0 && left_in == 0) break;
       // Another gzip member follows (concatenated .gz files), unless it is only zero padding.
-      const char* rest = reinterpret_cast<const char*>(zs.next_in);
-      if (std::all_of(rest, rest + zs.avail_in, [](char c) { return c == 0; })) break;
+      const char* rest = zs.avail_in > 0 ? reinterpret_cast<const char*>(zs.next_in) : next_in;
+      const char* rest_end = in.data() + in.size();
+      if (std::all_of(rest, rest_end, [](char c) { return c == 0; })) break;
       inflateReset(&zs);
       continue;
     }
     if (rc == Z_OK) continue;
+    if (rc == Z_BUF_ERROR && zs.avail_in == 0 && left_in > 0) continue;  // needs the next input chunk
     if (rc == Z_BUF_ERROR && zs.avail_in == 0) {
       inflateEnd(&zs);
       throw Error(name, "corrupt gzip data (truncated file)");
@@ -94,6 +106,40 @@ std::string gunzip(const std::string& in, const std::string& name) {
   out.resize(produced);
   return out;
 }
+
+std::string detail::gzip(std::string_view in, const std::string& name, std::size_t max_chunk) {
+  z_stream zs{};
+  // 15 + 16: gzip wrapper.
+  if (deflateInit2(&zs, 6, Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY) != Z_OK)
+    throw Error(name, "cannot initialise zlib");
+  std::string out;
+  out.resize(deflateBound(&zs, static_cast<uLong>(in.size())) + 64);
+  const char* next_in = in.data();
+  std::size_t left_in = in.size();
+  std::size_t produced = 0;
+  int rc = Z_OK;
+  while (rc != Z_STREAM_END) {
+    if (zs.avail_in == 0 && left_in > 0) {
+      zs.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(next_in));
+      zs.avail_in = static_cast<uInt>(std::min(left_in, max_chunk));
+      next_in += zs.avail_in;
+      left_in -= zs.avail_in;
+    }
+    if (produced == out.size()) out.resize(out.size() + std::max<std::size_t>(out.size() / 2, 1 << 16));
+    zs.next_out = reinterpret_cast<Bytef*>(out.data() + produced);
+    zs.avail_out = static_cast<uInt>(std::min(out.size() - produced, max_chunk));
+    const uInt before = zs.avail_out;
+    rc = deflate(&zs, left_in == 0 ? Z_FINISH : Z_NO_FLUSH);
+    produced += before - zs.avail_out;
+    if (rc != Z_OK && rc != Z_STREAM_END && rc != Z_BUF_ERROR) break;
+  }
+  deflateEnd(&zs);
+  if (rc != Z_STREAM_END) throw Error(name, "gzip compression failed (error " + std::to_string(rc) + ")");
+  out.resize(produced);
+  return out;
+}
+
+namespace {
 
 std::string lzma_error_text(lzma_ret rc) {
   switch (rc) {
@@ -131,25 +177,6 @@ std::string unxz(const std::string& in, const std::string& name) {
     throw Error(name, "corrupt xz data (" + lzma_error_text(rc) + ")");
   }
   lzma_end(&zs);
-  out.resize(produced);
-  return out;
-}
-
-std::string gzip(std::string_view in, const std::string& name) {
-  z_stream zs{};
-  // 15 + 16: gzip wrapper.
-  if (deflateInit2(&zs, 6, Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY) != Z_OK)
-    throw Error(name, "cannot initialise zlib");
-  std::string out;
-  out.resize(deflateBound(&zs, static_cast<uLong>(in.size())) + 64);
-  zs.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(in.data()));
-  zs.avail_in = static_cast<uInt>(in.size());
-  zs.next_out = reinterpret_cast<Bytef*>(out.data());
-  zs.avail_out = static_cast<uInt>(out.size());
-  const int rc = deflate(&zs, Z_FINISH);
-  const std::size_t produced = zs.total_out;
-  deflateEnd(&zs);
-  if (rc != Z_STREAM_END) throw Error(name, "gzip compression failed (error " + std::to_string(rc) + ")");
   out.resize(produced);
   return out;
 }
@@ -242,7 +269,7 @@ void write_through(const fs::path& path, std::string_view bytes) {
 
 std::string maybe_compress(const fs::path& path, std::string_view bytes) {
   const std::string comp = detail::compression_suffix(path);
-  if (comp == ".gz") return gzip(bytes, path.string());
+  if (comp == ".gz") return detail::gzip(bytes, path.string());
   if (comp == ".xz") return xz(bytes, path.string());
   return std::string(bytes);
 }
@@ -258,7 +285,7 @@ std::string detail::compression_suffix(const fs::path& path) {
 std::string read_file_bytes(const fs::path& path) {
   std::string raw = read_raw(path);
   const std::string comp = detail::compression_suffix(path);
-  if (comp == ".gz") return gunzip(raw, path.string());
+  if (comp == ".gz") return detail::gunzip(raw, path.string());
   if (comp == ".xz") return unxz(raw, path.string());
   return raw;
 }

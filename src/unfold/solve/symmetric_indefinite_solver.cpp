@@ -58,7 +58,14 @@ struct SymmetricIndefiniteSolver::Impl {
   std::vector<MUMPS_INT> irn, jcn;
   std::vector<double> values;
   bool factorized = false;
+  bool initialized = false;  // MUMPS instance started: ended here, also when the constructor throws
   std::string analysis;  // which ordering, and why
+  Impl() = default;
+  Impl(const Impl&) = delete;
+  Impl& operator=(const Impl&) = delete;
+  ~Impl() {
+    if (initialized) run(kJobEnd);
+  }
   // MUMPS uses 1-based Fortran indices for its control arrays.
   MUMPS_INT& icntl(int k) { return id.icntl[k - 1]; }
   void run(int job) const {
@@ -77,6 +84,8 @@ SymmetricIndefiniteSolver::SymmetricIndefiniteSolver(int n, const std::vector<in
   m.id.par = 1;
   m.id.comm_fortran = kUseCommWorld;
   m.run(kJobInit);
+  if (m.id.infog[0] < 0) throw mumps_failure("initialization", m.id.infog[0]);
+  m.initialized = true;
   m.icntl(1) = -1;  // no error, diagnostic, global or statistics output
   m.icntl(2) = -1;
   m.icntl(3) = -1;
@@ -149,7 +158,7 @@ std::string SymmetricIndefiniteSolver::ordering() const {
   }
 }
 
-SymmetricIndefiniteSolver::~SymmetricIndefiniteSolver() { impl_->run(kJobEnd); }
+SymmetricIndefiniteSolver::~SymmetricIndefiniteSolver() = default;
 
 bool SymmetricIndefiniteSolver::factorize(const std::vector<double>& values) {
   Impl& m = *impl_;

@@ -180,9 +180,13 @@ std::string run_tetgen(const Eigen::MatrixXd& P, const Eigen::MatrixXi* F, const
     return "TetGen output truncated";
   if (nt == 0) return "TetGen produced no tets";
   out.V.resize(np, 3);
-  const double* pts = reinterpret_cast<const double*>(data.data() + off);
-  for (std::int64_t i = 0; i < np; ++i)
-    for (int j = 0; j < 3; ++j) out.V(i, j) = pts[3 * i + j];
+  // Copied row by row: the points start 20 bytes into the message, so reading them in place as
+  // doubles would be a misaligned access (undefined behaviour, and UBSan reports it).
+  for (std::int64_t i = 0; i < np; ++i) {
+    double row[3];
+    std::memcpy(row, data.data() + off + sizeof row * i, sizeof row);
+    for (int j = 0; j < 3; ++j) out.V(i, j) = row[j];
+  }
   off += sizeof(double) * 3 * np;
   out.T.resize(nt, 4);
   for (std::int64_t t = 0; t < nt; ++t) {
