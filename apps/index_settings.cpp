@@ -216,8 +216,15 @@ bool check_index_settings(retrieval::ShapeDatabase& db, const std::string& setti
   if (context.empty())
     throw Error(db.path().string(), fmt::format("indexed with other settings than this run's ({}); use another database",
                                                 settings_difference(settings_json, *stored, "the database")));
+  check_mergeable_settings(settings_json, *stored, context, db.path().string());
+  return false;
+}
+
+void check_mergeable_settings(const std::string& settings_json, const std::string& reference_json,
+                              const std::string& context, const std::string& reference_name) {
+  if (settings_json == reference_json) return;
   throw Error(context, fmt::format("indexed with other settings than {} ({}); merge only databases of one setting",
-                                   db.path().string(), settings_difference(settings_json, *stored, db.path().string())));
+                                   reference_name, settings_difference(settings_json, reference_json, reference_name)));
 }
 
 IndexSettings stored_index_settings(const retrieval::ShapeDatabase& db) {

@@ -49,6 +49,11 @@ bool same_poses_other_descriptor(const std::string& a, const std::string& b);
 bool check_index_settings(retrieval::ShapeDatabase& db, const std::string& settings_json,
                           const std::string& context = "", bool new_descriptor_ok = false);
 
+/// Throws unfold::Error(context, "indexed with other settings than REFERENCE_NAME (the
+/// difference); merge only databases of one setting") unless the two settings JSON texts are equal.
+void check_mergeable_settings(const std::string& settings_json, const std::string& reference_json,
+                              const std::string& context, const std::string& reference_name);
+
 /// The database's settings (throws when it has none: not an index made by `unfold index`).
 IndexSettings stored_index_settings(const retrieval::ShapeDatabase& db);
 

@@ -470,6 +470,28 @@ void add_index_command(CLI::App& app) {
     io::check_output_path(margs->db);
     std::error_code ec;
     const bool created = !std::filesystem::exists(margs->db, ec);
+    // Every input is checked against the output and the others before anything is merged: one
+    // refused half-way used to leave the output with the earlier inputs' shapes, described by
+    // their own vocabularies instead of a common one (rankings wrong, and no warning).
+    {
+      std::optional<std::string> reference;
+      std::string reference_name;
+      if (!created) {
+        reference = ShapeDatabase::open(margs->db, ShapeDatabase::Mode::read_only).meta(kIndexSettingsMetaKey);
+        reference_name = margs->db;
+      }
+      for (std::size_t i = 0; i < margs->inputs.size(); ++i) {
+        const std::string& in = margs->inputs[i];
+        if (!created && std::filesystem::equivalent(in, margs->db, ec))
+          throw Error(in, "cannot merge a database into itself");
+        if (!input_settings[i]) continue;
+        if (!reference) {
+          reference = input_settings[i];
+          reference_name = in;
+        }
+        check_mergeable_settings(*input_settings[i], *reference, in, reference_name);
+      }
+    }
     std::optional<ShapeDatabase> opened(ShapeDatabase::open(margs->db, ShapeDatabase::Mode::read_write_create));
     ShapeDatabase& db = *opened;
     try {

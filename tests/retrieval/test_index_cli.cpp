@@ -320,6 +320,57 @@ TEST(IndexCli, NewDescriptorKeepsTheStoredPoses) {
   fs::remove_all(c.dir);
 }
 
+// A merge checks every input before it merges any: an input of other settings, or the output
+// itself, named after good inputs used to fail only after those were merged into an existing
+// output, whose vocabulary then did not describe them.
+TEST(IndexCli, RefusedMergeLeavesTheOutputAsItWas) {
+  const Collection c = make_collection("merge-refused");
+  const fs::path a = c.dir / "a.db", b = c.dir / "b.db", other = c.dir / "other.db", fresh = c.dir / "fresh.db";
+  int status = 0;
+  // Whole databases (a shard has no vocabulary): a of the first three shapes, b and other of the rest.
+  const auto index = [&](const fs::path& db, std::size_t first, const std::string& extra) {
+    std::string cmd = cli + " -q --threads 1 index";
+    for (std::size_t i = first; i < first + 3; ++i) cmd += " " + c.files[i];
+    return run_command(cmd + " --db " + db.string() + " --labels " + c.labels + " --words 12 -j 1 --method input " + extra,
+                       status);
+  };
+  ASSERT_EQ((index(a, 0, ""), status), 0);
+  ASSERT_EQ((index(b, 3, ""), status), 0);
+  ASSERT_EQ((index(other, 3, "--simplify 100"), status), 0);
+  const auto vocabulary = [](const fs::path& db) {
+    return ShapeDatabase::open(db, ShapeDatabase::Mode::read_only).meta(unfold::retrieval::kVocabularyMetaKey);
+  };
+  const auto before = vocabulary(a);
+  ASSERT_TRUE(before.has_value());
+  ASSERT_EQ(shapes_in(a), 3u);
+
+  std::string out = run_command(cli + " -q merge " + b.string() + " " + other.string() + " --db " + a.string(), status);
+  EXPECT_EQ(status, 1) << out;
+  EXPECT_NE(out.find("unfold: error: " + other.string() + ": indexed with other settings than " + a.string()),
+            std::string::npos) << out;
+  EXPECT_EQ(shapes_in(a), 3u);
+  EXPECT_EQ(vocabulary(a), before);
+
+  out = run_command(cli + " -q merge " + b.string() + " " + a.string() + " --db " + a.string(), status);
+  EXPECT_EQ(status, 1) << out;
+  EXPECT_NE(out.find("unfold: error: " + a.string() + ": cannot merge a database into itself"), std::string::npos)
+      << out;
+  EXPECT_EQ(shapes_in(a), 3u);
+  EXPECT_EQ(vocabulary(a), before);
+
+  // Into a new output the inputs are checked against each other, and nothing is created.
+  out = run_command(cli + " -q merge " + b.string() + " " + other.string() + " --db " + fresh.string(), status);
+  EXPECT_EQ(status, 1) << out;
+  EXPECT_NE(out.find("unfold: error: " + other.string() + ": indexed with other settings than " + b.string()),
+            std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(fresh));
+
+  out = run_command(cli + " -q merge " + b.string() + " --db " + a.string() + " --words 12", status);
+  ASSERT_EQ(status, 0) << out;
+  EXPECT_EQ(shapes_in(a), 6u);
+  fs::remove_all(c.dir);
+}
+
 // --method input, the baseline without a canonical form: the stored pose is the input itself
 // (vertex for vertex), the settings say so, and a query against it finds itself first.
 TEST(IndexCli, InputMethodStoresTheInputPose) {
