@@ -180,11 +180,16 @@ std::string first_of(const std::vector<std::string>& names) {
   return names.front() + (names.size() > 1 ? ", ..." : "");
 }
 
-void check_distinct_outputs(std::initializer_list<std::string> paths) {
-  std::vector<std::filesystem::path> given;
-  for (const std::string& p : paths)
-    if (!p.empty()) given.emplace_back(p);
-  io::check_distinct_outputs(given);
+void check_distinct_outputs(const std::vector<std::string>& outputs, const std::vector<std::string>& inputs) {
+  std::vector<std::filesystem::path> given, read;
+  for (const std::string& p : outputs) {
+    if (p.empty()) continue;
+    given.emplace_back(p);
+    if (io::mesh_extension(p) == ".node") given.push_back(std::filesystem::path(p).replace_extension(".ele"));
+  }
+  for (const std::string& p : inputs)
+    if (!p.empty()) read.emplace_back(p);
+  io::check_distinct_outputs(given, read);
 }
 
 namespace {

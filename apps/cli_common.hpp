@@ -100,8 +100,9 @@ void check_output(const std::string& path);
 /// The first of `names` and ", ..." when there are more: a list named in a one-line message.
 /// Precondition: names is not empty.
 std::string first_of(const std::vector<std::string>& names);
-/// Throws when two of a command's outputs (empty = not given) name one file.
-void check_distinct_outputs(std::initializer_list<std::string> paths);
+/// Throws when two of a command's outputs (empty = not given) name one file, or one names an
+/// input (a file the command reads: a mesh, the database). A .node output stands for its .ele too.
+void check_distinct_outputs(const std::vector<std::string>& outputs, const std::vector<std::string>& inputs = {});
 
 /// Adds the commands; each file in apps/commands defines one.
 void add_pose_command(CLI::App& app);

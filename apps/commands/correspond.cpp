@@ -144,7 +144,8 @@ void add_correspond_command(CLI::App& app) {
     check_output(args->output);
     if (!args->aligned_out.empty()) check_surface_output(args->aligned_out);
     check_output(args->report);
-    check_distinct_outputs({args->output, args->aligned_out, args->report});
+    check_distinct_outputs({args->output, args->aligned_out, args->report},
+                           {args->source, args->target, args->ground_truth == "identity" ? "" : args->ground_truth});
     const io::SurfaceMesh A = io::read_surface(args->source);
     const io::SurfaceMesh B = io::read_surface(args->target);
     if (A.V.rows() == 0) throw Error(args->source, "the surface has no vertices");

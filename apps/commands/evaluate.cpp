@@ -48,6 +48,7 @@ void add_evaluate_command(CLI::App& app) {
     const auto start = std::chrono::steady_clock::now();
     const auto limit = apply_thread_limit();
     check_output(args->report);
+    check_distinct_outputs({args->report}, {args->original, args->canonical});
     const io::SurfaceMesh original = io::read_surface(args->original);
     const io::SurfaceMesh canonical = io::read_surface(args->canonical);
     if (original.V.rows() != canonical.V.rows())

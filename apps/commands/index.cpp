@@ -235,6 +235,8 @@ void add_index_command(CLI::App& app) {
     // missing input or a bad path leaves no new database behind.
     check_output(args->report);
     io::check_output_path(args->db);
+    check_distinct_outputs({args->report}, {args->db});  // the report must not replace the database
+    check_distinct_outputs({args->db}, inputs);           // nor the database a mesh
     std::vector<std::string> hashes;
     for (const auto& in : inputs) hashes.push_back(retrieval::file_sha256_hex(in));
 

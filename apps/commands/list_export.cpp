@@ -119,6 +119,7 @@ void add_export_command(CLI::App& app) {
     if (args->all && !args->names.empty()) throw CLI::ValidationError("export", "--all takes no shape names");
     if (!args->all && args->names.empty()) throw CLI::ValidationError("export", "name the shapes to export (or --all)");
     if (!to_folder) check_surface_output(args->output);
+    if (!to_folder) check_distinct_outputs({args->output}, {args->db});
 
     const auto db = ShapeDatabase::open(args->db, ShapeDatabase::Mode::read_only);
     // Every requested shape is found and usable before the first file is written.
@@ -152,7 +153,10 @@ void add_export_command(CLI::App& app) {
         throw Error(args->db, fmt::format("{} and {} would both be written to {}", at->second, r.name, paths.back().string()));
     }
     io::create_output_folder(args->out_dir);
-    for (const std::filesystem::path& path : paths) check_surface_output(path.string());
+    for (const std::filesystem::path& path : paths) {
+      check_surface_output(path.string());
+      check_distinct_outputs({path.string()}, {args->db});
+    }
     for (std::size_t i = 0; i < records.size(); ++i) io::write_surface(paths[i].string(), records[i].V, records[i].F);
     info(fmt::format("{}: {} poses -> {}", args->db, records.size(), args->out_dir));
   });

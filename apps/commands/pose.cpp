@@ -289,7 +289,7 @@ void add_pose_command(CLI::App& app) {
       if (args->settings.method != "unfold") throw Error(args->tets_out, "--tets-out needs --method unfold (MDS uses no tets)");
     }
     check_output(args->report);
-    check_distinct_outputs({args->output, args->tets_out, args->report});
+    check_distinct_outputs({args->output, args->tets_out, args->report}, {args->input});
     const io::SurfaceMesh mesh = io::read_surface(args->input);
     PoseOutput pose = compute_pose(args->input, mesh, args->settings);
     io::write_surface(args->output, pose.V, mesh.F);

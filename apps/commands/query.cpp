@@ -50,6 +50,7 @@ void add_query_command(CLI::App& app) {
     const auto start = Clock::now();
     const auto limit = apply_thread_limit();
     check_output(args->report);
+    check_distinct_outputs({args->report}, {args->input, args->db});
     const retrieval::Matcher matcher = retrieval::matcher_from_string(args->match);
     const bool rerank = args->shared.neighbours > 0;
     if (rerank) retrieval::check_options(args->shared);

@@ -67,6 +67,7 @@ void add_render_command(CLI::App& app) {
     std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
     if (ext != ".png") throw Error(args->output, "the output must be a .png file");
     check_output(args->output);
+    check_distinct_outputs({args->output}, args->inputs);
     args->options.view_direction = vector3(args->view, "--view");
     args->options.up = vector3(args->up, "--up");
     // Time grows with the supersamples: 16384 x 16384 at 4 x 4 (4.3e9 of them) ran for minutes.

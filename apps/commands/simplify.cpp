@@ -19,6 +19,7 @@ void add_simplify_command(CLI::App& app) {
   cmd->add_option("--vertices", args->vertices, "target vertex count")->capture_default_str()->check(count_within(4, 100000000));
   cmd->callback([args] {
     check_surface_output(args->output);
+    check_distinct_outputs({args->output}, {args->input});
     const io::SurfaceMesh mesh = io::read_surface(args->input);
     io::SurfaceMesh out;
     const auto stats = with_file_context(

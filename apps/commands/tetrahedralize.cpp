@@ -32,7 +32,7 @@ void add_tetrahedralize_command(CLI::App& app) {
     const auto start = std::chrono::steady_clock::now();
     check_volume_output(args->output);
     check_output(args->report);
-    check_distinct_outputs({args->output, args->report});
+    check_distinct_outputs({args->output, args->report}, {args->input});
     const io::SurfaceMesh mesh = io::read_surface(args->input);
     check_input_surface(args->input, mesh.V, mesh.F, args->repair_topology);
     args->options.verbose = global_options().verbose > 1;

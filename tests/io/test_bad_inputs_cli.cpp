@@ -234,6 +234,40 @@ TEST_F(BadInputs, UnwritableOrDuplicateOutputsLeaveTheOthersAlone) {
   EXPECT_EQ(read_text(marker), "MARKER\n");
 }
 
+// An output naming a file the command reads would replace it (a JSON report over the mesh it
+// measured, a map over a mesh, a pose over its input): refused before the work, the input left as
+// it was, also through a hard link. A .node output's .ele counts as an output.
+TEST_F(BadInputs, OutputsOverInputsAreRefused) {
+  const std::string good = off("good.off", 4, 4, kTetrahedron, kTetrahedronFaces);
+  const std::string other = off("other.off", 4, 4, kTetrahedron, kTetrahedronFaces);
+  const std::string text = read_text(good);
+  const fs::path link = dir_ / "link.off";
+  fs::create_hard_link(good, link);
+  auto expect_refused = [&](const std::string& args, const std::string& out, const std::string& in) {
+    int status = 0;
+    const std::string err = run(args, status);
+    EXPECT_EQ(status, 1) << args;
+    EXPECT_EQ(err, "unfold: error: " + out + ": cannot write an output over an input of this command (" + in + ")\n")
+        << args;
+    EXPECT_EQ(read_text(good), text) << args;
+  };
+  expect_refused("evaluate " + good + " " + other + " --report " + good, good, good);
+  expect_refused("pose " + good + " -o " + link.string(), link.string(), good);
+  expect_refused("simplify " + good + " -o " + good, good, good);
+  expect_refused("tetrahedralize " + good + " -o t.mesh --report " + link.string(), link.string(), good);
+  expect_refused("correspond " + good + " " + other + " -o " + good, good, good);
+  int status = 0;
+  const std::string ele = (dir_ / "t.ele").string();
+  const std::string err = run("pose " + good + " -o " + (dir_ / "p.off").string() + " --tets-out " +
+                                  (dir_ / "t.node").string() + " --report " + ele,
+                              status);
+  EXPECT_EQ(status, 1);
+  EXPECT_EQ(err, "unfold: error: " + ele + ": cannot write two outputs to one file (" + ele + " is the other)\n");
+  EXPECT_FALSE(fs::exists(dir_ / "p.off"));
+  // A special file is written through, not replaced: /dev/null is no conflict with anything.
+  EXPECT_EQ((run("evaluate " + good + " " + other + " --report /dev/null", status), status), 0);
+}
+
 // A measurement that fails on a surface says which file it measured.
 TEST_F(BadInputs, EvaluateErrorsNameTheSurface) {
   const std::string flat = off("flat.off", 2, 1, "0 0 0\n1 0 0\n", "3 0 1 1\n");  // one degenerate face

@@ -371,6 +371,24 @@ TEST(IndexCli, RefusedMergeLeavesTheOutputAsItWas) {
   fs::remove_all(c.dir);
 }
 
+// A report named like the database would replace it (query), or, for index, the database a mesh.
+TEST(IndexCli, ReportsAreNotWrittenOverTheDatabase) {
+  const Collection c = make_collection("report-over-db");
+  const fs::path db = c.dir / "db.db";
+  int status = 0;
+  ASSERT_EQ((run_command(index_command(c, db, "--method input"), status), status), 0);
+  for (const std::string& args : {" -q query " + c.files[0] + " --db " + db.string() + " --report " + db.string(),
+                                  " -q index " + c.files[0] + " --db " + db.string() + " --report " + db.string(),
+                                  " -q index " + c.files[0] + " --db " + c.files[0]}) {
+    SCOPED_TRACE(args);
+    const std::string out = run_command(cli + args, status);
+    EXPECT_EQ(status, 1) << out;
+    EXPECT_NE(out.find(": cannot write an output over an input of this command ("), std::string::npos) << out;
+    EXPECT_EQ(shapes_in(db), 6u);
+  }
+  fs::remove_all(c.dir);
+}
+
 // --method input, the baseline without a canonical form: the stored pose is the input itself
 // (vertex for vertex), the settings say so, and a query against it finds itself first.
 TEST(IndexCli, InputMethodStoresTheInputPose) {

@@ -367,7 +367,15 @@ void check_output_path(const fs::path& path) {
   ::unlink(probe.c_str());
 }
 
-void check_distinct_outputs(const std::vector<fs::path>& paths) {
+void check_distinct_outputs(const std::vector<fs::path>& paths, const std::vector<fs::path>& inputs) {
+  for (const fs::path& out : paths) {
+    if (is_special(file_type(out))) continue;
+    for (const fs::path& in : inputs) {
+      std::error_code ec;
+      if (fs::equivalent(out, in, ec))
+        throw Error(out.string(), "cannot write an output over an input of this command (" + in.string() + ")");
+    }
+  }
   std::vector<std::pair<fs::path, std::size_t>> resolved;
   for (std::size_t i = 0; i < paths.size(); ++i) {
     std::error_code ec;

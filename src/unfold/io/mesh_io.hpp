@@ -61,9 +61,13 @@ void write_file_atomic(const std::filesystem::path& path, std::string_view bytes
 /// access() looks, but not into /proc or a read-only mount).
 void check_output_path(const std::filesystem::path& path);
 
-/// Throws Error(PATH, ...) when two of the paths name one file (after resolving symlinks and
-/// relative parts), so that one output of a command does not overwrite another.
-void check_distinct_outputs(const std::vector<std::filesystem::path>& paths);
+/// Throws Error(PATH, ...) when two of the outputs name one file (after resolving symlinks and
+/// relative parts), so that one output of a command does not overwrite another, or when an
+/// output is one of the inputs (also through a hard link), which the command would replace: a
+/// report written over the database it came from, a map over a mesh. Special files (/dev/stdout,
+/// a FIFO) are written through, never replaced, and are not compared with the inputs.
+void check_distinct_outputs(const std::vector<std::filesystem::path>& outputs,
+                            const std::vector<std::filesystem::path>& inputs = {});
 
 /// Creates folder `dir` and its parents if needed; Error(dir, ...) when a file of that name is in
 /// the way or the folder cannot be created.
