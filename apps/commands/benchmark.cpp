@@ -54,14 +54,17 @@ void add_benchmark_command(CLI::App& app) {
     if (unlabelled > 0) warn(fmt::format("{}: {} shapes have no class label (never relevant, not queries)", args->db, unlabelled));
     const bool rerank = args->shared.neighbours > 0;
     if (rerank) retrieval::check_options(args->shared);
+    retrieval::RetrievalOptions options;
+    options.min_class_size = args->min_class_size;
+    // The output folder and the queries before the matching, which takes minutes on a large
+    // database (the correspondence cost: 408 s for McGill's 255 shapes).
+    retrieval::check_benchmark_report(args->out, shapes.labels, options);
     const auto start = std::chrono::steady_clock::now();
     Eigen::MatrixXf D =
         retrieval::distance_matrix(shapes.descriptors, matcher, shapes.word_weights, pair_progress("matching"));
     end_progress();
     if (rerank) D = retrieval::shared_neighbour_matrix(D, args->shared);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    retrieval::RetrievalOptions options;
-    options.min_class_size = args->min_class_size;
     const std::string curve_name = args->name.empty() ? std::filesystem::path(args->db).stem().string() : args->name;
     nlohmann::json extra = {{"failed_left_out", shapes.failed}, {"match", args->match}, {"db", args->db},
                             {"seconds_matching", seconds}};

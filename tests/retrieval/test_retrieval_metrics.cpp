@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -15,6 +16,7 @@
 #include <vector>
 
 #include "test_helpers.hpp"
+#include "unfold/retrieval/benchmark_report.hpp"
 #include "unfold/retrieval/retrieval_metrics.hpp"
 
 namespace fs = std::filesystem;
@@ -212,5 +214,36 @@ TEST(RetrievalMetrics, DistanceMatrixFileRoundTrip) {
   EXPECT_NE(error_of([&] { unfold::retrieval::write_distance_matrix(dir / "x.matrix", Eigen::MatrixXf(2, 3)); })
                 .find("expected N x N"),
             std::string::npos);
+  fs::remove_all(dir);
+}
+
+// `unfold benchmark` checks its folder and its queries before the matching (minutes on a large
+// database), not after; the check creates nothing.
+TEST(RetrievalMetrics, BenchmarkReportIsCheckedBeforeTheMatching) {
+  using unfold::retrieval::check_benchmark_report;
+  const fs::path dir = fs::temp_directory_path() / ("unfold_benchmark_check_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::vector<std::string> labels = {"a", "a", "b", ""};
+  EXPECT_NO_THROW(check_benchmark_report(dir / "new" / "deeper", labels));
+  EXPECT_FALSE(fs::exists(dir / "new"));
+  EXPECT_NO_THROW(check_benchmark_report(dir, labels));  // an existing folder
+  std::ofstream(dir / "file") << "x";
+  EXPECT_EQ(error_of([&] { check_benchmark_report(dir / "file", labels); }),
+            (dir / "file").string() + ": cannot create folder (a file of that name is in the way)");
+  EXPECT_EQ(error_of([&] { check_benchmark_report(dir / "file" / "sub", labels); }),
+            (dir / "file" / "sub").string() + ": cannot create folder (" + (dir / "file").string() + " is not a folder)");
+  EXPECT_EQ(error_of([&] { check_benchmark_report("/proc/unfold-bench/x", labels); }).find("/proc/unfold-bench/x: cannot create folder ("),
+            0u);
+  unfold::retrieval::RetrievalOptions three;
+  three.min_class_size = 3;
+  EXPECT_EQ(error_of([&] { check_benchmark_report(dir / "new", labels, three); }),
+            (dir / "new").string() + ": nothing to measure: no class has 3 or more labelled shapes, so there is no query");
+  fs::create_directories(dir / "taken" / "metrics.json");  // a file's name taken by a folder
+  EXPECT_NE(error_of([&] { check_benchmark_report(dir / "taken", labels); }).find("metrics.json: cannot create file (it is a directory)"),
+            std::string::npos);
+  std::vector<std::string> left;
+  for (const auto& e : fs::directory_iterator(dir)) left.push_back(e.path().filename().string());
+  std::sort(left.begin(), left.end());
+  EXPECT_EQ(left, (std::vector<std::string>{"file", "taken"}));
   fs::remove_all(dir);
 }

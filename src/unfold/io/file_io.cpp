@@ -390,6 +390,29 @@ void check_distinct_outputs(const std::vector<fs::path>& paths, const std::vecto
                     "cannot write two outputs to one file (" + paths[resolved[a].second].string() + " is the other)");
 }
 
+void check_output_folder(const fs::path& dir, const std::vector<std::string>& files) {
+  const std::string name = dir.string();
+  std::error_code ec;
+  if (fs::exists(dir, ec)) {
+    if (!fs::is_directory(dir, ec)) throw Error(name, "cannot create folder (a file of that name is in the way)");
+    for (const std::string& f : files) check_output_path(dir / f);
+    return;
+  }
+  // The nearest existing ancestor is where the first missing folder would be made: it must be a
+  // folder that takes one (a probe folder is made and removed: root passes access() also on a
+  // read-only mount).
+  fs::path ancestor = fs::absolute(dir, ec).lexically_normal().parent_path();
+  while (ancestor.has_relative_path() && !fs::exists(ancestor, ec)) ancestor = ancestor.parent_path();
+  if (!fs::is_directory(ancestor, ec))
+    throw Error(name, "cannot create folder (" + ancestor.string() + " is not a folder)");
+  const fs::path probe = ancestor / (".unfold-probe." + std::to_string(::getpid()));
+  if (::mkdir(probe.c_str(), 0700) != 0) {
+    if (errno == EEXIST) return;  // another thread of this process probes the same folder right now
+    throw Error(name, "cannot create folder (" + lower_first(errno_text(errno)) + ")");
+  }
+  ::rmdir(probe.c_str());
+}
+
 void create_output_folder(const fs::path& dir) {
   std::error_code ec;
   if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))

@@ -73,6 +73,11 @@ void check_distinct_outputs(const std::vector<std::filesystem::path>& outputs,
 /// the way or the folder cannot be created.
 void create_output_folder(const std::filesystem::path& dir);
 
+/// Throws Error(dir, ...) unless create_output_folder(dir) would succeed and each of `files`
+/// could then be written in it (check_output_path on each when dir exists). Creates nothing: a
+/// command checks its output folder with this before long work and creates it after.
+void check_output_folder(const std::filesystem::path& dir, const std::vector<std::string>& files);
+
 /// File extension without compression suffix, lower case: "a/b.OFF.xz" -> ".off".
 std::string mesh_extension(const std::filesystem::path& path);
 

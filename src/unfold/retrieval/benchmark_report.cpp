@@ -3,6 +3,9 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include <algorithm>
+#include <map>
+
 #include "unfold/common/error.hpp"
 #include "unfold/io/mesh_io.hpp"
 #include "unfold/render/plot.hpp"
@@ -10,6 +13,23 @@
 #include "unfold/common/json_text.hpp"
 
 namespace unfold::retrieval {
+
+namespace {
+Error nothing_to_measure(const std::filesystem::path& out, const RetrievalOptions& options) {
+  return Error(out.string(), fmt::format("nothing to measure: no class has {} or more labelled shapes, so there is no query",
+                                         options.min_class_size));
+}
+}  // namespace
+
+void check_benchmark_report(const std::filesystem::path& out, const std::vector<std::string>& labels,
+                            const RetrievalOptions& options) {
+  std::map<std::string, int> class_size;
+  for (const std::string& l : labels)
+    if (!l.empty()) ++class_size[l];
+  if (std::none_of(class_size.begin(), class_size.end(), [&](const auto& c) { return c.second >= options.min_class_size; }))
+    throw nothing_to_measure(out, options);
+  io::check_output_folder(out, kBenchmarkReportFiles);
+}
 
 BenchmarkReport write_benchmark_report(const std::filesystem::path& out, const Eigen::MatrixXf& D,
                                        const std::vector<std::string>& names, const std::vector<std::string>& labels,
@@ -21,14 +41,10 @@ BenchmarkReport write_benchmark_report(const std::filesystem::path& out, const E
   report.evaluation = evaluate_retrieval(D, labels, options);
   const RetrievalEvaluation& e = report.evaluation;
   // All-zero metrics from no query at all would read as a result.
-  if (e.queries.empty())
-    throw Error(out.string(), fmt::format("nothing to measure: no class has {} or more labelled shapes, so there is no query",
-                                          options.min_class_size));
+  if (e.queries.empty()) throw nothing_to_measure(out, options);
   io::create_output_folder(out);
   // Every file checked before the first is written, so a bad one leaves none behind.
-  for (const char* file : {"distances.matrix", "models.tsv", "ranks.tsv", "precision_recall.csv",
-                           "precision_recall.png", "metrics.json"})
-    io::check_output_path(out / file);
+  for (const std::string& file : kBenchmarkReportFiles) io::check_output_path(out / file);
   write_distance_matrix(out / "distances.matrix", D);
   std::string models = "index\tfile\tclass\n", ranks = "query\tfile\tclass\tranked_indices\n";
   for (int i = 0; i < n; ++i) {

@@ -26,6 +26,17 @@ struct BenchmarkReport {
 /// written. Throws unfold::Error as evaluate_retrieval, Error(out_dir, ...) before writing anything
 /// when no shape is a query (no class of options.min_class_size labelled shapes), or on a bad or
 /// failed write.
+/// The files write_benchmark_report writes into its folder.
+inline const std::vector<std::string> kBenchmarkReportFiles = {
+    "distances.matrix", "models.tsv", "ranks.tsv", "precision_recall.csv", "precision_recall.png", "metrics.json"};
+
+/// Throws what write_benchmark_report would throw for out_dir and labels (N) before computing a
+/// distance matrix: Error(out_dir, "nothing to measure: ...") when no class has
+/// options.min_class_size labelled shapes, Error(out_dir or a file in it, ...) when the folder or
+/// a file in it cannot be created (io::check_output_folder). Creates nothing.
+void check_benchmark_report(const std::filesystem::path& out_dir, const std::vector<std::string>& labels,
+                            const RetrievalOptions& options = {});
+
 BenchmarkReport write_benchmark_report(const std::filesystem::path& out_dir, const Eigen::MatrixXf& D,
                                        const std::vector<std::string>& names, const std::vector<std::string>& labels,
                                        const std::string& curve_name, const nlohmann::json& extra,
