@@ -395,11 +395,19 @@ void add_index_command(CLI::App& app) {
                              {"jobs", jobs},
                              {"settings", nlohmann::json::parse(settings_json)}};
     if (!args->no_vocabulary && args->shard.empty()) {
-      const auto u = retrieval::update_vocabulary(db, args->vocabulary);
-      print_vocabulary_update(u, args->vocabulary.words);
-      report["vocabulary"] = {{"trained", u.trained}, {"shapes", u.shapes}, {"words", args->vocabulary.words},
-                              {"histograms", u.histograms}, {"seconds", u.seconds}};
-      report["neighbour_lists"] = update_neighbour_lists_with_progress(db);
+      try {
+        const auto u = retrieval::update_vocabulary(db, args->vocabulary);
+        print_vocabulary_update(u, args->vocabulary.words);
+        report["vocabulary"] = {{"trained", u.trained}, {"shapes", u.shapes}, {"words", args->vocabulary.words},
+                                {"histograms", u.histograms}, {"seconds", u.seconds}};
+        report["neighbour_lists"] = update_neighbour_lists_with_progress(db);
+      } catch (const Error& e) {
+        // With failed shapes (all of them, say) the run's outcome is their count and exit code 3,
+        // which the vocabulary's error would hide; without, it is the run's error.
+        if (failures.empty()) throw;
+        warn(fmt::format("no vocabulary: {}", e.what()));
+        report["vocabulary"] = {{"error", e.what()}};
+      }
     }
     report["seconds"] = {{"shapes", shape_seconds}, {"total", seconds_since(start)}};
     if (!args->report.empty()) write_json(args->report, report);

@@ -523,6 +523,12 @@ TEST(IndexCli, BadUsesFailWithOneLine) {
   EXPECT_FALSE(failed->ok);
   EXPECT_NE(failed->error.find("broken.off"), std::string::npos) << failed->error;
   EXPECT_TRUE(b.shape("human1.off", Columns::summary)->ok);
+  // Every input failing is the same outcome, not a vocabulary error: exit 3 and the count.
+  const fs::path db3 = c.dir / "all-failed.db";
+  out = run_command(cli + " --threads 1 index " + broken.string() + " --db " + db3.string() + " --words 12", status);
+  EXPECT_EQ(status, 3) << out;
+  EXPECT_NE(out.find("unfold: error: " + db3.string() + ": 1 of 1 shapes failed"), std::string::npos) << out;
+  EXPECT_NE(out.find("unfold: warning: no vocabulary: "), std::string::npos) << out;
   // Bad shard and duplicate names.
   out = run_command(index_command(c, c.dir / "c.db", "--shard 3/2"), status);
   EXPECT_NE(status, 0);

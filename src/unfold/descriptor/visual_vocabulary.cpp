@@ -58,7 +58,7 @@ VisualVocabulary VisualVocabulary::train(const std::vector<const ViewFeatures*>&
   }
   if (all.size() < static_cast<std::size_t>(words))
     throw Error(kContext, "only " + std::to_string(all.size()) + " training descriptors for " + std::to_string(words) +
-                              " words");
+                              " words (train on more shapes, or ask for fewer words)");
   // Seeded subsample: a partial Fisher-Yates shuffle, then back into input order.
   std::mt19937_64 rng(seed);
   const std::size_t m = std::min<std::size_t>(all.size(), static_cast<std::size_t>(max_training_descriptors));
