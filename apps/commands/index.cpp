@@ -253,12 +253,20 @@ void add_index_command(CLI::App& app) {
     std::vector<Todo> todo, refresh;
     int skipped = 0;
     std::vector<std::string> stored_failed;  // skipped, but stored as failed by an earlier run
+    std::vector<std::string> relabelled;     // skipped, stored with another class than --labels gives
     for (std::size_t i = 0; i < inputs.size(); ++i) {
       const std::string& in = inputs[i];
       Todo t{in, retrieval::shape_name(in), hashes[i], retrieval::label_of(labels, retrieval::shape_name(in))};
       if (db.contains(t.name, t.hash, settings_json, !args->retry_failed)) {
         ++skipped;
         if (!db.contains(t.name, t.hash, settings_json, false)) stored_failed.push_back(t.name);
+        // The labels given now hold for the shapes skipped too (they used to keep their old
+        // class, silently); a label enters no pose or descriptor, so it is set in place.
+        if (!args->labels.empty())
+          if (const auto stored = db.shape(t.name, retrieval::Columns::summary); stored && stored->label != t.label) {
+            db.set_label(t.name, t.label);
+            relabelled.push_back(t.name);
+          }
         continue;
       }
       const auto stored = db.shape(t.name, retrieval::Columns::summary);
@@ -271,6 +279,10 @@ void add_index_command(CLI::App& app) {
     }
     info(fmt::format("{} shapes to index, {} to describe again, {} already in {}", todo.size(), refresh.size(),
                      skipped, args->db));
+    if (!relabelled.empty())
+      info(fmt::format("{}: {} shape{} already indexed now ha{} the class the labels give ({})", args->db,
+                       relabelled.size(), relabelled.size() == 1 ? "" : "s", relabelled.size() == 1 ? "s" : "ve",
+                       first_of(relabelled)));
     int refreshed = 0;
     std::vector<std::string> failures;
     auto record_failure = [&](const std::string& error) {
@@ -391,6 +403,7 @@ void add_index_command(CLI::App& app) {
                              {"failed", static_cast<int>(failures.size())},
                              {"skipped", skipped},
                              {"skipped_failed", stored_failed},
+                             {"relabelled", relabelled},
                              {"failures", failures},
                              {"jobs", jobs},
                              {"settings", nlohmann::json::parse(settings_json)}};

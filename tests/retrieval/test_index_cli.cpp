@@ -389,6 +389,37 @@ TEST(IndexCli, ReportsAreNotWrittenOverTheDatabase) {
   fs::remove_all(c.dir);
 }
 
+// Indexing again with other labels relabels the shapes it skips (they kept their old class).
+TEST(IndexCli, NewLabelsReachShapesAlreadyIndexed) {
+  const Collection c = make_collection("relabel");
+  const fs::path db = c.dir / "db.db", labels = c.dir / "new-labels.tsv", report = c.dir / "r.json";
+  int status = 0;
+  ASSERT_EQ((run_command(index_command(c, db, "--method input"), status), status), 0);
+  {
+    std::ofstream out(labels);
+    for (const auto& f : c.files) {
+      const std::string name = fs::path(f).filename().string();
+      out << name << "\t" << (name == "human2.off" ? "pebble" : name.substr(0, name.size() - 5)) << "\n";
+    }
+  }
+  const std::string before =
+      ShapeDatabase::open(db, ShapeDatabase::Mode::read_only).shape("human1.off", Columns::summary)->label;
+  ASSERT_FALSE(before.empty());
+  const std::string out = run_command(cli + " -q --threads 1 index " + c.files[0] + " " + c.files[1] + " --db " +
+                                          db.string() + " --labels " + labels.string() + " --method input --words 12" +
+                                          " --report " + report.string(),
+                                      status);
+  ASSERT_EQ(status, 0) << out;
+  const ShapeDatabase d = ShapeDatabase::open(db, ShapeDatabase::Mode::read_only);
+  EXPECT_EQ(d.shape("human2.off", Columns::summary)->label, "pebble");
+  EXPECT_EQ(d.shape("human1.off", Columns::summary)->label, before);  // its class did not change
+  std::ifstream in(report);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j.at("relabelled"), nlohmann::json::array({"human2.off"})) << j.dump();
+  EXPECT_EQ(j.at("skipped"), 2) << j.dump();
+  fs::remove_all(c.dir);
+}
+
 // --method input, the baseline without a canonical form: the stored pose is the input itself
 // (vertex for vertex), the settings say so, and a query against it finds itself first.
 TEST(IndexCli, InputMethodStoresTheInputPose) {

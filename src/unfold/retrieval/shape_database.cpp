@@ -582,6 +582,15 @@ void ShapeDatabase::set_histograms(const std::vector<std::pair<std::int64_t, std
   tx.commit();
 }
 
+void ShapeDatabase::set_label(std::string_view name, std::string_view label) {
+  impl_->require_writable("set_label");
+  Statement s(impl_->db, impl_->context, "UPDATE shapes SET label = ?1 WHERE name = ?2");
+  s.bind_text(1, label);
+  s.bind_text(2, name);
+  s.run();
+  if (sqlite3_changes(impl_->db) != 1) throw Error(impl_->context, "set_label: no shape named '" + std::string(name) + "'");
+}
+
 void ShapeDatabase::set_meta(std::string_view key, std::string_view value) {
   impl_->require_writable("set_meta");
   Statement s(impl_->db, impl_->context, "INSERT OR REPLACE INTO meta(key, value) VALUES(?1, ?2)");

@@ -150,6 +150,11 @@ class ShapeDatabase {
   /// Same for many rows in one transaction: all are written or none.
   void set_histograms(const std::vector<std::pair<std::int64_t, std::string>>& blobs);
 
+  /// Sets the class label of the shape `name` (empty = unclassified); one statement. A label
+  /// enters no pose, descriptor or vocabulary, so nothing else changes. Throws when there is no
+  /// such shape.
+  void set_label(std::string_view name, std::string_view label);
+
   /// Sets (inserts or replaces) a metadata value; one transaction.
   void set_meta(std::string_view key, std::string_view value);
   /// The metadata value of `key`, or nullopt.
