@@ -202,7 +202,7 @@ void add_index_command(CLI::App& app) {
 
     retrieval::ShapeLabels labels;
     for (const auto& file : args->labels)
-      for (auto& [k, v] : retrieval::read_shape_labels(file)) labels[k] = v;
+      retrieval::add_shape_labels(labels, file);
 
     std::vector<std::string> inputs = args->inputs;
     if (!args->shard.empty()) {

@@ -34,6 +34,32 @@ TEST(ShapeLabels, TsvAndClaGiveTheSameClasses) {
   }
 }
 
+// What editors and spreadsheets leave in a TSV: a byte order mark, spaces around a field (which
+// made "ants " a class of its own), a line of spaces.
+TEST(ShapeLabels, BomAndSpacesAreNotPartOfNamesOrClasses) {
+  const fs::path p = write_temp("bom.tsv", "\xEF\xBB\xBF" "b0.obj\tants\nb1.obj \t ants \n   \nb2.obj\tcrabs\n");
+  const auto labels = read_shape_labels(p);
+  fs::remove(p);
+  EXPECT_EQ(labels.size(), 3u);
+  EXPECT_EQ(label_of(labels, "b0.obj"), "ants");
+  EXPECT_EQ(label_of(labels, "b1.obj"), "ants");
+  EXPECT_EQ(label_of(labels, "b2.obj"), "crabs");
+}
+
+// Two label files that give one shape two classes are an error (the later one won, silently).
+TEST(ShapeLabels, FilesThatDisagreeAreAnError) {
+  const fs::path a = write_temp("one.tsv", "b0.obj\tants\nb1.obj\tants\n");
+  const fs::path b = write_temp("two.tsv", "b1.obj\tants\nb2.obj\tcrabs\n");
+  const fs::path c = write_temp("three.tsv", "b0.obj\tspiders\n");
+  unfold::retrieval::ShapeLabels labels;
+  unfold::retrieval::add_shape_labels(labels, a);
+  unfold::retrieval::add_shape_labels(labels, b);  // agrees where it overlaps
+  EXPECT_EQ(labels.size(), 3u);
+  EXPECT_EQ(unfold::testing::error_of([&] { unfold::retrieval::add_shape_labels(labels, c); }),
+            c.string() + ": 'b0.obj' is labelled both 'ants' and 'spiders'");
+  for (const fs::path& p : {a, b, c}) fs::remove(p);
+}
+
 TEST(ShapeLabels, MalformedFilesNameTheProblem) {
   const auto error = [](const std::string& name, const std::string& text) {
     const fs::path p = write_temp(name, text);

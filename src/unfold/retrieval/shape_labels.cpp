@@ -42,17 +42,28 @@ ShapeLabels read_cla(const std::string& path, const std::string& text) {
   return labels;
 }
 
+// Spaces around a field are an editor's, not part of a name or a class ("ants " made a class of
+// its own).
+std::string trimmed(std::string_view s) {
+  const auto first = s.find_first_not_of(' ');
+  if (first == std::string_view::npos) return {};
+  return std::string(s.substr(first, s.find_last_not_of(' ') - first + 1));
+}
+
 ShapeLabels read_tsv(const std::string& path, const std::string& text) {
   ShapeLabels labels;
-  std::istringstream in(text);
+  // A UTF-8 byte order mark (spreadsheet exports) is not part of the first file name.
+  std::istringstream in(text.starts_with("\xEF\xBB\xBF") ? text.substr(3) : text);
   std::string line;
   for (int number = 1; std::getline(in, line); ++number) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty() || line[0] == '#') continue;
+    if (trimmed(line).empty() || line[0] == '#') continue;
     const auto tab = line.find('\t');
-    if (tab == std::string::npos || tab == 0 || tab + 1 == line.size() || line.find('\t', tab + 1) != std::string::npos)
+    const std::string file = tab == std::string::npos ? "" : trimmed(std::string_view(line).substr(0, tab));
+    const std::string label = tab == std::string::npos ? "" : trimmed(std::string_view(line).substr(tab + 1));
+    if (file.empty() || label.empty() || line.find('\t', tab + 1) != std::string::npos)
       throw Error(path, fmt::format("line {}: expected 'file<TAB>class'", number));
-    add_label(labels, line.substr(0, tab), line.substr(tab + 1), path);
+    add_label(labels, file, label, path);
   }
   return labels;
 }
@@ -63,6 +74,10 @@ ShapeLabels read_shape_labels(const std::filesystem::path& path) {
   const std::string text = io::read_file_bytes(path);
   const std::string ext = path.extension().string();
   return ext == ".cla" ? read_cla(path.string(), text) : read_tsv(path.string(), text);
+}
+
+void add_shape_labels(ShapeLabels& labels, const std::filesystem::path& path) {
+  for (const auto& [key, label] : read_shape_labels(path)) add_label(labels, key, label, path.string());
 }
 
 std::string label_of(const ShapeLabels& labels, const std::string& name) {
