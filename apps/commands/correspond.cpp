@@ -171,10 +171,9 @@ void add_correspond_command(CLI::App& app) {
     double seconds_distortion = 0.0;
     if (ground_truth.size() > 0) {
       const auto d_start = std::chrono::steady_clock::now();
-      const Eigen::MatrixXd& V = B.V;
-      const Eigen::MatrixXi& F = B.F;
+      const geodesic::EdgeGraphGeodesics graph(B.V, B.F);  // built once for the up to 1004 distance fields
       distortion = metrics::ground_truth_distortion(
-          c.map, ground_truth, [&V, &F](int s) { return geodesic::edge_graph_distances(V, F, s); }, args->distortion);
+          c.map, ground_truth, [&graph](int s) { return graph.distances(s); }, args->distortion);
       seconds_distortion = seconds_since(d_start);
       info(fmt::format("distortion over {} vertices with {} geodesic queries in {:.2f} s", distortion.evaluated_sources,
                        distortion.geodesic_queries, seconds_distortion));

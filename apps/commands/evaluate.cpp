@@ -41,7 +41,8 @@ void add_evaluate_command(CLI::App& app) {
   cmd->add_option("--samples", args->samples,
                   "farthest-point samples of the original for Eq. 8 (all vertices if the surface has fewer)")
       ->capture_default_str()
-      ->check(count_within(2, 1000000));
+      // 2 samples give one distance per surface, which Eq. 8's normalization makes 1 on both: A = 0 always.
+      ->check(count_within(3, 1000000));
   cmd->add_option("--report", args->report, "write the results as a JSON report");
   cmd->add_flag("--json", args->json, "print the JSON report on stdout instead of the table");
   cmd->callback([args] {

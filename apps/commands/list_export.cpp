@@ -108,12 +108,15 @@ void add_export_command(CLI::App& app) {
   cmd->add_option("--out-dir", args->out_dir,
                   "write every named shape (or with --all every indexed one) into this folder as NAME.FORMAT");
   cmd->add_flag("--all", args->all, "every successfully indexed shape (with --out-dir)");
-  cmd->add_option("--format", args->format, "file format in --out-dir")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"off", "obj", "ply", "stl"}));
-  cmd->callback([args] {
+  auto* format = cmd->add_option("--format", args->format, "file format in --out-dir")
+                     ->capture_default_str()
+                     ->check(CLI::IsMember({"off", "obj", "ply", "stl"}));
+  cmd->callback([args, format] {
     const bool to_folder = !args->out_dir.empty();
     if (to_folder == !args->output.empty()) throw CLI::ValidationError("export", "give exactly one of -o and --out-dir");
+    // With -o the file name's extension is the format; a --format beside it was ignored.
+    if (!to_folder && format->count() > 0)
+      throw CLI::ValidationError("--format", "applies to --out-dir only; with -o the extension of the file name is the format");
     if (!to_folder && (args->all || args->names.size() != 1))
       throw CLI::ValidationError("export", "-o writes one shape: name exactly one (or use --out-dir)");
     if (args->all && !args->names.empty()) throw CLI::ValidationError("export", "--all takes no shape names");

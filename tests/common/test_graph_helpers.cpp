@@ -46,3 +46,22 @@ TEST(Incidence, UsedVerticesMarksReferencedVerticesAndSkipsIndicesOutOfRange) {
   EXPECT_EQ(unfold::used_vertices(6, F), (std::vector<char>{1, 0, 1, 1, 0, 0}));
   EXPECT_EQ(unfold::used_vertices(3, Eigen::MatrixXi(0, 3)), (std::vector<char>{0, 0, 0}));
 }
+
+// Two triangles sharing edge {1, 2}, plus a third on that edge (non-manifold) and a lone one.
+TEST(Incidence, FaceEdgesCountTheFacesOfEachUndirectedEdge) {
+  Eigen::MatrixXi F(4, 3);
+  F << 0, 1, 2,  //
+      2, 1, 3,   //
+      1, 2, 4,   //
+      5, 6, 7;
+  const std::vector<unfold::FaceEdge> edges = unfold::face_edges(F);
+  const std::vector<unfold::FaceEdge> expected = {{0, 1, 1}, {0, 2, 1}, {1, 2, 3}, {1, 3, 1}, {1, 4, 1},
+                                                  {2, 3, 1}, {2, 4, 1}, {5, 6, 1}, {5, 7, 1}, {6, 7, 1}};
+  EXPECT_EQ(edges, expected);
+  EXPECT_EQ(unfold::faces_using_edge(edges, 2, 1), 3);
+  EXPECT_EQ(unfold::faces_using_edge(edges, 1, 2), 3);
+  EXPECT_EQ(unfold::faces_using_edge(edges, 3, 2), 1);
+  EXPECT_EQ(unfold::faces_using_edge(edges, 0, 3), 0);
+  EXPECT_EQ(unfold::faces_using_edge(edges, 7, 9), 0);
+  EXPECT_TRUE(unfold::face_edges(Eigen::MatrixXi(0, 3)).empty());
+}

@@ -319,6 +319,10 @@ TEST_F(BadInputs, BadOptionValuesAndCommands) {
   expect_usage_error("index " + good + " --db " + out + " --method input --samples 50",
                      "--samples: applies to the MDS methods only (--method cmds, lsmds or lmds), not to --method input");
   expect_usage_error("pose " + good + " -o " + out + " --virtual-edges 3 --noise-seed -1", "--noise-seed: must be >= 0, got -1");
+  expect_usage_error("export b0.obj --db " + out + " -o " + (dir_ / "x.off").string() + " --format ply",
+                     "--format: applies to --out-dir only; with -o the extension of the file name is the format");
+  expect_usage_error("evaluate " + good + " " + good + " --samples 2",
+                     "--samples: must be an integer in [3, 1000000], got 2");
   expect_usage_error("-q tetrahedralise " + good, "unknown command 'tetrahedralise' (`unfold --help` lists the commands)");
 }
 

@@ -2,6 +2,7 @@
 // Which elements use each vertex, in compressed rows (CSR): the vertex -> tets, vertex -> edges
 // tables that walks over a mesh need, built in O(n + m) without a vector per vertex.
 #include <Eigen/Core>
+#include <compare>
 #include <vector>
 
 namespace unfold {
@@ -25,5 +26,21 @@ Incidence vertex_incidence(int n, const Eigen::MatrixXi& M);
 /// n entries. Indices outside [0, n) are skipped (Steiner points past the input's vertices,
 /// faces not yet checked).
 std::vector<char> used_vertices(int n, const Eigen::MatrixXi& M);
+
+/// An undirected edge (a < b) of a triangle mesh and the number of faces that use it: 1 on a
+/// boundary, 2 inside a manifold surface, more on a non-manifold edge.
+struct FaceEdge {
+  int a = 0, b = 0;
+  int faces = 0;
+  auto operator<=>(const FaceEdge&) const = default;
+};
+
+/// The undirected edges of the triangles F (m x 3, any indices), each once, sorted by (a, b), with
+/// their face counts. O(m log m).
+std::vector<FaceEdge> face_edges(const Eigen::MatrixXi& F);
+
+/// The face count of edge {a, b} (either order) in `edges` (sorted, from face_edges); 0 when no
+/// face uses it. O(log e).
+int faces_using_edge(const std::vector<FaceEdge>& edges, int a, int b);
 
 }  // namespace unfold

@@ -11,6 +11,7 @@
 #include <limits>
 
 #include "unfold/common/error.hpp"
+#include "unfold/common/incidence.hpp"
 
 namespace unfold::geodesic {
 namespace {
@@ -223,17 +224,11 @@ HeatGeodesics::HeatGeodesics(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
   // Boundary vertices: endpoints of edges with exactly one usable face.
   m.boundary.assign(n, 0);
   {
-    std::vector<std::pair<int, int>> edges;
-    edges.reserve(3 * m.faces.size());
-    for (const auto& v : m.faces)
-      for (int k = 0; k < 3; ++k) edges.emplace_back(std::minmax(v[k], v[(k + 1) % 3]));
-    std::sort(edges.begin(), edges.end());
-    for (size_t e = 0; e < edges.size();) {
-      size_t f = e;
-      while (f < edges.size() && edges[f] == edges[e]) ++f;
-      if (f - e == 1) m.boundary[edges[e].first] = m.boundary[edges[e].second] = 1;
-      e = f;
-    }
+    Eigen::MatrixXi usable(static_cast<Eigen::Index>(m.faces.size()), 3);
+    for (size_t f = 0; f < m.faces.size(); ++f)
+      for (int k = 0; k < 3; ++k) usable(static_cast<Eigen::Index>(f), k) = m.faces[f][k];
+    for (const FaceEdge& e : face_edges(usable))
+      if (e.faces == 1) m.boundary[e.a] = m.boundary[e.b] = 1;
   }
   if (options.average_boundary_conditions && std::find(m.boundary.begin(), m.boundary.end(), 1) != m.boundary.end()) {
     Eigen::SparseMatrix<double> Ad = A;

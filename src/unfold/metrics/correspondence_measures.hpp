@@ -8,7 +8,8 @@ namespace unfold::metrics {
 /// Geodesic distances on the TARGET from target vertex `source` to every target vertex (an
 /// m-vector, units of the target; +infinity for unreachable vertices). The name follows the
 /// geodesic convention: `source` is the origin of the distance field, a target vertex.
-/// Example: [&](int s) { return unfold::geodesic::edge_graph_distances(V_t, F_t, s); }.
+/// Example: with `const unfold::geodesic::EdgeGraphGeodesics g(V_t, F_t);` (built once),
+/// [&g](int s) { return g.distances(s); }.
 /// ground_truth_distortion may call it concurrently from several threads (options.parallel).
 using SourceDistances = std::function<Eigen::VectorXd(int source)>;
 

@@ -35,21 +35,10 @@ struct EdgeStats {
 };
 
 EdgeStats edge_stats(const Eigen::MatrixXi& F) {
-  std::vector<std::pair<int, int>> e;
-  e.reserve(3 * F.rows());
-  for (Eigen::Index f = 0; f < F.rows(); ++f)
-    for (int j = 0; j < 3; ++j) {
-      const int a = F(f, j), b = F(f, (j + 1) % 3);
-      e.emplace_back(std::min(a, b), std::max(a, b));
-    }
-  std::sort(e.begin(), e.end());
   EdgeStats s;
-  for (size_t i = 0; i < e.size();) {
-    size_t j = i;
-    while (j < e.size() && e[j] == e[i]) ++j;
-    if (j - i == 1) ++s.boundary;
-    if (j - i > 2) ++s.nonmanifold;
-    i = j;
+  for (const FaceEdge& e : face_edges(F)) {
+    s.boundary += e.faces == 1;
+    s.nonmanifold += e.faces > 2;
   }
   return s;
 }
@@ -118,17 +107,11 @@ int drop_bad_faces(Eigen::MatrixXi& F, bool dedupe) {
 // Welds boundary vertices at exactly the same position (split seams) onto the smallest index.
 // Returns the number of vertices welded away.
 int weld_boundary_seams(const Eigen::MatrixXd& V, Eigen::MatrixXi& F) {
-  std::map<std::pair<int, int>, int> count;
-  for (Eigen::Index f = 0; f < F.rows(); ++f)
-    for (int j = 0; j < 3; ++j) {
-      const int a = F(f, j), b = F(f, (j + 1) % 3);
-      count[{std::min(a, b), std::max(a, b)}]++;
-    }
   std::vector<int> bverts;
-  for (auto& [e, c] : count)
-    if (c == 1) {
-      bverts.push_back(e.first);
-      bverts.push_back(e.second);
+  for (const FaceEdge& e : face_edges(F))
+    if (e.faces == 1) {
+      bverts.push_back(e.a);
+      bverts.push_back(e.b);
     }
   std::sort(bverts.begin(), bverts.end());
   bverts.erase(std::unique(bverts.begin(), bverts.end()), bverts.end());
@@ -191,17 +174,12 @@ void triangulate_polygon(const Eigen::MatrixXd& V, const std::vector<int>& P, st
 
 // Closes every boundary loop with new faces on its own vertices. Returns the number of loops.
 int fill_holes(const Eigen::MatrixXd& V, Eigen::MatrixXi& F, int& added) {
-  std::map<std::pair<int, int>, int> count;
-  for (Eigen::Index f = 0; f < F.rows(); ++f)
-    for (int j = 0; j < 3; ++j) {
-      const int a = F(f, j), b = F(f, (j + 1) % 3);
-      count[{std::min(a, b), std::max(a, b)}]++;
-    }
+  const std::vector<FaceEdge> edges = face_edges(F);
   std::multimap<int, int> next;  // boundary half-edges a -> b
   for (Eigen::Index f = 0; f < F.rows(); ++f)
     for (int j = 0; j < 3; ++j) {
       const int a = F(f, j), b = F(f, (j + 1) % 3);
-      if (count[{std::min(a, b), std::max(a, b)}] == 1) next.emplace(a, b);
+      if (faces_using_edge(edges, a, b) == 1) next.emplace(a, b);
     }
   std::vector<std::array<int, 3>> faces;
   int loops = 0;
