@@ -33,9 +33,10 @@ void add_pose_options(CLI::App& cmd, PoseSettings& settings);
 /// methods): throws CLI::ValidationError naming the option.
 void check_pose_settings(const PoseSettings& settings);
 
-/// Runs the pipeline with progress display; warns when the solver did not converge.
-solve::CanonicalPoseResult run_canonical_pose(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
-                                              PoseSettings& settings);
+/// Runs the pipeline with progress display; warns, naming `input` (the surface's file), when the
+/// solver did not converge. The one such warning per shape: callers do not add their own.
+solve::CanonicalPoseResult run_canonical_pose(const std::string& input, const Eigen::MatrixXd& V,
+                                              const Eigen::MatrixXi& F, PoseSettings& settings);
 
 /// The report of `unfold pose --report`.
 nlohmann::json pose_report(const std::string& input, const PoseSettings& settings, const Eigen::MatrixXi& F,

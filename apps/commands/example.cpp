@@ -42,7 +42,7 @@ void add_example_command(CLI::App& app) {
       io::check_output_path(dir / file);
     io::write_surface(dir / "input.off", V, F);
     if (args->generate_only) return;
-    const solve::CanonicalPoseResult r = run_canonical_pose(V, F, args->settings);
+    const solve::CanonicalPoseResult r = run_canonical_pose((dir / "input.off").string(), V, F, args->settings);
     io::write_surface(dir / "canonical.off", r.V, F);
     render::write_before_after_png((dir / "before_after.png").string(), V, r.V, F);
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -117,9 +117,7 @@ ShapeRecord index_one_shape(const std::string& path, const std::string& name, co
     r.V = std::move(pose.V);
     r.F = std::move(mesh.F);
     r.pose_report = json_text(pose.report);
-    r.ok = true;
-    if (!pose.converged)
-      warn(fmt::format("{}: the solver did not converge; indexed its last iterate", path));
+    r.ok = true;  // a pose that did not converge is stored as such (its report says so; compute_pose warned)
   } catch (const Error& e) {
     r.ok = false;
     r.error = e.what();
@@ -325,6 +323,7 @@ void add_index_command(CLI::App& app) {
     };
     std::map<pid_t, Running> running;
     int done = 0, failed = 0;
+    std::vector<std::string> not_converged;  // indexed in this run, solver not converged
     double shape_seconds = 0;
     IndexProgress progress(static_cast<int>(todo.size()));
     std::size_t next = 0;
@@ -359,7 +358,13 @@ void add_index_command(CLI::App& app) {
       for (const char* suffix : {"", "-wal", "-shm", "-journal"}) std::filesystem::remove(job.db.string() + suffix);
       ShapeRecord r;
       if (merged) {
-        r = db.shape(t.name, retrieval::Columns::summary).value_or(ShapeRecord{});
+        r = db.shape(t.name, retrieval::Columns::summary | retrieval::Columns::pose_report).value_or(ShapeRecord{});
+        // Stored and matched like the others, but counted: the run's summary and report say how
+        // many poses are last iterates rather than solutions.
+        if (r.ok && !r.pose_report.empty()) {
+          const nlohmann::json pose = nlohmann::json::parse(r.pose_report, nullptr, false);
+          if (pose.is_object() && pose.contains("converged") && pose["converged"] == false) not_converged.push_back(t.name);
+        }
       } else {
         r.name = t.name;
         r.source_path = t.path;
@@ -404,6 +409,7 @@ void add_index_command(CLI::App& app) {
                              {"skipped", skipped},
                              {"skipped_failed", stored_failed},
                              {"relabelled", relabelled},
+                             {"not_converged", not_converged},
                              {"failures", failures},
                              {"jobs", jobs},
                              {"settings", nlohmann::json::parse(settings_json)}};
@@ -425,9 +431,11 @@ void add_index_command(CLI::App& app) {
     report["seconds"] = {{"shapes", shape_seconds}, {"total", seconds_since(start)}};
     if (!args->report.empty()) write_json(args->report, report);
     if (!global_options().quiet)
-      std::fprintf(stderr, "indexed %d shapes, described %d again (%zu failed), %d already present, %zu in %s, %.1f s\n",
-                   done - failed, refreshed, failures.size(), skipped, db.size(), args->db.c_str(),
-                   seconds_since(start));
+      std::fprintf(stderr,
+                   "indexed %d shapes (%zu not converged), described %d again (%zu failed), %d already present, %zu "
+                   "in %s, %.1f s\n",
+                   done - failed, not_converged.size(), refreshed, failures.size(), skipped, db.size(),
+                   args->db.c_str(), seconds_since(start));
     if (!failures.empty()) {
       end_progress();
       std::fprintf(stderr, "unfold: error: %s: %zu of %zu shapes failed (stored with their errors; --retry-failed "

@@ -113,7 +113,8 @@ void add_pose_options(CLI::App& cmd, PoseSettings& s) {
       ->check(non_negative());  // CLI11 reads -1 into the unsigned seed as 2^64 - 1
 }
 
-solve::CanonicalPoseResult run_canonical_pose(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, PoseSettings& s) {
+solve::CanonicalPoseResult run_canonical_pose(const std::string& input, const Eigen::MatrixXd& V,
+                                              const Eigen::MatrixXi& F, PoseSettings& s) {
   s.options.solve.verbosity = global_options().verbose;
   if (s.solver_progress) s.options.solve.on_iteration = solver_progress(s.options.solve.max_iterations);
   s.options.tet.verbose = global_options().verbose > 1;
@@ -135,8 +136,8 @@ solve::CanonicalPoseResult run_canonical_pose(const Eigen::MatrixXd& V, const Ei
                      r.coarse.started_there ? "started there" : "started from the input pose"));
   info(fmt::format("solved: {} after {} iterations in {:.2f} s", r.solve.status, r.solve.iterations, r.seconds_solve));
   if (!r.solve.converged)
-    warn(fmt::format("the solver did not converge ({}) after {} iterations; the output is its last iterate",
-                     r.solve.status, r.solve.iterations));
+    warn(fmt::format("{}: the solver did not converge ({}) after {} iterations; the result is its last iterate",
+                     input, r.solve.status, r.solve.iterations));
   if (r.inverted_tets > 0) warn(fmt::format("{} tets are inverted in the result", r.inverted_tets));
   if (r.vertices_outside_tets > 0)
     warn(fmt::format("{} surface vertices belong to no tet and were left in place", r.vertices_outside_tets));
@@ -223,7 +224,7 @@ PoseOutput compute_pose(const std::string& input, const io::SurfaceMesh& mesh, P
   if (s.method == "unfold") {
     s.options.virtual_edges = virtual_edges;
     check_input_surface(input, mesh.V, mesh.F, s.repair_topology);
-    solve::CanonicalPoseResult r = with_file_context(input, [&] { return run_canonical_pose(mesh.V, mesh.F, s); });
+    solve::CanonicalPoseResult r = with_file_context(input, [&] { return run_canonical_pose(input, mesh.V, mesh.F, s); });
     out.report = pose_report(input, s, mesh.F, r, seconds_since(start));
     if (s.virtual_edges > 0) out.report["virtual_edges"] = {{"count", s.virtual_edges}, {"seed", s.noise_seed}};
     out.converged = r.solve.converged;

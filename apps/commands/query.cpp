@@ -68,7 +68,6 @@ void add_query_command(CLI::App& app) {
     const auto pose_start = Clock::now();
     const io::SurfaceMesh mesh = read_indexed_surface(args->input, settings);
     const PoseOutput pose = compute_pose(args->input, mesh, settings.pose);
-    if (!pose.converged) warn(fmt::format("{}: the solver did not converge; matching its last iterate", args->input));
     const double pose_seconds = seconds_since(pose_start);
 
     const auto match_start = Clock::now();

@@ -389,6 +389,27 @@ TEST(IndexCli, ReportsAreNotWrittenOverTheDatabase) {
   fs::remove_all(c.dir);
 }
 
+// A pose stopped at the iteration limit is stored (its report says so), warned about once, and
+// counted in the run's summary and report.
+TEST(IndexCli, NotConvergedPosesAreCountedAndWarnedOnce) {
+  const Collection c = make_collection("not-converged");
+  const fs::path db = c.dir / "db.db", report = c.dir / "r.json";
+  int status = 0;
+  const std::string out = run_command(cli + " --threads 1 index " + c.files[0] + " --db " + db.string() +
+                                          " --max-iterations 1 --words 12 --report " + report.string(),
+                                      status);
+  ASSERT_EQ(status, 0) << out;
+  const std::string warning = c.files[0] + ": the solver did not converge";
+  const auto first = out.find(warning);
+  EXPECT_NE(first, std::string::npos) << out;
+  EXPECT_EQ(out.find(warning, first + 1), std::string::npos) << out;
+  EXPECT_NE(out.find("indexed 1 shapes (1 not converged)"), std::string::npos) << out;
+  std::ifstream in(report);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j.at("not_converged"), nlohmann::json::array({"human1.off"})) << j.dump();
+  fs::remove_all(c.dir);
+}
+
 // Indexing again with other labels relabels the shapes it skips (they kept their old class).
 TEST(IndexCli, NewLabelsReachShapesAlreadyIndexed) {
   const Collection c = make_collection("relabel");
