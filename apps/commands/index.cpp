@@ -128,6 +128,17 @@ ShapeRecord index_one_shape(const std::string& path, const std::string& name, co
   return r;
 }
 
+// With --words left out, a database's vocabulary keeps its size: a re-run or merge without the
+// option used to retrain it at the default 1500 words, silently (or fail for too few descriptors).
+void keep_stored_word_count(const ShapeDatabase& db, const CLI::Option* words_option, int& words) {
+  if (words_option->count() > 0 || !db.meta(retrieval::kVocabularyMetaKey)) return;
+  try {
+    words = retrieval::stored_vocabulary(db).size();
+  } catch (const Error&) {
+    // An unreadable stored vocabulary is retrained at the default size.
+  }
+}
+
 void print_vocabulary_update(const retrieval::VocabularyUpdate& u, int words) {
   if (u.trained)
     info(fmt::format("vocabulary: {} words trained on {} shapes, {} histograms in {:.1f} s", words, u.shapes,
@@ -181,9 +192,10 @@ void add_index_command(CLI::App& app) {
             return parse_shard(s) ? std::string() : fmt::format("'{}' is not K/N with 1 <= K <= N", s);
           },
           "K/N"));
-  cmd->add_option("--words", args->vocabulary.words, "CM-BOF visual vocabulary size")
-      ->capture_default_str()
-      ->check(count_within(2, 100000));
+  auto* words = cmd->add_option("--words", args->vocabulary.words,
+                                 "CM-BOF visual vocabulary size (default: the database's, else 1500)")
+                    ->capture_default_str()
+                    ->check(count_within(2, 100000));
   cmd->add_option("--seed", args->vocabulary.seed, "seed of the vocabulary's k-means")->capture_default_str();
   cmd->add_flag("--no-vocabulary", args->no_vocabulary, "do not train the vocabulary (implied by --shard)");
   cmd->add_flag("--retry-failed", args->retry_failed,
@@ -191,7 +203,7 @@ void add_index_command(CLI::App& app) {
                 "without it a re-run skips them");
   cmd->add_option("--report", args->report, "write a JSON report of this run");
   add_index_settings_options(*cmd, args->settings);
-  cmd->callback([args] {
+  cmd->callback([args, words] {
     check_pose_settings(args->settings.pose);
     const auto start = Clock::now();
     const auto limit = apply_thread_limit();
@@ -239,6 +251,7 @@ void add_index_command(CLI::App& app) {
     for (const auto& in : inputs) hashes.push_back(retrieval::file_sha256_hex(in));
 
     ShapeDatabase db = ShapeDatabase::open(args->db, ShapeDatabase::Mode::read_write_create);
+    keep_stored_word_count(db, words, args->vocabulary.words);
     // A new descriptor version keeps the stored canonical poses (the costly part): only their
     // features are computed again, here and in the rows an interrupted refresh left behind.
     if (check_index_settings(db, settings_json, "", true))
@@ -487,11 +500,12 @@ void add_index_command(CLI::App& app) {
   auto margs = std::make_shared<MergeArgs>();
   merge->add_option("inputs", margs->inputs, "shape databases to merge into --db")->required();
   merge->add_option("--db", margs->db, "the combined database (created if missing)")->required();
-  merge->add_option("--words", margs->vocabulary.words, "CM-BOF visual vocabulary size")
-      ->capture_default_str()
-      ->check(count_within(2, 100000));
+  auto* merge_words = merge->add_option("--words", margs->vocabulary.words,
+                                        "CM-BOF visual vocabulary size (default: --db's, else 1500)")
+                          ->capture_default_str()
+                          ->check(count_within(2, 100000));
   merge->add_option("--seed", margs->vocabulary.seed, "seed of the vocabulary's k-means")->capture_default_str();
-  merge->callback([margs] {
+  merge->callback([margs, merge_words] {
     const auto limit = apply_thread_limit();
     // Every input must open as a shape database before the output is created or changed; their
     // settings are read then, for the check against the output's below.
@@ -525,6 +539,7 @@ void add_index_command(CLI::App& app) {
     }
     std::optional<ShapeDatabase> opened(ShapeDatabase::open(margs->db, ShapeDatabase::Mode::read_write_create));
     ShapeDatabase& db = *opened;
+    keep_stored_word_count(db, merge_words, margs->vocabulary.words);
     try {
       for (std::size_t i = 0; i < margs->inputs.size(); ++i) {
         const std::string& in = margs->inputs[i];

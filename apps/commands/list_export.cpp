@@ -130,6 +130,9 @@ void add_export_command(CLI::App& app) {
     if (args->all) {
       for (ShapeRecord& r : db.shapes(retrieval::Columns::geometry))
         if (r.ok) records.push_back(std::move(r));
+      // An empty folder and exit 0 would read as a successful export.
+      if (records.empty())
+        throw Error(args->db, "no successfully indexed shape to export (`unfold list --db " + args->db + "` lists them)");
     } else {
       std::set<std::string> seen;
       for (const std::string& name : args->names) {

@@ -365,9 +365,12 @@ TEST(IndexCli, RefusedMergeLeavesTheOutputAsItWas) {
             std::string::npos) << out;
   EXPECT_FALSE(fs::exists(fresh));
 
-  out = run_command(cli + " -q merge " + b.string() + " --db " + a.string() + " --words 12", status);
+  // Without --words the output's vocabulary keeps its size (12 here), instead of 1500 words,
+  // which 6 shapes have too few descriptors for.
+  out = run_command(cli + " -q merge " + b.string() + " --db " + a.string(), status);
   ASSERT_EQ(status, 0) << out;
   EXPECT_EQ(shapes_in(a), 6u);
+  EXPECT_EQ(unfold::retrieval::stored_vocabulary(ShapeDatabase::open(a, ShapeDatabase::Mode::read_only)).size(), 12);
   fs::remove_all(c.dir);
 }
 
@@ -677,6 +680,15 @@ TEST(IndexCli, ListAndExportShowTheStoredShapes) {
   EXPECT_EQ(out, "unfold: error: " + db.string() + ": human1.obj and human1.off would both be written to " +
                      (c.dir / "twice" / "human1.off").string() + "\n");
   EXPECT_FALSE(fs::exists(c.dir / "twice"));
+  // A database of failed shapes only has nothing to export: an error, not an empty folder.
+  const fs::path failed_db = c.dir / "failed.db";
+  out = run_command(cli + " -q index " + broken.string() + " --db " + failed_db.string(), status);
+  ASSERT_EQ(status, 3) << out;
+  out = run_command(cli + " export --all --out-dir " + (c.dir / "none").string() + " --db " + failed_db.string(), status);
+  EXPECT_EQ(status, 1) << out;
+  EXPECT_NE(out.find("unfold: error: " + failed_db.string() + ": no successfully indexed shape to export"),
+            std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(c.dir / "none"));
   fs::remove_all(c.dir);
 }
 
