@@ -235,6 +235,31 @@ TEST(GeodesicComponents, NonManifoldVertexIsHandledByBoth) {
   EXPECT_TRUE(h.array().isFinite().all());
 }
 
+// One ExactGeodesics for many sources (its setup and junction distances reused) gives exactly
+// the one-call distances, on a surface with a junction and two components, sources in both.
+TEST(GeodesicComponents, ReusedExactSolverEqualsOneCallPerSource) {
+  Eigen::MatrixXd A;
+  Eigen::MatrixXi FA;
+  plane(4, A, FA);  // 25 vertices
+  const int na = static_cast<int>(A.rows());
+  // A bow tie (junction at vertex na) beside the plane.
+  Eigen::MatrixXd V(na + 5, 3);
+  V << A, Eigen::RowVector3d(5, 0, 0), Eigen::RowVector3d(6, 0, 0), Eigen::RowVector3d(6, 1, 0),
+      Eigen::RowVector3d(4, 0, 0), Eigen::RowVector3d(4, -1, 0);
+  Eigen::MatrixXi F(FA.rows() + 2, 3);
+  F << FA, Eigen::RowVector3i(na, na + 1, na + 2), Eigen::RowVector3i(na, na + 3, na + 4);
+  unfold::geodesic::ExactGeodesics exact(V, F);
+  for (const int source : {na + 2, 0, 12, na + 4, 0, na}) {
+    SCOPED_TRACE(source);
+    const Eigen::VectorXd once = exact_geodesic_distances(V, F, source);
+    const Eigen::VectorXd reused = exact.distances(source);
+    ASSERT_EQ(once.size(), reused.size());
+    for (Eigen::Index i = 0; i < once.size(); ++i) EXPECT_EQ(once[i], reused[i]) << i;
+  }
+  EXPECT_NEAR(exact.distances(na + 2)[na + 4], 2 * std::sqrt(2.0), 1e-9);  // through the junction
+  EXPECT_THROW(exact.distances(-1), unfold::Error);
+}
+
 // ---- farthest-point sampling ----------------------------------------------------------------
 
 TEST(GeodesicSampling, DistinctDeterministicAndEvenOnAGrid) {

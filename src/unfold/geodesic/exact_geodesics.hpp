@@ -3,8 +3,35 @@
 // family of window propagation on the piecewise-flat surface). Seconds per source at 10K
 // vertices: for checking the heat method, not for bulk use.
 #include <Eigen/Core>
+#include <map>
+#include <memory>
+
+#include "unfold/geodesic/surface_components.hpp"
 
 namespace unfold::geodesic {
+
+/// Exact distances from many sources on one surface: the components, CGAL's oriented and split
+/// meshes, and the distances from each split non-manifold vertex are computed once (per
+/// component, on its first source) instead of for every source. Not thread-safe (one CGAL
+/// sequence tree per component, reused).
+class ExactGeodesics {
+ public:
+  /// V (n x 3), F (m x 3). Throws unfold::Error on malformed input.
+  ExactGeodesics(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F);
+  ~ExactGeodesics();
+  ExactGeodesics(const ExactGeodesics&) = delete;
+  ExactGeodesics& operator=(const ExactGeodesics&) = delete;
+  /// As exact_geodesic_distances(V, F, source).
+  Eigen::VectorXd distances(int source);
+
+ private:
+  struct Component;
+  Component& component(int label);
+  Eigen::MatrixXd V_;
+  Eigen::MatrixXi F_;
+  SurfaceComponents components_;
+  std::map<int, std::unique_ptr<Component>> built_;
+};
 
 /// Distances (n, V's units) from `source` to every vertex of V (n x 3) along the surface F (m x 3),
 /// not only along edges. Same

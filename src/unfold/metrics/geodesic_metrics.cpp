@@ -64,7 +64,8 @@ GeodesicErrorResult geodesic_error(const Eigen::MatrixXd& V_original, const Eige
   const geodesic::HeatGeodesics heat(V_original, F);
   if (options.method == GeodesicMethod::heat) return geodesic_error(heat, V_canonical, options.samples, options.first);
   if (options.samples < 2) throw Error(fmt::format("geodesic error: need at least 2 samples, got {}", options.samples));
-  const geodesic::DistanceFunction exact = [&](int s) { return geodesic::exact_geodesic_distances(V_original, F, s); };
+  geodesic::ExactGeodesics exact_original(V_original, F);  // one setup for all the samples' solves
+  const geodesic::DistanceFunction exact = [&](int s) { return exact_original.distances(s); };
   return finish(geodesic::farthest_point_sampling(static_cast<int>(V_original.rows()), options.samples,
                                                   first_sample(heat, options.first), exact),
                 V_canonical);
