@@ -169,7 +169,7 @@ void check_volume_output(const std::string& path) {
   if (ext != ".mesh" && ext != ".node")
     throw Error(path, fmt::format("unsupported volume mesh format '{}' (expected .mesh or .node)", ext));
   io::check_output_path(path);
-  if (ext == ".node") io::check_output_path(std::filesystem::path(path).replace_extension(".ele"));
+  if (ext == ".node") io::check_output_path(io::tetgen_ele_path(path));
 }
 
 void check_output(const std::string& path) {
@@ -185,7 +185,7 @@ void check_distinct_outputs(const std::vector<std::string>& outputs, const std::
   for (const std::string& p : outputs) {
     if (p.empty()) continue;
     given.emplace_back(p);
-    if (io::mesh_extension(p) == ".node") given.push_back(std::filesystem::path(p).replace_extension(".ele"));
+    if (io::mesh_extension(p) == ".node") given.push_back(io::tetgen_ele_path(p));
   }
   for (const std::string& p : inputs)
     if (!p.empty()) read.emplace_back(p);

@@ -245,8 +245,13 @@ void add_index_command(CLI::App& app) {
     // missing input or a bad path leaves no new database behind.
     check_output(args->report);
     io::check_output_path(args->db);
-    check_distinct_outputs({args->report}, {args->db});  // the report must not replace the database
-    check_distinct_outputs({args->db}, inputs);           // nor the database a mesh
+    {
+      // The report must not replace the database (also one not created yet), a mesh or a labels
+      // file, nor the database a mesh.
+      std::vector<std::string> read = inputs;
+      read.insert(read.end(), args->labels.begin(), args->labels.end());
+      check_distinct_outputs({args->report, args->db}, read);
+    }
     std::vector<std::string> hashes;
     for (const auto& in : inputs) hashes.push_back(retrieval::file_sha256_hex(in));
 
@@ -273,7 +278,8 @@ void add_index_command(CLI::App& app) {
         if (!db.contains(t.name, t.hash, settings_json, false)) stored_failed.push_back(t.name);
         // The labels given now hold for the shapes skipped too (they used to keep their old
         // class, silently); a label enters no pose or descriptor, so it is set in place.
-        if (!args->labels.empty())
+        // A shape the labels leave out keeps its stored class (the warning above names such shapes).
+        if (!args->labels.empty() && !t.label.empty())
           if (const auto stored = db.shape(t.name, retrieval::Columns::summary); stored && stored->label != t.label) {
             db.set_label(t.name, t.label);
             relabelled.push_back(t.name);
@@ -434,9 +440,11 @@ void add_index_command(CLI::App& app) {
                                 {"histograms", u.histograms}, {"seconds", u.seconds}};
         report["neighbour_lists"] = update_neighbour_lists_with_progress(db);
       } catch (const Error& e) {
-        // With failed shapes (all of them, say) the run's outcome is their count and exit code 3,
-        // which the vocabulary's error would hide; without, it is the run's error.
-        if (failures.empty()) throw;
+        // With every shape failed the run's outcome is their count and exit code 3, which the
+        // vocabulary's "no indexed shape" would hide; otherwise the vocabulary's error is the run's.
+        const auto stored = db.shapes(retrieval::Columns::summary);
+        if (failures.empty() || std::any_of(stored.begin(), stored.end(), [](const ShapeRecord& r) { return r.ok; }))
+          throw;
         warn(fmt::format("no vocabulary: {}", e.what()));
         report["vocabulary"] = {{"error", e.what()}};
       }
@@ -521,7 +529,8 @@ void add_index_command(CLI::App& app) {
     {
       std::optional<std::string> reference;
       std::string reference_name;
-      if (!created) {
+      // An existing empty file (`--db $(mktemp)`) is a new database, which has no settings yet.
+      if (!created && std::filesystem::file_size(margs->db, ec) > 0) {
         reference = ShapeDatabase::open(margs->db, ShapeDatabase::Mode::read_only).meta(kIndexSettingsMetaKey);
         reference_name = margs->db;
       }

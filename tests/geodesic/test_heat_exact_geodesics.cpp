@@ -256,7 +256,18 @@ TEST(GeodesicComponents, ReusedExactSolverEqualsOneCallPerSource) {
     ASSERT_EQ(once.size(), reused.size());
     for (Eigen::Index i = 0; i < once.size(); ++i) EXPECT_EQ(once[i], reused[i]) << i;
   }
-  EXPECT_NEAR(exact.distances(na + 2)[na + 4], 2 * std::sqrt(2.0), 1e-9);  // through the junction
+  // Against the geometry itself (exact_geodesic_distances runs through ExactGeodesics too): the
+  // plane is convex, so its distances are Euclidean; the bow tie's are through the junction.
+  for (const int source : {0, 12, 24}) {
+    const Eigen::VectorXd d = exact.distances(source);
+    for (int i = 0; i < na; ++i) EXPECT_NEAR(d[i], (V.row(i) - V.row(source)).norm(), 1e-9) << source << " " << i;
+    for (int i = na; i < na + 5; ++i) EXPECT_TRUE(std::isinf(d[i])) << source << " " << i;
+  }
+  const Eigen::VectorXd tie = exact.distances(na + 2);  // from (6, 1, 0)
+  const double r2 = std::sqrt(2.0);
+  const std::vector<double> expected = {r2, 1.0, 0.0, r2 + 1.0, r2 + r2};
+  for (int k = 0; k < 5; ++k) EXPECT_NEAR(tie[na + k], expected[k], 1e-9) << k;
+  EXPECT_TRUE(std::isinf(tie[0]));
   EXPECT_THROW(exact.distances(-1), unfold::Error);
 }
 

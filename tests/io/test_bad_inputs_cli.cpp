@@ -264,6 +264,12 @@ TEST_F(BadInputs, OutputsOverInputsAreRefused) {
   EXPECT_EQ(status, 1);
   EXPECT_EQ(err, "unfold: error: " + ele + ": cannot write two outputs to one file (" + ele + " is the other)\n");
   EXPECT_FALSE(fs::exists(dir_ / "p.off"));
+  const std::string ele_gz = (dir_ / "t.ele.gz").string();
+  EXPECT_EQ(run("pose " + good + " -o " + (dir_ / "p.off").string() + " --tets-out " + (dir_ / "t.node.gz").string() +
+                    " --report " + ele_gz,
+                status),
+            "unfold: error: " + ele_gz + ": cannot write two outputs to one file (" + ele_gz + " is the other)\n");
+  EXPECT_EQ(status, 1);
   // A special file is written through, not replaced: /dev/null is no conflict with anything.
   EXPECT_EQ((run("evaluate " + good + " " + other + " --report /dev/null", status), status), 0);
 }

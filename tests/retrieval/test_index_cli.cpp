@@ -365,6 +365,12 @@ TEST(IndexCli, RefusedMergeLeavesTheOutputAsItWas) {
             std::string::npos) << out;
   EXPECT_FALSE(fs::exists(fresh));
 
+  // An existing empty file (`--db $(mktemp)`) is a new database.
+  const fs::path empty = c.dir / "empty.db";
+  std::ofstream(empty).close();
+  out = run_command(cli + " -q merge " + b.string() + " --db " + empty.string() + " --words 12", status);
+  EXPECT_EQ(status, 0) << out;
+  EXPECT_EQ(shapes_in(empty), 3u);
   // Without --words the output's vocabulary keeps its size (12 here), instead of 1500 words,
   // which 6 shapes have too few descriptors for.
   out = run_command(cli + " -q merge " + b.string() + " --db " + a.string(), status);
@@ -380,14 +386,25 @@ TEST(IndexCli, ReportsAreNotWrittenOverTheDatabase) {
   const fs::path db = c.dir / "db.db";
   int status = 0;
   ASSERT_EQ((run_command(index_command(c, db, "--method input"), status), status), 0);
-  for (const std::string& args : {" -q query " + c.files[0] + " --db " + db.string() + " --report " + db.string(),
-                                  " -q index " + c.files[0] + " --db " + db.string() + " --report " + db.string(),
-                                  " -q index " + c.files[0] + " --db " + c.files[0]}) {
+  const fs::path fresh = c.dir / "fresh.db";
+  const std::string over_input = ": cannot write an output over an input of this command (";
+  const std::string two_outputs = ": cannot write two outputs to one file (";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {" -q query " + c.files[0] + " --db " + db.string() + " --report " + db.string(), over_input},
+      {" -q index " + c.files[0] + " --db " + db.string() + " --report " + db.string(), two_outputs},
+      {" -q index " + c.files[0] + " --db " + fresh.string() + " --report " + fresh.string(), two_outputs},
+      {" -q index " + c.files[0] + " --db " + db.string() + " --report " + c.files[0], over_input},
+      {" -q index " + c.files[0] + " --db " + db.string() + " --labels " + c.labels + " --report " + c.labels, over_input},
+      {" -q index " + c.files[0] + " --db " + c.files[0], over_input}};
+  const std::string mesh_before = unfold::io::read_file_bytes(c.files[0]);
+  for (const auto& [args, message] : cases) {
     SCOPED_TRACE(args);
     const std::string out = run_command(cli + args, status);
     EXPECT_EQ(status, 1) << out;
-    EXPECT_NE(out.find(": cannot write an output over an input of this command ("), std::string::npos) << out;
+    EXPECT_NE(out.find(message), std::string::npos) << out;
     EXPECT_EQ(shapes_in(db), 6u);
+    EXPECT_FALSE(fs::exists(fresh));
+    EXPECT_EQ(unfold::io::read_file_bytes(c.files[0]), mesh_before);
   }
   fs::remove_all(c.dir);
 }
@@ -420,10 +437,11 @@ TEST(IndexCli, NewLabelsReachShapesAlreadyIndexed) {
   int status = 0;
   ASSERT_EQ((run_command(index_command(c, db, "--method input"), status), status), 0);
   {
+    // human2 changes class; human1 is left out and keeps its class (not cleared).
     std::ofstream out(labels);
     for (const auto& f : c.files) {
       const std::string name = fs::path(f).filename().string();
-      out << name << "\t" << (name == "human2.off" ? "pebble" : name.substr(0, name.size() - 5)) << "\n";
+      if (name != "human1.off") out << name << "\t" << (name == "human2.off" ? "pebble" : name.substr(0, name.size() - 5)) << "\n";
     }
   }
   const std::string before =
@@ -584,6 +602,13 @@ TEST(IndexCli, BadUsesFailWithOneLine) {
   EXPECT_EQ(status, 3) << out;
   EXPECT_NE(out.find("unfold: error: " + db3.string() + ": 1 of 1 shapes failed"), std::string::npos) << out;
   EXPECT_NE(out.find("unfold: warning: no vocabulary: "), std::string::npos) << out;
+  // With some shapes indexed, a vocabulary that cannot be trained stays the run's error.
+  const fs::path db4 = c.dir / "some-failed.db";
+  out = run_command(cli + " --threads 1 index " + broken.string() + " " + c.files[0] + " --db " + db4.string() +
+                        " --words 100000",
+                    status);
+  EXPECT_EQ(status, 1) << out;
+  EXPECT_NE(out.find("training descriptors for 100000 words"), std::string::npos) << out;
   // Bad shard and duplicate names.
   out = run_command(index_command(c, c.dir / "c.db", "--shard 3/2"), status);
   EXPECT_NE(status, 0);

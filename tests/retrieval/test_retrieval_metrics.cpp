@@ -234,6 +234,10 @@ TEST(RetrievalMetrics, BenchmarkReportIsCheckedBeforeTheMatching) {
             (dir / "file" / "sub").string() + ": cannot create folder (" + (dir / "file").string() + " is not a folder)");
   EXPECT_EQ(error_of([&] { check_benchmark_report("/proc/unfold-bench/x", labels); }).find("/proc/unfold-bench/x: cannot create folder ("),
             0u);
+  fs::create_symlink(dir / "nowhere", dir / "dangling");
+  EXPECT_EQ(error_of([&] { check_benchmark_report(dir / "dangling", labels); }),
+            (dir / "dangling").string() + ": cannot create folder (a broken symbolic link of that name is in the way)");
+  fs::remove(dir / "dangling");
   unfold::retrieval::RetrievalOptions three;
   three.min_class_size = 3;
   EXPECT_EQ(error_of([&] { check_benchmark_report(dir / "new", labels, three); }),

@@ -393,6 +393,8 @@ void check_distinct_outputs(const std::vector<fs::path>& paths, const std::vecto
 void check_output_folder(const fs::path& dir, const std::vector<std::string>& files) {
   const std::string name = dir.string();
   std::error_code ec;
+  if (fs::is_symlink(fs::symlink_status(dir, ec)) && !fs::exists(dir, ec))
+    throw Error(name, "cannot create folder (a broken symbolic link of that name is in the way)");
   if (fs::exists(dir, ec)) {
     if (!fs::is_directory(dir, ec)) throw Error(name, "cannot create folder (a file of that name is in the way)");
     for (const std::string& f : files) check_output_path(dir / f);

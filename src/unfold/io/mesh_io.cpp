@@ -123,12 +123,18 @@ void write_tet_mesh(const fs::path& path, const TetMesh& mesh) {
     return;
   }
   const std::string comp = detail::compression_suffix(path);
-  fs::path base = strip_compression(path);
-  base.replace_extension();
-  fs::path node = base, ele = base;
+  fs::path node = strip_compression(path);
+  node.replace_extension();
   node += ".node" + comp;
-  ele += ".ele" + comp;
-  detail::write_files_atomic({{node, detail::format_tetgen_node(mesh.V)}, {ele, detail::format_tetgen_ele(mesh.T)}});
+  detail::write_files_atomic(
+      {{node, detail::format_tetgen_node(mesh.V)}, {tetgen_ele_path(node), detail::format_tetgen_ele(mesh.T)}});
+}
+
+fs::path tetgen_ele_path(const fs::path& node_path) {
+  fs::path ele = strip_compression(node_path);
+  ele.replace_extension();
+  ele += ".ele" + detail::compression_suffix(node_path);
+  return ele;
 }
 
 namespace detail {

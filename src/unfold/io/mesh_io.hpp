@@ -46,6 +46,10 @@ TetMesh read_tet_mesh(const std::filesystem::path& path);
 /// Writes a volume mesh: .mesh (Medit) or .node/.ele (TetGen, both files written). Atomic.
 void write_tet_mesh(const std::filesystem::path& path, const TetMesh& mesh);
 
+/// The .ele file that write_tet_mesh writes beside the .node output `node_path`, compression
+/// suffix kept: t.node -> t.ele, t.node.gz -> t.ele.gz.
+std::filesystem::path tetgen_ele_path(const std::filesystem::path& node_path);
+
 /// The whole file as bytes, decompressed when the name ends in .gz or .xz.
 std::string read_file_bytes(const std::filesystem::path& path);
 
