@@ -276,9 +276,9 @@ void add_index_command(CLI::App& app) {
       if (db.contains(t.name, t.hash, settings_json, !args->retry_failed)) {
         ++skipped;
         if (!db.contains(t.name, t.hash, settings_json, false)) stored_failed.push_back(t.name);
-        // The labels given now hold for the shapes skipped too (they used to keep their old
-        // class, silently); a label enters no pose or descriptor, so it is set in place.
-        // A shape the labels leave out keeps its stored class (the warning above names such shapes).
+        // The labels given now hold for the shapes skipped too (they kept their old class, silently);
+        // a label enters no pose or descriptor, so it is set in place. A shape the labels leave out
+        // keeps its stored class (the warning above names such shapes).
         if (!args->labels.empty() && !t.label.empty())
           if (const auto stored = db.shape(t.name, retrieval::Columns::summary); stored && stored->label != t.label) {
             db.set_label(t.name, t.label);
@@ -296,10 +296,11 @@ void add_index_command(CLI::App& app) {
     }
     info(fmt::format("{} shapes to index, {} to describe again, {} already in {}", todo.size(), refresh.size(),
                      skipped, args->db));
-    if (!relabelled.empty())
-      info(fmt::format("{}: {} shape{} already indexed now ha{} the class the labels give ({})", args->db,
-                       relabelled.size(), relabelled.size() == 1 ? "" : "s", relabelled.size() == 1 ? "s" : "ve",
-                       first_of(relabelled)));
+    // Shown without -v: stored data changed.
+    if (!relabelled.empty() && !global_options().quiet)
+      std::fprintf(stderr, "%s: %zu shape%s already indexed now ha%s the class the labels give (%s)\n",
+                   args->db.c_str(), relabelled.size(), relabelled.size() == 1 ? "" : "s",
+                   relabelled.size() == 1 ? "s" : "ve", first_of(relabelled).c_str());
     int refreshed = 0;
     std::vector<std::string> failures;
     auto record_failure = [&](const std::string& error) {

@@ -447,11 +447,13 @@ TEST(IndexCli, NewLabelsReachShapesAlreadyIndexed) {
   const std::string before =
       ShapeDatabase::open(db, ShapeDatabase::Mode::read_only).shape("human1.off", Columns::summary)->label;
   ASSERT_FALSE(before.empty());
-  const std::string out = run_command(cli + " -q --threads 1 index " + c.files[0] + " " + c.files[1] + " --db " +
+  const std::string out = run_command(cli + " --threads 1 index " + c.files[0] + " " + c.files[1] + " --db " +
                                           db.string() + " --labels " + labels.string() + " --method input --words 12" +
                                           " --report " + report.string(),
                                       status);
   ASSERT_EQ(status, 0) << out;
+  EXPECT_NE(out.find(db.string() + ": 1 shape already indexed now has the class the labels give (human2.off)"),
+            std::string::npos) << out;
   const ShapeDatabase d = ShapeDatabase::open(db, ShapeDatabase::Mode::read_only);
   EXPECT_EQ(d.shape("human2.off", Columns::summary)->label, "pebble");
   EXPECT_EQ(d.shape("human1.off", Columns::summary)->label, before);  // its class did not change
