@@ -56,6 +56,15 @@ std::string read_raw(const fs::path& path) {
   return data;
 }
 
+// Gives zlib its next input chunk (at most max_chunk bytes) once it has used the last one.
+void feed_input(z_stream& zs, const char*& next_in, std::size_t& left_in, std::size_t max_chunk) {
+  if (zs.avail_in != 0 || left_in == 0) return;
+  zs.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(next_in));
+  zs.avail_in = static_cast<uInt>(std::min(left_in, max_chunk));
+  next_in += zs.avail_in;
+  left_in -= zs.avail_in;
+}
+
 }  // namespace
 
 // zlib counts bytes in 32-bit uInt: both directions feed it at most max_chunk bytes of input and
@@ -70,12 +79,7 @@ std::string detail::gunzip(std::string_view in, const std::string& name, std::si
   std::size_t left_in = in.size();  // not yet given to zlib
   std::size_t produced = 0;
   for (;;) {
-    if (zs.avail_in == 0 && left_in > 0) {
-      zs.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(next_in));
-      zs.avail_in = static_cast<uInt>(std::min(left_in, max_chunk));
-      next_in += zs.avail_in;
-      left_in -= zs.avail_in;
-    }
+    feed_input(zs, next_in, left_in, max_chunk);
     if (produced == out.size()) out.resize(out.size() * 2);
     zs.next_out = reinterpret_cast<Bytef*>(out.data() + produced);
     zs.avail_out = static_cast<uInt>(std::min(out.size() - produced, max_chunk));
@@ -119,12 +123,7 @@ std::string detail::gzip(std::string_view in, const std::string& name, std::size
   std::size_t produced = 0;
   int rc = Z_OK;
   while (rc != Z_STREAM_END) {
-    if (zs.avail_in == 0 && left_in > 0) {
-      zs.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(next_in));
-      zs.avail_in = static_cast<uInt>(std::min(left_in, max_chunk));
-      next_in += zs.avail_in;
-      left_in -= zs.avail_in;
-    }
+    feed_input(zs, next_in, left_in, max_chunk);
     if (produced == out.size()) out.resize(out.size() + std::max<std::size_t>(out.size() / 2, 1 << 16));
     zs.next_out = reinterpret_cast<Bytef*>(out.data() + produced);
     zs.avail_out = static_cast<uInt>(std::min(out.size() - produced, max_chunk));
