@@ -582,8 +582,15 @@ class NewtonSolver {
     low_rank_Z_ = kkt_->solve_columns(low_rank_U_);
     low_rank_S_ = Eigen::MatrixXd::Identity(rank, rank) + low_rank_U_.transpose() * low_rank_Z_;
   }
-  // Also prepares the low-rank correction used by solve_kkt for this factorization.
+  // Also prepares the low-rank correction used by solve_kkt for this factorization. The correction
+  // lowers the factor's count by at most its rank, so when that count is below n or above n + rank
+  // the inertia is wrong whatever the correction gives: then the factor's count (or that count
+  // less the rank, a lower bound) is returned without the rank-many back-solves.
   int negative_eigenvalues() {
+    const int factor_negative = kkt_->negative_eigenvalues();
+    const int rank = static_cast<int>(low_rank_U_.cols());
+    if (factor_negative < n_) return factor_negative;
+    if (factor_negative > n_ + rank) return factor_negative - rank;
     prepare_low_rank();
     const Eigen::VectorXd ev = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(low_rank_S_).eigenvalues();
     return kkt_->negative_eigenvalues() + static_cast<int>((ev.array() > 0).count()) -
