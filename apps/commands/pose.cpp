@@ -188,7 +188,8 @@ nlohmann::json pose_report(const std::string& input, const PoseSettings& s, cons
                  {"repaired_vertices", r.repaired_vertices},
                  {"dropped_flat_tets", r.dropped_flat_tets},
                  {"max_repair_displacement", r.max_repair_displacement},
-                 {"surface_vertices_outside_tets", r.vertices_outside_tets}};
+                 {"surface_vertices_outside_tets", r.vertices_outside_tets},
+                 {"surface_vertices_moved_with_a_duplicate", r.vertices_moved_with_a_duplicate}};
   j["energy"] = {{"initial", r.solve.energy_initial}, {"final", r.solve.energy_final}};
   j["iterations"] = r.solve.iterations;
   if (r.solve.factorizations > 0) j["factorizations"] = r.solve.factorizations;

@@ -16,12 +16,37 @@ TEST(CanonicalPose, KeepsVerticesAndSatisfiesConstraints) {
   ASSERT_TRUE(r.solve.converged) << r.solve.status;
   EXPECT_EQ(r.V.rows(), V.rows());
   EXPECT_EQ(r.inverted_tets, 0);
-  EXPECT_LE(r.max_relative_volume_error, 1e-4);
+  EXPECT_LE(r.max_relative_volume_error, 1e-6);  // the solver's constraint tolerance
   EXPECT_GE(r.min_tet_volume_over_eps, 1.0 - 1e-6);
   EXPECT_LT(r.solve.energy_final, r.solve.energy_initial);
   // Unfolding stretches the shape, but keeps it in one piece of about the same size.
   EXPECT_GT(r.stretch_percent, 1.0);
   EXPECT_LT(r.stretch_percent, 60.0);
+}
+
+// A surface with a split seam: half of vertex 0's faces use a coincident copy. The repair welds
+// the copy onto vertex 0, so no tet uses it, but the input's faces still do: it must move with
+// vertex 0 (it was left at its input position, and its faces became spikes 7.6 % of the output's
+// bounding-box diagonal long).
+TEST(CanonicalPose, AWeldedDuplicateMovesWithItsVertex) {
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi F;
+  articulated_example(500, 3, V, F);
+  const int n = static_cast<int>(V.rows());
+  V.conservativeResize(n + 1, 3);
+  V.row(n) = V.row(0);
+  int uses = 0;
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k)
+      if (F(f, k) == 0 && uses++ % 2 == 1) F(f, k) = n;
+  ASSERT_GE(uses, 4);
+  const auto r = canonical_pose(V, F);
+  ASSERT_TRUE(r.solve.converged) << r.solve.status;
+  EXPECT_EQ(r.tet_path, "tetgen-after-repair");
+  EXPECT_EQ(r.vertices_moved_with_a_duplicate, 1);
+  EXPECT_EQ(r.vertices_outside_tets, 0);
+  EXPECT_TRUE(r.V.row(n) == r.V.row(0));
+  EXPECT_GT((r.V.row(0) - V.row(0)).norm(), 1e-3);  // vertex 0 did move
 }
 
 TEST(CanonicalPose, ScalingTheInputScalesTheOutputExactly) {

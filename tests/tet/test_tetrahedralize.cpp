@@ -260,6 +260,7 @@ TEST(Tetrahedralize, UnreferencedVertices) {
   EXPECT_TRUE(r.V.topRows(V.rows()) == V);
   EXPECT_TRUE((r.T.array() == static_cast<int>(n)).any());
   EXPECT_EQ(r.isolated_vertices, std::vector<int>{static_cast<int>(n + 1)});
+  EXPECT_EQ(r.isolated_stand_ins, std::vector<int>{-1});  // no tet vertex at its position
   EXPECT_EQ(oriented_boundary(r.T), face_set(F));
 }
 

@@ -85,7 +85,11 @@ struct CanonicalPoseResult {
   double max_repair_displacement = 0;
   int repaired_vertices = 0;
   int dropped_flat_tets = 0;  ///< zero-volume tets the tetrahedralizer returned (tet::TetrahedralizeResult)
-  int vertices_outside_tets = 0;  ///< surface vertices in no tet: left where they were
+  /// Surface vertices in no tet and at no solved vertex's input position: left where they were.
+  int vertices_outside_tets = 0;
+  /// Surface vertices in no tet that shared their input position with a vertex of the tets (a
+  /// welded seam, a duplicate point): moved with it (tet::TetrahedralizeResult::isolated_stand_ins).
+  int vertices_moved_with_a_duplicate = 0;
   /// The final solve, except that iterations and factorizations add those of the coarse level's
   /// solve and of the guided stage, and seconds adds coarse.seconds (the whole coarse stage) and
   /// guide.seconds_solve (not guide.seconds_mds).

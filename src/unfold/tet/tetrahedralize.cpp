@@ -640,6 +640,22 @@ void check_input(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Tetra
 }
 
 // Fills the displacement fields of the result from the original and the final positions.
+// For each isolated vertex, a vertex some tet uses at exactly the same input position, or -1.
+std::vector<int> isolated_stand_ins(const Eigen::MatrixXd& V, const Eigen::MatrixXi& T, const std::vector<int>& isolated) {
+  std::vector<int> out(isolated.size(), -1);
+  if (isolated.empty()) return out;
+  const std::vector<char> used = used_vertices(static_cast<int>(V.rows()), T);  // Steiner points skipped
+  std::map<std::array<double, 3>, int> position;
+  for (Eigen::Index i = 0; i < V.rows(); ++i)
+    if (used[i]) position.emplace(std::array<double, 3>{V(i, 0), V(i, 1), V(i, 2)}, static_cast<int>(i));
+  for (size_t k = 0; k < isolated.size(); ++k) {
+    const int v = isolated[k];
+    const auto it = position.find({V(v, 0), V(v, 1), V(v, 2)});
+    if (it != position.end()) out[k] = it->second;
+  }
+  return out;
+}
+
 void record_displacement(const Eigen::MatrixXd& V, const Eigen::MatrixXd& W, TetrahedralizeResult& res) {
   res.max_repair_displacement = 0.0;
   res.repaired_vertices = 0;
@@ -709,6 +725,7 @@ TetrahedralizeResult tetrahedralize(const Eigen::MatrixXd& V, const Eigen::Matri
 
   auto finish = [&](const std::string& path) {
     res.path = path;
+    res.isolated_stand_ins = isolated_stand_ins(V, res.T, res.isolated_vertices);
     res.attempts.push_back(path + ": ok");
     record_displacement(V, W, res);
     pb.log(path + ": " + std::to_string(res.T.rows()) + " tets, " + std::to_string(res.V.rows() - pb.n) +

@@ -40,8 +40,15 @@ struct TetrahedralizeResult {
   int added_faces = 0;
   int removed_faces = 0;
   /// Input vertices (indices < n) that no tet references: unreferenced input points outside
-  /// the volume, or exact duplicates of another vertex. Their rows of V are kept unchanged.
+  /// the volume, or exact duplicates of another vertex (a boundary seam's vertices welded by the
+  /// repair, coincident points the last-resort path merged), faces or no faces. Their rows of V
+  /// are kept unchanged.
   std::vector<int> isolated_vertices;
+  /// Same length as isolated_vertices: for each, a vertex that a tet uses and that had exactly the
+  /// same input position (the one it was welded or merged into), or -1 when there is none. The
+  /// surface's faces may still use an isolated vertex, so whoever moves the tet mesh should move
+  /// it with its stand-in.
+  std::vector<int> isolated_stand_ins;
   /// Flat tets (volume below 1e-12 of the longest edge cubed) that TetGen returned and that were
   /// dropped: they hold no volume. Their faces then show in the boundary of T.
   int dropped_flat_tets = 0;
