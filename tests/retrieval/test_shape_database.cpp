@@ -260,6 +260,17 @@ TEST_F(ShapeDatabaseTest, HistogramsAndMeta) {
   EXPECT_EQ(*db.meta("codebook"), std::string("\0\1\2", 3));
   EXPECT_EQ(*db.meta("settings"), R"({"k":1})");
   EXPECT_EQ(db.meta_keys(), (std::vector<std::string>{"codebook", "settings"}));
+
+  // Histograms and meta values in one transaction (a vocabulary and the histograms made with it):
+  // a failed batch writes neither.
+  const std::string e2 = error_of([&] { db.set_histograms({{b, "YB"}, {987654, "Y"}}, {{"codebook", "new"}}); });
+  EXPECT_NE(e2.find("no shape with id 987654"), std::string::npos) << e2;
+  EXPECT_EQ(*db.meta("codebook"), std::string("\0\1\2", 3));
+  EXPECT_EQ(db.shape("b.obj")->histograms, "HB");
+  db.set_histograms({{b, "YB"}}, {{"codebook", "new"}, {"trained on", "b"}});
+  EXPECT_EQ(*db.meta("codebook"), "new");
+  EXPECT_EQ(*db.meta("trained on"), "b");
+  EXPECT_EQ(db.shape("b.obj")->histograms, "YB");
 }
 
 TEST_F(ShapeDatabaseTest, PutRejectsBadRecordsAndWritesNothing) {

@@ -64,14 +64,14 @@ VocabularyUpdate update_vocabulary(ShapeDatabase& db, const VocabularyOptions& o
   });
   std::erase_if(histograms, [](const auto& h) { return h.second.empty(); });
   update.histograms = static_cast<int>(histograms.size());
+  // One transaction: a query (or a crash) must never meet the new vocabulary beside histograms
+  // of the old one, whose word ids mean other words.
+  std::vector<std::pair<std::string, std::string>> meta;
   if (update.trained) {
-    // Vocabulary first, its training record last: a crash in between leaves a record that does
-    // not match, so the next update trains again.
-    db.set_meta(kVocabularyTrainingMetaKey, "");
-    db.set_meta(kVocabularyMetaKey, descriptor::to_bytes(vocabulary));
+    meta.emplace_back(kVocabularyMetaKey, descriptor::to_bytes(vocabulary));
+    meta.emplace_back(kVocabularyTrainingMetaKey, training_key);
   }
-  if (!histograms.empty()) db.set_histograms(histograms);
-  if (update.trained) db.set_meta(kVocabularyTrainingMetaKey, training_key);
+  if (!histograms.empty() || !meta.empty()) db.set_histograms(histograms, meta);
   update.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return update;
 }

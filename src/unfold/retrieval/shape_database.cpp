@@ -437,6 +437,12 @@ struct ShapeDatabase::Impl {
     s.run();
     if (sqlite3_changes(db) != 1) throw Error(context, "set_histograms: no shape with id " + std::to_string(row));
   }
+  void write_meta(std::string_view key, std::string_view value) {
+    Statement s(db, context, "INSERT OR REPLACE INTO meta(key, value) VALUES(?1, ?2)");
+    s.bind_text(1, key);
+    s.bind_blob(2, value);
+    s.run();
+  }
 };
 
 ShapeDatabase::ShapeDatabase(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -575,10 +581,12 @@ void ShapeDatabase::set_histograms(std::int64_t id, std::string blob) {
   tx.commit();
 }
 
-void ShapeDatabase::set_histograms(const std::vector<std::pair<std::int64_t, std::string>>& blobs) {
+void ShapeDatabase::set_histograms(const std::vector<std::pair<std::int64_t, std::string>>& blobs,
+                                   const std::vector<std::pair<std::string, std::string>>& meta) {
   impl_->require_writable("set_histograms");
   Transaction tx(impl_->db, impl_->context);
   for (const auto& [id, blob] : blobs) impl_->write_histograms(id, blob);
+  for (const auto& [key, value] : meta) impl_->write_meta(key, value);
   tx.commit();
 }
 
@@ -593,10 +601,7 @@ void ShapeDatabase::set_label(std::string_view name, std::string_view label) {
 
 void ShapeDatabase::set_meta(std::string_view key, std::string_view value) {
   impl_->require_writable("set_meta");
-  Statement s(impl_->db, impl_->context, "INSERT OR REPLACE INTO meta(key, value) VALUES(?1, ?2)");
-  s.bind_text(1, key);
-  s.bind_blob(2, value);
-  s.run();  // a single statement is its own transaction
+  impl_->write_meta(key, value);  // a single statement is its own transaction
 }
 
 std::optional<std::string> ShapeDatabase::meta(std::string_view key) const {

@@ -147,8 +147,10 @@ class ShapeDatabase {
 
   /// Replaces the histograms blob of row `id` (one transaction). Throws when there is no such row.
   void set_histograms(std::int64_t id, std::string blob);
-  /// Same for many rows in one transaction: all are written or none.
-  void set_histograms(const std::vector<std::pair<std::int64_t, std::string>>& blobs);
+  /// Same for many rows, and sets the metadata values `meta` (key, value), in one transaction: all
+  /// are written or none, and no reader sees some of them without the others.
+  void set_histograms(const std::vector<std::pair<std::int64_t, std::string>>& blobs,
+                      const std::vector<std::pair<std::string, std::string>>& meta = {});
 
   /// Sets the class label of the shape `name` (empty = unclassified); one statement. A label
   /// enters no pose, descriptor or vocabulary, so nothing else changes. Throws when there is no
