@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+#include <cmath>
+
 #include "mds/mds_test_util.hpp"
 #include "unfold/common/error.hpp"
 #include "unfold/mds/classical_mds.hpp"
@@ -21,6 +24,27 @@ TEST(MdsClassical, RecoversRandomPointSetUpToRigidMotion) {
   EXPECT_GE(C(0, 0), C(1, 1));
   EXPECT_GE(C(1, 1), C(2, 2));
   EXPECT_LT(std::abs(C(0, 1)) + std::abs(C(0, 2)) + std::abs(C(1, 2)), 1e-9);
+}
+
+// Non-Euclidean distances (L1 in R^3, as geodesics are not Euclidean either): the top eigenpairs
+// that classical_mds finds by Lanczos are the dense solver's, up to each column's sign.
+TEST(MdsClassical, TopEigenpairsAgreeWithTheDenseSolver) {
+  const int k = 400;
+  const Eigen::MatrixXd P = random_points(k, 3, 7);
+  Eigen::MatrixXd D(k, k);
+  for (int i = 0; i < k; ++i)
+    for (int j = 0; j < k; ++j) D(i, j) = (P.row(i) - P.row(j)).cwiseAbs().sum();
+  const Eigen::MatrixXd X = classical_mds(D, 3);
+  const Eigen::MatrixXd J = Eigen::MatrixXd::Identity(k, k) - Eigen::MatrixXd::Constant(k, k, 1.0 / k);
+  const Eigen::MatrixXd B = -0.5 * J * D.array().square().matrix() * J;
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(B);
+  for (int c = 0; c < 3; ++c) {
+    const double lambda = eig.eigenvalues()[k - 1 - c];
+    ASSERT_GT(lambda, 0);
+    const Eigen::VectorXd reference = std::sqrt(lambda) * eig.eigenvectors().col(k - 1 - c);
+    const double sign = reference.dot(X.col(c)) < 0 ? -1.0 : 1.0;
+    EXPECT_LT((sign * X.col(c) - reference).norm(), 1e-8 * reference.norm()) << "column " << c;
+  }
 }
 
 TEST(MdsClassical, PlanarInputHasZeroThirdCoordinateAndSignConvention) {

@@ -1,6 +1,8 @@
 #include "unfold/mds/classical_mds.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <Spectra/MatOp/DenseSymMatProd.h>
+#include <Spectra/SymEigsSolver.h>
 #include <algorithm>
 #include <cmath>
 
@@ -38,10 +40,27 @@ CenteredEigen centered_top_eigenpairs(const Eigen::MatrixXd& D, int dims, const 
   out.values = Eigen::VectorXd::Zero(dims);
   out.vectors = Eigen::MatrixXd::Zero(k, dims);
   if (k == 0) return out;
+  const int take = static_cast<int>(std::min<Eigen::Index>(dims, k));
+  // Only the top few eigenpairs are used: Lanczos (Spectra) finds them in O(k^2) per iteration,
+  // where the dense solver spends O(k^3) on all k (0.92 s against 0.005 s at k = 1000, 9.6 s
+  // against 0.044 s at k = 2000). Small matrices, and the rare case where Lanczos does not
+  // converge, take the dense solver.
+  const int subspace = static_cast<int>(std::min<Eigen::Index>(k, std::max(2 * take + 1, 20)));
+  if (k > 2 * subspace) {
+    Spectra::DenseSymMatProd<double> product(B);
+    Spectra::SymEigsSolver<Spectra::DenseSymMatProd<double>> eigs(product, take, subspace);
+    eigs.init();
+    eigs.compute(Spectra::SortRule::LargestAlge, 1000, 1e-12, Spectra::SortRule::LargestAlge);
+    if (eigs.info() == Spectra::CompInfo::Successful) {
+      out.values.head(take) = eigs.eigenvalues();  // descending
+      out.vectors.leftCols(take) = eigs.eigenvectors();
+      normalize_column_signs(out.vectors);
+      return out;
+    }
+  }
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(B);
   if (eig.info() != Eigen::Success) throw Error(who + ": eigensolver failed");
   // Eigen sorts ascending; take the largest ones.
-  const int take = static_cast<int>(std::min<Eigen::Index>(dims, k));
   for (int c = 0; c < take; ++c) {
     out.values[c] = eig.eigenvalues()[k - 1 - c];
     out.vectors.col(c) = eig.eigenvectors().col(k - 1 - c);
