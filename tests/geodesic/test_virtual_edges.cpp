@@ -90,4 +90,20 @@ TEST(VirtualEdges, AreExtraSpringsOfTheUnfoldingEnergy) {
             plain.spring_energy(x) - plain.spring_energy(plain.rest_dofs()));
 }
 
+// Two vertices at the same rest position (a tet on a coincident copy of vertex 0): a spring
+// between them had infinite weight, and the energy at rest was NaN. It is skipped.
+TEST(VirtualEdges, APairAtOnePositionIsSkipped) {
+  Eigen::MatrixXd V(5, 3);
+  V << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0;  // vertex 4 = vertex 0
+  Eigen::MatrixXi T(2, 4);
+  T << 0, 1, 2, 3, 4, 1, 2, 3;
+  Eigen::MatrixXi E(2, 2);
+  E << 0, 4,  // zero rest length: skipped
+      4, 0;   // the same pair again
+  const unfold::energy::UnfoldingProblem noisy(V, T, unfold::energy::kDefaultAlpha, E);
+  EXPECT_EQ(noisy.num_virtual_edges(), 0);
+  EXPECT_TRUE(std::isfinite(noisy.energy(noisy.rest_dofs())));
+  EXPECT_TRUE(noisy.edge_weights().allFinite());
+}
+
 }  // namespace

@@ -83,11 +83,15 @@ UnfoldingProblem::UnfoldingProblem(const Eigen::MatrixXd& V_rest, const Eigen::M
     throw Error("virtual edges must be m x 2 vertex indices in range");
   std::vector<std::int64_t> added;  // in input order
   std::unordered_set<std::int64_t> seen;
+  // A pair at (nearly) the same rest position has no strain to keep: its weight, that of a mean
+  // tet edge at its rest length, would be infinite (NaN energies) or absurdly stiff.
+  const double min_rest = 1e-6 * edge_rest_.head(e_count).mean();
   for (Eigen::Index v = 0; v < virtual_edges.rows(); ++v) {
     const std::int64_t a = std::min(virtual_edges(v, 0), virtual_edges(v, 1));
     const std::int64_t b = std::max(virtual_edges(v, 0), virtual_edges(v, 1));
     const std::int64_t key = a * n_ + b;
     if (a == b || std::binary_search(edge_keys.begin(), edge_keys.end(), key) || !seen.insert(key).second) continue;
+    if ((x_rest_.segment<3>(3 * a) - x_rest_.segment<3>(3 * b)).norm() < min_rest) continue;
     added.push_back(key);
   }
   virtual_edges_ = static_cast<int>(added.size());

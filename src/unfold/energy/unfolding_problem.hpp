@@ -70,7 +70,8 @@ class UnfoldingProblem {
   /// virtual_edges (m x 2 vertex pairs, optional): topological noise as in the paper's Sec. 4.3,
   /// extra springs between vertices no tet joins, appended to edges() after the tet edges, rest
   /// length = their rest distance, weight = that of a mean tet edge (edge volume V / e) at that
-  /// length. Pairs that are already tet edges, repeat or join a vertex to itself are skipped.
+  /// length. Pairs that are already tet edges, repeat, join a vertex to itself or join two vertices
+  /// closer than 1e-6 mean tet edges at rest (no strain to keep; infinite weight) are skipped.
   UnfoldingProblem(const Eigen::MatrixXd& V_rest, const Eigen::MatrixXi& T, double alpha = kDefaultAlpha,
                    const Eigen::MatrixXi& virtual_edges = Eigen::MatrixXi(0, 2),
                    ChargeForm charge = ChargeForm::linear);
