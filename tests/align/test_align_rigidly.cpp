@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+
 #include <Eigen/Geometry>
 #include <Eigen/LU>
 
@@ -189,6 +191,7 @@ TEST(AlignRigidly, TransformInverseRoundTrips) {
   T.R = random_rotation(rng);
   T.t << 1, -2, 3;
   T.scale = 1.7;
+  std::srand(1);  // Eigen's Random draws from std::rand: the same points whatever ran before
   const Eigen::MatrixXd P = Eigen::MatrixXd::Random(20, 3);
   EXPECT_LT(max_error(T.inverse().apply(T.apply(P)), P), 1e-12);
 }

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+
 #include <limits>
 #include <random>
 
@@ -52,6 +54,7 @@ TEST(AlignClosestPoints, MatchesBruteForceOnRandomPoints) {
 }
 
 TEST(AlignClosestPoints, OwnsItsPointsAndHandlesEdgeCases) {
+  std::srand(1);  // Eigen's Random draws from std::rand: the same points whatever ran before
   Eigen::MatrixXd P = Eigen::MatrixXd::Random(50, 3);
   const Eigen::MatrixXd copy = P;
   ClosestPoints tree(P);

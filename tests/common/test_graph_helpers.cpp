@@ -44,6 +44,11 @@ TEST(Incidence, UsedVerticesMarksReferencedVerticesAndSkipsIndicesOutOfRange) {
   F << 0, 2, 3,  //
       3, 2, 7;   // 7 is past n = 6 (a Steiner point), so it is skipped, not written out of bounds
   EXPECT_EQ(unfold::used_vertices(6, F), (std::vector<char>{1, 0, 1, 1, 0, 0}));
+  // Far past the end (and negative): a write there would crash even without a sanitizer, where
+  // index 7 of a 6-vector can land in the allocation's slack unnoticed.
+  F(1, 2) = 1 << 30;
+  F(0, 0) = -(1 << 30);
+  EXPECT_EQ(unfold::used_vertices(6, F), (std::vector<char>{0, 0, 1, 1, 0, 0}));
   EXPECT_EQ(unfold::used_vertices(3, Eigen::MatrixXi(0, 3)), (std::vector<char>{0, 0, 0}));
 }
 

@@ -234,10 +234,14 @@ TEST(DepthImages, VerticesNoFaceUsesAreIgnored) {
 TEST(DepthImages, FastOnA25kTriangleMesh) {
   Eigen::MatrixXi F;
   const Eigen::MatrixXd N = normalized_example(12500, F);
-  const auto t0 = std::chrono::steady_clock::now();
-  const auto images = render_depth_images(N, F, cmbof_viewpoints(), 256);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("render_depth_images: %lld triangles, 66 x 256^2 in %.3f s\n", static_cast<long long>(F.rows()), seconds);
+  double seconds = 1e9;  // best of 3: another test running beside this one (ctest -j2) takes cores
+  for (int run = 0; run < 3; ++run) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto images = render_depth_images(N, F, cmbof_viewpoints(), 256);
+    seconds = std::min(seconds, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    ASSERT_EQ(images.size(), 66u);
+  }
+  std::printf("render_depth_images: %lld triangles, 66 x 256^2 in %.3f s (best of 3)\n", static_cast<long long>(F.rows()), seconds);
   EXPECT_LT(seconds, 2.0);  // typically well under 0.2 s; loose for busy machines
 }
 

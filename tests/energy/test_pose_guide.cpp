@@ -86,7 +86,7 @@ TEST(PoseGuide, GuidedCanonicalPoseSolvesThePapersProblem) {
   ASSERT_TRUE(r.solve.converged) << r.solve.status;
   EXPECT_GT(r.solve.iterations, r.guide.iterations);
   EXPECT_EQ(r.inverted_tets, 0);
-  EXPECT_LE(r.max_relative_volume_error, 1e-4);
+  EXPECT_LE(r.max_relative_volume_error, 1e-6);  // the solver's constraint tolerance
   EXPECT_LT(r.solve.energy_final, r.solve.energy_initial);
   o.solver = "ipopt";
   EXPECT_THROW(unfold::solve::canonical_pose(V, F, o), unfold::Error);
@@ -110,7 +110,7 @@ TEST(PoseGuide, KeptGuideHoldsThePoseNearItsMdsForm) {
   EXPECT_TRUE(kept.guide.used);
   EXPECT_EQ(kept.guide.iterations, 0);  // no separate guided stage
   EXPECT_EQ(kept.inverted_tets, 0);
-  EXPECT_LE(kept.max_relative_volume_error, 1e-4);
+  EXPECT_LE(kept.max_relative_volume_error, 1e-6);
   unfold::mds::MdsOptions mds_options;
   mds_options.samples = 100;  // the guide's landmarks
   const Eigen::MatrixXd form = unfold::mds::mds_canonical_form(V, F, unfold::mds::MdsMethod::Landmark, mds_options);

@@ -238,14 +238,18 @@ TEST(ArticulatedShape, LimbsKeepClearOfEachOtherAndTheBody) {
   for (std::uint32_t seed : {1u, 2u, 3u, 4u, 5u, 6u}) {
     const Mesh m = make(3000, seed, 1.0);
     double closest = 1e9;
+    std::int64_t pairs = 0;
     for (Eigen::Index i = 0; i < m.V.rows(); ++i) {
       if (part[static_cast<std::size_t>(i)] < 0) continue;
       for (Eigen::Index j = 0; j < m.V.rows(); ++j) {
         if (part[static_cast<std::size_t>(j)] == part[static_cast<std::size_t>(i)]) continue;
         if ((rest.V.row(i) - rest.V.row(j)).squaredNorm() < 0.15 * 0.15) continue;
         closest = std::min(closest, (m.V.row(i) - m.V.row(j)).squaredNorm());
+        ++pairs;
       }
     }
+    // Most pairs of vertices on different parts are compared (else the bound says nothing).
+    EXPECT_GT(pairs, m.V.rows() * m.V.rows() / 4) << "seed " << seed;
     EXPECT_GT(std::sqrt(closest), 0.025) << "seed " << seed;
   }
 }

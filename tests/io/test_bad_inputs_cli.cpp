@@ -254,7 +254,8 @@ TEST_F(BadInputs, OutputsOverInputsAreRefused) {
   expect_refused("evaluate " + good + " " + other + " --report " + good, good, good);
   expect_refused("pose " + good + " -o " + link.string(), link.string(), good);
   expect_refused("simplify " + good + " -o " + good, good, good);
-  expect_refused("tetrahedralize " + good + " -o t.mesh --report " + link.string(), link.string(), good);
+  expect_refused("tetrahedralize " + good + " -o " + (dir_ / "t.mesh").string() + " --report " + link.string(),
+                 link.string(), good);
   expect_refused("correspond " + good + " " + other + " -o " + good, good, good);
   int status = 0;
   const std::string ele = (dir_ / "t.ele").string();

@@ -33,12 +33,25 @@ TEST(MdsLandmark, PlacesNonLandmarkPointsExactlyForEuclideanInput) {
   EXPECT_LT((rows_of(X, ids) - Y).cwiseAbs().maxCoeff(), 1e-12);
 }
 
-TEST(MdsLandmark, AllPointsAsLandmarksIsClassicalMds) {
+// All 40 points are landmarks, and point 40 (not a landmark) has exactly landmark 7's distances:
+// the placement formula must put it on landmark 7's classical MDS coordinates, also for distances
+// that are not Euclidean. (The landmarks' own rows are set to their classical coordinates, so
+// comparing those alone would compare classical MDS with itself.)
+TEST(MdsLandmark, APointWithALandmarksDistancesLandsOnItsClassicalCoordinates) {
   const Eigen::MatrixXd P = random_points(40, 3, 2);
-  const Eigen::MatrixXd D = euclidean_distances(P, P) + 0.05 * random_points(40, 40, 3);  // not Euclidean
+  Eigen::MatrixXd D = euclidean_distances(P, P) + 0.05 * random_points(40, 40, 3).cwiseAbs();  // not Euclidean
+  D = 0.5 * (D + D.transpose()).eval();
+  D.diagonal().setZero();
   std::vector<int> ids(40);
   for (int i = 0; i < 40; ++i) ids[i] = i;
-  EXPECT_LT((landmark_mds(D, ids, 3) - classical_mds(D, 3)).cwiseAbs().maxCoeff(), 1e-12);
+  Eigen::MatrixXd DL(40, 41);
+  DL.leftCols(40) = D;
+  DL.col(40) = D.col(7);
+  const Eigen::MatrixXd X = landmark_mds(DL, ids, 3);
+  const Eigen::MatrixXd Y = classical_mds(D, 3);
+  EXPECT_LT((X.topRows(40) - Y).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((X.row(40) - Y.row(7)).cwiseAbs().maxCoeff(), 1e-9 * Y.cwiseAbs().maxCoeff());
+  EXPECT_GT(Y.row(7).norm(), 0.1);
 }
 
 TEST(MdsLandmark, TriangulationFromAnyEmbeddingIsExactForEuclideanInput) {

@@ -1,6 +1,8 @@
 // Eq. 7 with heat geodesics and Eq. 8 (geodesic error A).
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+
 #include <cmath>
 
 #include "unfold/common/error.hpp"
@@ -47,6 +49,7 @@ Eigen::MatrixXd roll(const Eigen::MatrixXd& flat, double w) {
 }  // namespace
 
 TEST(GeodesicMetrics, MatrixDifferenceIsZeroForProportionalMatrices) {
+  std::srand(7);  // Eigen's Random draws from std::rand: the same matrix whatever ran before
   Eigen::MatrixXd G = Eigen::MatrixXd::Random(7, 7).cwiseAbs();
   G = (G + G.transpose()).eval();
   EXPECT_EQ(normalized_matrix_difference(G, G), 0.0);
@@ -54,7 +57,7 @@ TEST(GeodesicMetrics, MatrixDifferenceIsZeroForProportionalMatrices) {
   Eigen::MatrixXd E = G;
   E(0, 1) = E(1, 0) = G(0, 1) + 1.0;
   EXPECT_GT(normalized_matrix_difference(E, G), 0.01);
-  EXPECT_LE(normalized_matrix_difference(E, -G), 2.0 + 1e-12);
+  EXPECT_NEAR(normalized_matrix_difference(G, -G), 2.0, 1e-12);  // opposite directions
   EXPECT_THROW(normalized_matrix_difference(G, Eigen::MatrixXd::Zero(3, 3)), unfold::Error);
 }
 

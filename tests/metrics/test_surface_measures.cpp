@@ -1,11 +1,14 @@
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+
 #include <Eigen/Geometry>
 
 #include "unfold/align/rigid_alignment.hpp"
 #include "unfold/metrics/surface_measures.hpp"
 
 TEST(RigidAlignment, RecoversARotationAndTranslation) {
+  std::srand(1);  // Eigen's Random draws from std::rand: the same points whatever ran before
   Eigen::MatrixXd A = Eigen::MatrixXd::Random(50, 3);
   const Eigen::Matrix3d R = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
   const Eigen::RowVector3d t(0.3, -2, 5);
@@ -19,6 +22,7 @@ TEST(RigidAlignment, RecoversARotationAndTranslation) {
 }
 
 TEST(RigidAlignment, NeverReflects) {
+  std::srand(2);  // Eigen's Random draws from std::rand: the same points whatever ran before
   Eigen::MatrixXd A = Eigen::MatrixXd::Random(40, 3);
   Eigen::MatrixXd B = A;
   B.col(0) *= -1;  // a mirror image: the best rotation cannot match it exactly

@@ -446,8 +446,10 @@ TEST(RenderErrors, DegenerateInputGivesClearErrors) {
   o.view_direction = {std::nan(""), 0, 0};
   EXPECT_NE(error_of([&] { render_mesh(V, F, o); }).find("finite"), std::string::npos);
 
-  EXPECT_NE(error_of([&] { unfold::render::write_png("/tmp/never.png", Image{}); }).find("empty"), std::string::npos);
-  EXPECT_FALSE(fs::exists("/tmp/never.png"));
+  const fs::path never = temp_dir() / "never.png";
+  EXPECT_NE(error_of([&] { unfold::render::write_png(never, Image{}); }).find("empty"), std::string::npos);
+  EXPECT_FALSE(fs::exists(never));
+  fs::remove_all(never.parent_path());
   const Image tiny = render_mesh(V, F, [] { RenderOptions r; r.width = r.height = 8; return r; }());
   EXPECT_NE(error_of([&] { unfold::render::write_png("/nonexistent-dir/x.png", tiny); }).rfind("/nonexistent-dir", 0),
             std::string::npos);
