@@ -202,6 +202,27 @@ TEST(IndexCli, KilledAndResumedRunEqualsACleanRun) {
   ASSERT_EQ(status, 0) << plain;
   EXPECT_NE(plain.find("\"NN\": 100.0"), std::string::npos) << plain;
   EXPECT_NE(plain.find("\"word_weights\": \"none\""), std::string::npos) << plain;
+  // The correspondence cost of Eq. 10 (Table II's matcher) from the same stored poses.
+  const std::string corr = run_command(cli + " -q benchmark --db " + clean.string() + " --match corr --out " +
+                                           (c.dir / "bench-corr").string() + " --json",
+                                       status, false);
+  ASSERT_EQ(status, 0) << corr;
+  const nlohmann::json cj = nlohmann::json::parse(corr);
+  EXPECT_EQ(cj.at("match"), "corr") << corr;
+  EXPECT_EQ(cj.at("NN"), 100.0) << corr;
+  EXPECT_EQ(cj.at("queries"), 6) << corr;
+  EXPECT_EQ(fs::file_size(c.dir / "bench-corr" / "distances.matrix"), 6u * 6u * 4u);
+  const std::string qc =
+      run_command(cli + " -q query " + c.files[1] + " --db " + clean.string() + " -k 2 --match corr --json", status, false);
+  ASSERT_EQ(status, 0) << qc;
+  const nlohmann::json qcj = nlohmann::json::parse(qc);
+  EXPECT_EQ(qcj.at("match"), "corr") << qc;
+  ASSERT_EQ(qcj.at("results").size(), 2u) << qc;
+  // The query is in the database: itself first at distance ~0, then another human.
+  EXPECT_EQ(qcj["results"][0].at("name"), "human2.off") << qc;
+  EXPECT_LT(qcj["results"][0].at("distance").get<double>(), 1e-9) << qc;
+  EXPECT_EQ(qcj["results"][1].at("class"), "human") << qc;
+  EXPECT_GT(qcj["results"][1].at("distance").get<double>(), 1e-6) << qc;
   // Shared-neighbour re-ranking (k = 1 among 6 shapes of 2 classes) keeps the nearest neighbours
   // and records itself.
   const std::string shared = run_command(cli + " -q benchmark --db " + clean.string() + " --shared-neighbours 1 --out " +
