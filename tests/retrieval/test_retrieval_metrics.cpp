@@ -2,10 +2,13 @@
 // (src/unfold/retrieval/retrieval_metrics), against values computed by hand.
 #include <gtest/gtest.h>
 
+#include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
+#include <csignal>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -249,5 +252,52 @@ TEST(RetrievalMetrics, BenchmarkReportIsCheckedBeforeTheMatching) {
   for (const auto& e : fs::directory_iterator(dir)) left.push_back(e.path().filename().string());
   std::sort(left.begin(), left.end());
   EXPECT_EQ(left, (std::vector<std::string>{"file", "taken"}));
+  fs::remove_all(dir);
+}
+
+// A write that fails partway (here: a file-size limit that only the largest file exceeds, as a
+// full disk would) leaves no report file behind: they were written one after another, so the
+// files before the failing one stayed, from this run, beside none of the rest.
+TEST(RetrievalMetrics, BenchmarkReportIsWrittenAllOrNothing) {
+  const fs::path dir = fs::temp_directory_path() / ("unfold_benchmark_all_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const std::vector<std::vector<int>> lists = {{1, 2, 3}, {0, 2, 3}, {3, 0, 1}, {2, 0, 1}};
+  const Eigen::MatrixXf D = matrix_from_lists(lists).cast<float>();
+  const std::vector<std::string> names = {"a0", "a1", "b0", "b1"}, labels = {"a", "a", "b", "b"};
+  unfold::retrieval::write_benchmark_report(dir / "full", D, names, labels, "test", {});
+  std::uintmax_t largest = 0, others = 0;
+  std::string largest_name;
+  for (const std::string& f : unfold::retrieval::kBenchmarkReportFiles) {
+    const std::uintmax_t size = fs::file_size(dir / "full" / f);
+    if (size > largest) {
+      others = std::max(others, largest);
+      largest = size;
+      largest_name = f;
+    } else {
+      others = std::max(others, size);
+    }
+  }
+  ASSERT_NE(largest_name, unfold::retrieval::kBenchmarkReportFiles.front()) << "the first file must not fail";
+  ASSERT_LT(others, largest);
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    std::signal(SIGXFSZ, SIG_IGN);  // a write past the limit fails with EFBIG instead
+    const rlimit limit{static_cast<rlim_t>(largest - 1), static_cast<rlim_t>(largest - 1)};
+    ::setrlimit(RLIMIT_FSIZE, &limit);
+    try {
+      unfold::retrieval::write_benchmark_report(dir / "partial", D, names, labels, "test", {});
+      ::_exit(2);  // it should have failed
+    } catch (const std::exception&) {
+      ::_exit(0);
+    }
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0) << "the write did not fail at the limit";
+  std::vector<std::string> left;
+  for (const auto& e : fs::directory_iterator(dir / "partial")) left.push_back(e.path().filename().string());
+  EXPECT_TRUE(left.empty()) << left.size() << " files left, the first " << left.front();
   fs::remove_all(dir);
 }

@@ -332,6 +332,8 @@ void write_file_atomic(const fs::path& path, std::string_view bytes) {
   detail::write_files_atomic({{path, std::string(bytes)}});
 }
 
+void write_files_atomic(const std::vector<std::pair<fs::path, std::string>>& files) { detail::write_files_atomic(files); }
+
 void check_output_path(const fs::path& path) {
   const std::string name = path.string();
   auto fail = [&](const std::string& why) { throw Error(name, "cannot create file (" + why + ")"); };

@@ -58,6 +58,10 @@ std::string read_file_bytes(const std::filesystem::path& path);
 /// device such as /dev/null or /dev/stdout, a FIFO) is written straight into, not replaced.
 void write_file_atomic(const std::filesystem::path& path, std::string_view bytes);
 
+/// The same for several files (path, bytes) at once: all get their new content or, on an error,
+/// none is touched (every content goes to a temp file first, then all are renamed).
+void write_files_atomic(const std::vector<std::pair<std::filesystem::path, std::string>>& files);
+
 /// Throws the Error write_file_atomic would give for `path` when it cannot be written at all:
 /// no file name, a folder of that name, a missing or unwritable folder. For checking every output
 /// of a command before its work, so a bad path fails at once and no other output is written.

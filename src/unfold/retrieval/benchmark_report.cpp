@@ -43,16 +43,17 @@ BenchmarkReport write_benchmark_report(const std::filesystem::path& out, const E
   // All-zero metrics from no query at all would read as a result.
   if (e.queries.empty()) throw nothing_to_measure(out, options);
   io::create_output_folder(out);
-  // Every file checked before the first is written, so a bad one leaves none behind.
-  for (const std::string& file : kBenchmarkReportFiles) io::check_output_path(out / file);
-  write_distance_matrix(out / "distances.matrix", D);
+  // All files in one all-or-nothing write: a failure (a full disk, a bad name) leaves the folder
+  // as it was, never one run's matrix beside another run's metrics.
+  std::vector<std::pair<std::filesystem::path, std::string>> files;
+  files.emplace_back(out / "distances.matrix", distance_matrix_bytes(D, (out / "distances.matrix").string()));
   std::string models = "index\tfile\tclass\n", ranks = "query\tfile\tclass\tranked_indices\n";
   for (int i = 0; i < n; ++i) {
     models += fmt::format("{}\t{}\t{}\n", i, names[i], labels[i]);
     ranks += fmt::format("{}\t{}\t{}\t{}\n", i, names[i], labels[i], fmt::join(e.ranks[i], " "));
   }
-  io::write_file_atomic(out / "models.tsv", models);
-  io::write_file_atomic(out / "ranks.tsv", ranks);
+  files.emplace_back(out / "models.tsv", std::move(models));
+  files.emplace_back(out / "ranks.tsv", std::move(ranks));
   std::string pr = "recall\tprecision\tqueries\n";
   render::PrCurve curve;
   curve.name = curve_name;
@@ -63,17 +64,16 @@ BenchmarkReport write_benchmark_report(const std::filesystem::path& out, const E
       curve.precision.push_back(e.precision[l]);
     }
   }
-  io::write_file_atomic(out / "precision_recall.csv", pr);
-  if (!curve.recall.empty()) {
-    render::write_png(out / "precision_recall.png", render::render_precision_recall_plot({curve}));
-  } else {
-    std::filesystem::remove(out / "precision_recall.png");  // an earlier run's plot would not match the files
-  }
+  files.emplace_back(out / "precision_recall.csv", std::move(pr));
+  if (!curve.recall.empty()) files.emplace_back(out / "precision_recall.png", render::encode_png(render::render_precision_recall_plot({curve})));
   const auto& a = e.average;
   report.metrics = {{"NN", a.nn},    {"FT", a.first_tier}, {"ST", a.second_tier},         {"E", a.e_measure},
                     {"DCG", a.dcg}, {"models", n},        {"queries", e.queries.size()}};
   for (const auto& [key, value] : extra.items()) report.metrics[key] = value;
-  io::write_file_atomic(out / "metrics.json", json_text(report.metrics, 2) + "\n");
+  files.emplace_back(out / "metrics.json", json_text(report.metrics, 2) + "\n");
+  io::write_files_atomic(files);
+  // An earlier run's plot would not match the files.
+  if (curve.recall.empty()) std::filesystem::remove(out / "precision_recall.png");
   return report;
 }
 

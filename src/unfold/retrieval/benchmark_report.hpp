@@ -17,15 +17,6 @@ struct BenchmarkReport {
   nlohmann::json metrics;
 };
 
-/// Evaluates D (N x N) against labels (N, with names N) and writes into out_dir (created):
-/// distances.matrix, models.tsv (index, file, class), ranks.tsv, precision_recall.csv,
-/// precision_recall.png (one curve named curve_name; not written, and an old one removed, when no
-/// recall level has a query) and metrics.json = {"NN", "FT", "ST", "E",
-/// "DCG" (percent), "models", "queries"} plus the entries of `extra`. Returns the evaluation and
-/// the metrics written. Every file is written atomically, and all are checked before the first is
-/// written. Throws unfold::Error as evaluate_retrieval, Error(out_dir, ...) before writing anything
-/// when no shape is a query (no class of options.min_class_size labelled shapes), or on a bad or
-/// failed write.
 /// The files write_benchmark_report writes into its folder.
 inline const std::vector<std::string> kBenchmarkReportFiles = {
     "distances.matrix", "models.tsv", "ranks.tsv", "precision_recall.csv", "precision_recall.png", "metrics.json"};
@@ -37,6 +28,15 @@ inline const std::vector<std::string> kBenchmarkReportFiles = {
 void check_benchmark_report(const std::filesystem::path& out_dir, const std::vector<std::string>& labels,
                             const RetrievalOptions& options = {});
 
+/// Evaluates D (N x N) against labels (N, with names N) and writes into out_dir (created):
+/// distances.matrix, models.tsv (index, file, class), ranks.tsv, precision_recall.csv,
+/// precision_recall.png (one curve named curve_name; not written, and an old one removed, when no
+/// recall level has a query) and metrics.json = {"NN", "FT", "ST", "E",
+/// "DCG" (percent), "models", "queries"} plus the entries of `extra`. Returns the evaluation and
+/// the metrics written. All files are written in one all-or-nothing step (io::write_files_atomic):
+/// on a failure the folder keeps its earlier files. Throws unfold::Error as evaluate_retrieval, Error(out_dir, ...) before writing anything
+/// when no shape is a query (no class of options.min_class_size labelled shapes), or on a bad or
+/// failed write.
 BenchmarkReport write_benchmark_report(const std::filesystem::path& out_dir, const Eigen::MatrixXf& D,
                                        const std::vector<std::string>& names, const std::vector<std::string>& labels,
                                        const std::string& curve_name, const nlohmann::json& extra,

@@ -139,7 +139,10 @@ RetrievalEvaluation evaluate_retrieval(const Eigen::MatrixXf& D, const std::vect
 }
 
 void write_distance_matrix(const std::filesystem::path& path, const Eigen::MatrixXf& D) {
-  const std::string ctx = path.string();
+  io::write_file_atomic(path, distance_matrix_bytes(D, path.string()));
+}
+
+std::string distance_matrix_bytes(const Eigen::MatrixXf& D, const std::string& ctx) {
   if (D.rows() != D.cols() || D.rows() == 0)
     throw Error(ctx, "cannot write a " + std::to_string(D.rows()) + " x " + std::to_string(D.cols()) +
                          " distance matrix, expected N x N with N >= 1");
@@ -155,7 +158,7 @@ void write_distance_matrix(const std::filesystem::path& path, const Eigen::Matri
       char* p = bytes.data() + 4 * (i * N + j);
       for (int b = 0; b < 4; ++b) p[b] = static_cast<char>((bits >> (8 * b)) & 0xFF);
     }
-  io::write_file_atomic(path, bytes);
+  return bytes;
 }
 
 Eigen::MatrixXf read_distance_matrix(const std::filesystem::path& path, int expected_size) {

@@ -72,6 +72,8 @@ RetrievalEvaluation evaluate_retrieval(const Eigen::MatrixXf& D, const std::vect
 /// D(i, j)), no header; atomically (io::write_file_atomic). Throws unfold::Error(path, "...") when D
 /// is not square or empty, holds NaN, or the write fails.
 void write_distance_matrix(const std::filesystem::path& path, const Eigen::MatrixXf& D);
+/// The bytes write_distance_matrix writes (context: the name for errors).
+std::string distance_matrix_bytes(const Eigen::MatrixXf& D, const std::string& context);
 
 /// Reads such a file; N is inferred from the size (must be 4 N^2 bytes, N >= 1) or, when
 /// expected_size >= 0, must equal it. Throws unfold::Error(path, "...") on an unreadable file, a size
