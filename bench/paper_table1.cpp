@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "unfold/common/error.hpp"
+#include "unfold/geodesic/heat_geodesics.hpp"
 #include "unfold/io/mesh_io.hpp"
 #include "unfold/metrics/geodesic_metrics.hpp"
 #include "unfold/metrics/surface_measures.hpp"
@@ -79,10 +80,9 @@ int main(int argc, char** argv) {
       if (std::ifstream r(report); r) converged = nlohmann::json::parse(r).value("converged", true);
       s.not_converged += !converged;
       const double S = unfold::metrics::stretch_percent(o.V, c.V, o.F);
-      const double S_heat = unfold::metrics::stretch_percent_heat(o.V, c.V, o.F);
-      unfold::metrics::GeodesicErrorOptions go;
-      go.samples = samples;
-      const double A = unfold::metrics::geodesic_error(o.V, c.V, o.F, go).value;
+      const unfold::geodesic::HeatGeodesics heat(o.V, o.F);  // one factorization for both measures
+      const double S_heat = unfold::metrics::stretch_percent_heat(heat, c.V, o.F);
+      const double A = unfold::metrics::geodesic_error(heat, c.V, samples).value;
       std::fprintf(stderr, "%-10s %-40s %8.1f %10.1f %8.3f%s\n", column.c_str(), original.c_str(), S, S_heat, A,
                    converged ? "" : "  (solver did not converge)");
       s.S += S;

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "unfold/common/error.hpp"
+#include "unfold/geodesic/heat_geodesics.hpp"
 #include "unfold/metrics/geodesic_metrics.hpp"
 #include "unfold/metrics/surface_measures.hpp"
 
@@ -114,6 +115,10 @@ TEST(GeodesicMetrics, StretchOfScaledCopyIsTheScale) {
   Eigen::MatrixXi F;
   sheet(12, 2.0, V, F);
   EXPECT_NEAR(stretch_percent_heat(V, 1.14 * V, F), 14.0, 1e-6);
+  // The same from a heat solver built once on the original (as bench/paper_table1 reuses it).
+  const unfold::geodesic::HeatGeodesics heat(V, F);
+  EXPECT_EQ(stretch_percent_heat(heat, 1.14 * V, F), stretch_percent_heat(V, 1.14 * V, F));
+  EXPECT_THROW(stretch_percent_heat(heat, V.topRows(5), F), unfold::Error);
   const Extent x = extent(1.14 * V, F);
   EXPECT_NEAR(x.size()[0], 2.28, 1e-12);
   EXPECT_NEAR(x.diagonal(), 1.14 * std::sqrt(5.0), 1e-12);

@@ -7,6 +7,7 @@
 #include "unfold/geodesic/exact_geodesics.hpp"
 #include "unfold/geodesic/farthest_point_sampling.hpp"
 #include "unfold/geodesic/heat_geodesics.hpp"
+#include "unfold/geodesic/surface_components.hpp"
 
 namespace unfold::metrics {
 
@@ -15,7 +16,15 @@ double stretch_percent_heat(const Eigen::MatrixXd& V_original, const Eigen::Matr
   if (V_original.rows() != V_canonical.rows())
     throw Error(fmt::format("stretch: original has {} vertices, canonical pose {}", V_original.rows(),
                             V_canonical.rows()));
-  const double g0 = geodesic::heat_geodesic_diameter(V_original, F, sweeps);
+  return stretch_percent_heat(geodesic::HeatGeodesics(V_original, F), V_canonical, F, sweeps);
+}
+
+double stretch_percent_heat(const geodesic::HeatGeodesics& heat_original, const Eigen::MatrixXd& V_canonical,
+                            const Eigen::MatrixXi& F, int sweeps) {
+  if (heat_original.vertex_count() != V_canonical.rows())
+    throw Error(fmt::format("stretch: original has {} vertices, canonical pose {}", heat_original.vertex_count(),
+                            V_canonical.rows()));
+  const double g0 = geodesic::heat_geodesic_diameter(heat_original, sweeps).length;
   const double g1 = geodesic::heat_geodesic_diameter(V_canonical, F, sweeps);
   return g0 > 0 ? 100.0 * (g1 - g0) / g0 : 0.0;
 }
@@ -48,8 +57,8 @@ GeodesicErrorResult finish(const geodesic::FarthestPointSampling& fps, const Eig
   return r;
 }
 
-int first_sample(const geodesic::HeatGeodesics& heat, int first) {
-  if (first == -1) first = heat.components().largest_component_vertex();
+int first_sample(const geodesic::SurfaceComponents& components, int first) {
+  if (first == -1) first = components.largest_component_vertex();
   if (first == -1) throw Error("geodesic error: the original surface has no usable triangle");
   return first;
 }
@@ -61,13 +70,13 @@ GeodesicErrorResult geodesic_error(const Eigen::MatrixXd& V_original, const Eige
   if (V_original.rows() != V_canonical.rows())
     throw Error(fmt::format("geodesic error: original has {} vertices, canonical pose {}", V_original.rows(),
                             V_canonical.rows()));
-  const geodesic::HeatGeodesics heat(V_original, F);
-  if (options.method == GeodesicMethod::heat) return geodesic_error(heat, V_canonical, options.samples, options.first);
+  if (options.method == GeodesicMethod::heat)
+    return geodesic_error(geodesic::HeatGeodesics(V_original, F), V_canonical, options.samples, options.first);
   if (options.samples < 2) throw Error(fmt::format("geodesic error: need at least 2 samples, got {}", options.samples));
   geodesic::ExactGeodesics exact_original(V_original, F);  // one setup for all the samples' solves
   const geodesic::DistanceFunction exact = [&](int s) { return exact_original.distances(s); };
   return finish(geodesic::farthest_point_sampling(static_cast<int>(V_original.rows()), options.samples,
-                                                  first_sample(heat, options.first), exact),
+                                                  first_sample(geodesic::surface_components(V_original, F), options.first), exact),
                 V_canonical);
 }
 
@@ -77,7 +86,7 @@ GeodesicErrorResult geodesic_error(const geodesic::HeatGeodesics& heat_original,
     throw Error(fmt::format("geodesic error: original has {} vertices, canonical pose {}",
                             heat_original.vertex_count(), V_canonical.rows()));
   if (samples < 2) throw Error(fmt::format("geodesic error: need at least 2 samples, got {}", samples));
-  return finish(geodesic::farthest_point_sampling(heat_original, samples, first_sample(heat_original, first)),
+  return finish(geodesic::farthest_point_sampling(heat_original, samples, first_sample(heat_original.components(), first)),
                 V_canonical);
 }
 

@@ -3,8 +3,9 @@
 // heat-method geodesic diameter, Eq. 8 geodesic approximation error A, and the shape extent.
 // (Eq. 7 along mesh edges is metrics::stretch_percent in surface_measures.hpp.)
 //
-// Multi-component surfaces: every measure here uses the largest component (most vertices) of the
-// ORIGINAL surface; the canonical pose is evaluated on the same vertices with the same faces.
+// Multi-component surfaces: Eq. 8 uses the largest component (most vertices) of the ORIGINAL
+// surface and evaluates the canonical pose on the same vertices; the heat stretch takes each
+// surface's own largest component (the same one unless faces degenerate in the canonical pose).
 #include <Eigen/Core>
 #include <vector>
 
@@ -18,6 +19,10 @@ namespace unfold::metrics {
 /// (both n x 3, same faces F m x 3), in percent, each estimated by farthest-point sweeps (geodesic::heat_geodesic_diameter,
 /// <= `sweeps` heat solves per surface from the lowest vertex of the largest component).
 double stretch_percent_heat(const Eigen::MatrixXd& V_original, const Eigen::MatrixXd& V_canonical,
+                            const Eigen::MatrixXi& F, int sweeps = 4);
+/// The same with the original's heat solver already built (its V, F are the original's; the
+/// canonical pose V_canonical, n x 3, gets its own solver on heat_original's faces F).
+double stretch_percent_heat(const geodesic::HeatGeodesics& heat_original, const Eigen::MatrixXd& V_canonical,
                             const Eigen::MatrixXi& F, int sweeps = 4);
 
 /// Eq. 8 on given k x k matrices: || E/||E||_F - G/||G||_F ||_F, in [0, 2]. A matrix with zero
