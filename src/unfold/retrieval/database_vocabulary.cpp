@@ -41,8 +41,10 @@ VocabularyUpdate update_vocabulary(ShapeDatabase& db, const VocabularyOptions& o
   VocabularyUpdate update;
   update.shapes = static_cast<int>(shapes.size());
   std::vector<descriptor::ViewFeatures> features(shapes.size());
-  tbb::parallel_for(std::size_t(0), shapes.size(),
-                    [&](std::size_t i) { features[i] = descriptor::view_features_from_bytes(shapes[i].features); });
+  tbb::parallel_for(std::size_t(0), shapes.size(), [&](std::size_t i) {
+    features[i] = descriptor::view_features_from_bytes(shapes[i].features);
+    std::string().swap(shapes[i].features);  // the stored bytes are not needed again: halves the peak
+  });
 
   descriptor::VisualVocabulary vocabulary;
   const auto stored_key = db.meta(kVocabularyTrainingMetaKey);
