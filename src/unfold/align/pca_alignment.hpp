@@ -47,7 +47,8 @@ std::vector<RigidTransform> pca_hypotheses(const PrincipalFrame& source, const P
 double symmetric_mean_distance(const ClosestPoints& source_tree, const ClosestPoints& target_tree,
                                const RigidTransform& T);
 
-/// Mean closest-point distance from the source points V_source (n x 3) moved by T to the target.
+/// Mean closest-point distance from the source points V_source (n x 3) moved by T to the target
+/// (in the target's units; V_source must be in the same).
 double mean_closest_distance(const Eigen::MatrixXd& V_source, const ClosestPoints& target_tree,
                              const RigidTransform& T);
 

@@ -11,6 +11,8 @@
 
 namespace unfold::descriptor {
 
+/// A CM-BOF codebook: k visual words, each the centre (128 floats, SIFT descriptor units 0..255)
+/// of a k-means cluster of view features; a feature's word is its nearest centre.
 class VisualVocabulary {
  public:
   using Centers = Eigen::Matrix<float, Eigen::Dynamic, 128, Eigen::RowMajor>;

@@ -142,6 +142,7 @@ class UnfoldingProblem {
     int inverted_tets = 0;                 ///< tets with vol_t <= 0
     double centroid_offset = 0;            ///< ||mean x_i|| (normalized units)
   };
+  /// Eq. 5 and Eq. 6 at the dofs x (3n, normalized units, as rest_dofs()).
   ConstraintReport check_constraints(const Eigen::VectorXd& x) const;
 
  private:

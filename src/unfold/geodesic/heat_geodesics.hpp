@@ -57,7 +57,9 @@ class HeatGeodesics {
   /// Column j holds the distances from sources[j] (n x k); solved in blocks of columns.
   Eigen::MatrixXd distances(const std::vector<int>& sources) const;
 
+  /// n, the rows of the V the solver was built on.
   int vertex_count() const;
+  /// The connected components of (V, F) that the solves keep apart (distances across are +inf).
   const SurfaceComponents& components() const;
   /// Heat time t used.
   double time_step() const;

@@ -102,8 +102,9 @@ struct CanonicalPoseResult {
   double seconds_tetrahedralize = 0, seconds_solve = 0;
 };
 
-/// Canonical pose of the surface (V: n x 3, F: m x 3). Throws unfold::Error on bad input or a
-/// failed stage; a solver that does not converge returns with solve.converged = false.
+/// Canonical pose of the surface (V: n x 3, F: m x 3; any length unit, and the result's V and
+/// V_tets are in the same). Throws unfold::Error on bad input or a failed stage; a solver that
+/// does not converge returns with solve.converged = false.
 CanonicalPoseResult canonical_pose(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
                                    const CanonicalPoseOptions& options = {});
 
