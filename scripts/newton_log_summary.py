@@ -8,6 +8,12 @@ convexified matrix, how many were cut (alpha < 1) and how many of those below 0.
 the next shift), the largest shift; then the totals, with the seconds the log attributes to
 assembly and factorization. --steps: first one row per iteration (E, mu, matrix, shift, alpha,
 boundary rejects), the table session 28 read to find the iterations lost to shift decay.
+
+A step counts in the barrier stage it was taken in: the solver prints an iteration's line before
+it lowers mu, so a step's mu is the one printed on the next iteration's line. Only steps that led
+to a new iterate count as iterations (a failed line search does not); factorizations count in
+every iteration. A log of several solves (a coarse level or a guided stage first: the iteration
+counter starts again at 0) gets one table per solve.
 """
 import collections
 import re
@@ -20,15 +26,22 @@ LINE_SEARCH = re.compile(r"^\s+alpha (\S+) alpha_z \S+ nu \S+ boundary rejects (
 
 
 def parse(lines):
-    """Per iteration: number, energy, mu, factorizations, matrix, shift, alpha, boundary rejects."""
-    steps, current = [], None
+    """Solves, each a list of iterations: number, energy, printed mu, the mu of its step,
+    factorizations, matrix, shift, alpha, boundary rejects, and whether the step led to a new
+    iterate. Also the seconds of assembly and factorization over the whole log."""
+    solves, current = [], None
     seconds = {"assemble": 0.0, "factorize": 0.0}
     for line in lines:
         m = ITERATION.match(line)
         if m:
-            current = {"it": int(m.group(1)), "E": float(m.group(2)), "mu": float(m.group(6)),
+            it, mu = int(m.group(1)), float(m.group(6))
+            if it == 0 or not solves:
+                solves.append([])
+            elif current is not None:
+                current["step_mu"], current["taken"] = mu, current["alpha"] is not None
+            current = {"it": it, "E": float(m.group(2)), "mu": mu, "step_mu": mu, "taken": False,
                        "factorizations": 0, "matrix": None, "shift": None, "alpha": None, "rejects": 0}
-            steps.append(current)
+            solves[-1].append(current)
             continue
         if current is None:
             continue
@@ -45,7 +58,7 @@ def parse(lines):
         m = LINE_SEARCH.match(line)
         if m:
             current["alpha"], current["rejects"] = float(m.group(1)), int(m.group(2))
-    return steps, seconds
+    return solves, seconds
 
 
 def main():
@@ -59,10 +72,21 @@ def main():
         print(__doc__.strip(), file=sys.stderr)  # a usage error: the usage on stderr, rc 2
         return 2
     with open(args[0], errors="replace") as f:
-        steps, seconds = parse(f)
-    if not steps:
+        solves, seconds = parse(f)
+    if not solves:
         print("%s: no 'newton N  E ...' lines: not a -v -v log of the Newton solver" % args[0], file=sys.stderr)
         return 1
+    for number, steps in enumerate(solves, 1):
+        if len(solves) > 1:
+            print("solve %d of %d:" % (number, len(solves)))
+            print()
+        summarize(steps, show_steps)
+    print("assembly %.2f s, factorization %.2f s in all (as the log times them)" % (
+        seconds["assemble"], seconds["factorize"]))
+    return 0
+
+
+def summarize(steps, show_steps):
     if show_steps:
         print("| iteration | E | mu | matrix | shift | alpha | boundary rejects |")
         print("|---:|---:|---:|---|---:|---:|---:|")
@@ -75,8 +99,8 @@ def main():
         print()
     stages = collections.OrderedDict()
     for s in steps:
-        if s["alpha"] is not None:
-            stages.setdefault(s["mu"], []).append(s)
+        if s["taken"]:
+            stages.setdefault(s["step_mu"], []).append(s)
     print("| mu | iterations | factorizations | exact | projected | convexified | cut | cut below 0.1 | largest shift |")
     print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for mu, rows in stages.items():
@@ -85,11 +109,9 @@ def main():
             mu, len(rows), sum(r["factorizations"] for r in rows), kinds["exact"], kinds["projected"],
             kinds["convexified"], sum(r["alpha"] < 1 for r in rows), sum(r["alpha"] < 0.1 for r in rows),
             max(r["shift"] for r in rows)))
-    taken = [s for s in steps if s["alpha"] is not None]
     print()
-    print("%d iterations, %d factorizations; assembly %.2f s, factorization %.2f s (as the log times them)" % (
-        len(taken), sum(s["factorizations"] for s in taken), seconds["assemble"], seconds["factorize"]))
-    return 0
+    print("%d iterations, %d factorizations" % (sum(s["taken"] for s in steps), sum(s["factorizations"] for s in steps)))
+    print()
 
 
 if __name__ == "__main__":
