@@ -36,7 +36,8 @@ inline double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-/// Peak resident set size of this process in MiB.
+/// Peak resident set size in MiB of this process or of its largest finished child (TetGen runs in
+/// one), whichever is larger.
 double peak_rss_mb();
 
 /// Writes a JSON document atomically (pretty-printed).

@@ -68,12 +68,17 @@ Run run_pose(const std::string& cli, const Mesh& mesh, const SolverConfig& solve
   const fs::path report = out / fmt::format("{}-{}.json", mesh.name, solver.label);
   const fs::path pose = out / fmt::format("{}-{}.off", mesh.name, solver.label);
   if (!cached || !fs::exists(report)) {
+    // An earlier run's files must not stand in for a run that fails now.
+    fs::remove(report);
+    fs::remove(pose);
     const std::string cmd = fmt::format("{} -q pose {} {} {} -o {} --report {}", shell_quote(cli),
                                         shell_quote(mesh.path.string()), solver.options, pose_options,
                                         shell_quote(pose.string()), shell_quote(report.string()));
     std::fprintf(stderr, "solver_bench: %s\n", cmd.c_str());
-    if (std::system(cmd.c_str()) != 0)
+    if (std::system(cmd.c_str()) != 0) {
       std::fprintf(stderr, "solver_bench: %s with %s failed\n", mesh.name.c_str(), solver.label.c_str());
+      return {};
+    }
   }
   Run r;
   std::ifstream in(report);
@@ -196,8 +201,8 @@ int main(int argc, char** argv) {
     std::vector<std::vector<double>> seconds(solvers.size());
     for (int round = 0; round < repeat; ++round)
       for (size_t k = 0; k < solvers.size(); ++k) {
+        if (round > 0 && !runs[k].ok) continue;  // a failed run fails the row: not run again
         Run r = run_pose(cli, m, solvers[k], pose_options, out, cached);
-        if (round > 0 && !runs[k].ok) continue;  // a failed run fails the row
         seconds[k].push_back(r.seconds);
         runs[k] = r;
       }
@@ -217,7 +222,8 @@ int main(int argc, char** argv) {
         std::printf("| %s | %s | failed | | | | | | | | | |\n", m.name.c_str(), solvers[k].label.c_str());
         continue;
       }
-      if (m.generated) series[solvers[k].label].push_back({static_cast<double>(r.tets), r.seconds});
+      // The fit takes converged runs only: a run stopped at the iteration limit says nothing of growth.
+      if (m.generated && r.converged && r.seconds > 0) series[solvers[k].label].push_back({static_cast<double>(r.tets), r.seconds});
       const std::string speedup = ref.ok && r.seconds > 0 ? fmt::format("{:.1f}x", ref.seconds / r.seconds) : "";
       std::printf("%s\n", fmt::format("| {} | {} | {} | {} | {} | {} | {} | {:.7f} | {:.1e} | {:.3f} | {:.0f} | {} |", m.name,
                                       solvers[k].label, r.tets, seconds_cell[k], r.iterations,
@@ -227,8 +233,14 @@ int main(int argc, char** argv) {
     }
   }
   std::printf("\n");
-  for (const SolverConfig& s : solvers)
-    std::printf("%s: seconds grow as tets^%.2f over the generated series\n", s.label.c_str(),
-                fitted_exponent(series[s.label]));
+  for (const SolverConfig& s : solvers) {
+    const auto& points = series[s.label];
+    if (points.size() < 2) {
+      std::printf("%s: fewer than 2 converged generated meshes, no exponent\n", s.label.c_str());
+      continue;
+    }
+    std::printf("%s: seconds grow as tets^%.2f over the generated series (%zu converged meshes)\n", s.label.c_str(),
+                fitted_exponent(points), points.size());
+  }
   return 0;
 }
