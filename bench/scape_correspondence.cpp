@@ -33,6 +33,9 @@ namespace {
 /// `count` distinct unordered pairs of distinct poses out of `poses`, from std::mt19937(seed) with
 /// plain modulo (unlike std::uniform_int_distribution, the same on every standard library).
 std::vector<std::pair<int, int>> random_pose_pairs(int count, unsigned seed, int poses) {
+  if (static_cast<long long>(count) > static_cast<long long>(poses) * (poses - 1) / 2)
+    throw unfold::Error(fmt::format("--pairs {}: {} poses have only {} distinct pairs", count, poses,
+                                    static_cast<long long>(poses) * (poses - 1) / 2));
   std::mt19937 gen(seed);
   std::set<std::pair<int, int>> seen;
   std::vector<std::pair<int, int>> pairs;

@@ -20,6 +20,8 @@ out=build/fuzz
 mkdir -p "$out/crashes"
 formats=(off obj ply stl medit tetgen xz gz)
 per=$(( total / ${#formats[@]} ))
+# libFuzzer reads -max_total_time=0 as no limit at all.
+[ "$per" -ge 1 ] || { echo "fuzz: --seconds $total is less than 1 s per reader (${#formats[@]} readers)" >&2; exit 2; }
 # Seed corpus: the small valid and invalid files the regression test also reads.
 seeds=tests/io/fuzz_regressions
 for i in "${!formats[@]}"; do

@@ -11,6 +11,7 @@ PACKAGES=(
   libsqlite3-dev libssl-dev libpng-dev
   libopencv-core-dev libopencv-imgproc-dev libopencv-flann-dev libopencv-features2d-dev zlib1g-dev liblzma-dev
   libgtest-dev libgmock-dev libbenchmark-dev xz-utils libspectra-dev
+  python3
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -35,7 +35,11 @@ def read_benchmark_with_names(folder):
     classes = [MERGE.get(r[2], r[2]) for r in rows]
     n = len(classes)
     with open(folder + "/distances.matrix", "rb") as f:
-        d = struct.unpack("<%df" % (n * n), f.read())
+        raw = f.read()
+    if len(raw) != 4 * n * n:
+        raise SystemExit("%s/distances.matrix: %d bytes, not 4 x %d^2 for the %d models of models.tsv" % (
+            folder, len(raw), n, n))
+    d = struct.unpack("<%df" % (n * n), raw)
     return classes, d, [r[1] for r in rows]
 
 
@@ -64,6 +68,8 @@ def nearest_neighbour_errors(folder):
     n = len(classes)
     errors = collections.Counter()
     for i in range(n):
+        if not classes[i] or classes.count(classes[i]) < 2:  # not a query, as in overall_tiers
+            continue
         nearest = min((d[i * n + j], j) for j in range(n) if j != i)[1]
         if classes[nearest] != classes[i]:
             errors[(classes[i], classes[nearest])] += 1
@@ -85,6 +91,8 @@ def overall_tiers(folder):
         ft += sum(relevant[:k]) / k
         st += sum(relevant[:2 * k]) / k
         queries += 1
+    if queries == 0:
+        raise SystemExit("%s: no query (no labelled class of 2 or more models)" % folder)
     return 100.0 * nn / queries, 100.0 * ft / queries, 100.0 * st / queries
 
 
@@ -94,7 +102,7 @@ def first_tier_per_class(folder, intruders=None):
     tiers = {}
     for i in range(n):
         k = classes.count(classes[i]) - 1
-        if k == 0:
+        if k == 0 or not classes[i]:  # unlabelled shapes are never queries
             continue
         first = ranking(d, n, i)[:k]
         hits = sum(1 for j in first if classes[j] == classes[i])

@@ -27,8 +27,15 @@ export out
 # With parallel jobs, one BLAS thread each: OpenBLAS threads spinning against the other jobs made a
 # SCAPE solve take 20 minutes of CPU instead of 2 (session 12).
 [ "$jobs" -gt 1 ] && export OPENBLAS_NUM_THREADS=1
-printf '%s\n' "${inputs[@]}" | xargs -P "$jobs" -I{} sh -c \
-  'n=$(basename "$(dirname {})")_$(basename {} | cut -d. -f1); build/unfold pose -q {} -o "$out/$n.off" --report "$out/$n.json" '"${extra[*]:-}"' || echo "{} failed" >&2'
+# An earlier run's report must not stand in for a solve that fails now.
+for f in "${inputs[@]}"; do
+  n=$(basename "$(dirname "$f")")_$(basename "$f" | cut -d. -f1)
+  rm -f "$out/$n.json"
+done
+# The path and the options go in as arguments, never pasted into the shell code.
+printf '%s\n' "${inputs[@]}" | xargs -d '\n' -P "$jobs" -I{} sh -c \
+  'p=$1; shift; n=$(basename "$(dirname "$p")")_$(basename "$p" | cut -d. -f1)
+   build/unfold pose -q "$p" -o "$out/$n.off" --report "$out/$n.json" "$@" || echo "$p failed" >&2' _ {} "${extra[@]}"
 reports=()
 for f in "${inputs[@]}"; do
   n=$(basename "$(dirname "$f")")_$(basename "$f" | cut -d. -f1)

@@ -24,7 +24,9 @@ if [ ! -f "$data/labels.tsv" ]; then
 fi
 bin=${UNFOLD_BIN:-build/unfold}
 mkdir -p "$out"
-models=$(awk -v e="$every" 'NR % e == 2 { sub(/\.obj$/, "", $1); print $1 }' "$data/labels.tsv")
+# Lines 2, 2 + e, 2 + 2e, ... (b1, b17, ... for the default 16; e = 1: every model; the former
+# test NR % e == 2 selected nothing for e <= 2).
+models=$(awk -v e="$every" '(NR - 2 + e) % e == 0 { sub(/\.obj$/, "", $1); print $1 }' "$data/labels.tsv")
 for m in $models; do
   [ -f "$out/$m.off" ] || "$bin" -q simplify "$data/$m.obj.xz" --vertices 3000 -o "$out/$m.off"
 done
@@ -33,6 +35,7 @@ run_variant() {  # NAME FLAGS...
   local name=$1
   shift
   for m in $models; do
+    rm -f "$out/$m-$name.json"  # an earlier run's report must not stand in for a failed solve
     "$bin" -q pose "$out/$m.off" -o "$out/$m-$name.off" --repair --report "$out/$m-$name.json" "$@" ||
       echo "$0: $m ($name) failed" >&2
   done
@@ -49,7 +52,11 @@ print("|---|---|---:|---:|---|---:|---:|")
 sums = {}
 for m in models:
     for v in ("projected", "shift"):
-        r = json.load(open(f"{out}/{m}-{v}.json"))
+        try:
+            r = json.load(open(f"{out}/{m}-{v}.json"))
+        except FileNotFoundError:
+            print(f"| {m} | {v} | failed | | | | |")
+            continue
         s = sums.setdefault(v, [0, 0, 0, 0.0])
         s[0] += r["iterations"]; s[1] += r["factorizations"]; s[2] += bool(r["converged"]); s[3] += r["seconds"]["solve"]
         print(f"| {m} | {v} | {r['iterations']} | {r['factorizations']} | {'yes' if r['converged'] else '**no**'} "

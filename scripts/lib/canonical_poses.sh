@@ -42,8 +42,9 @@ make_canonical_poses() {
   echo "computing ${#todo[@]} canonical poses ($method) into $outdir" >&2
   export UNFOLD_BIN=${UNFOLD_BIN:-build/unfold} UNFOLD_POSE_METHOD=$method UNFOLD_POSE_OUT=$outdir UNFOLD_POSE_EXTRA="${POSE_OPTIONS[*]:-}"
   # One BLAS thread per job: the jobs themselves fill the cores.
-  printf '%s\n' "${todo[@]}" | OPENBLAS_NUM_THREADS=1 xargs -P "$jobs" -I{} sh -c '
-    f={}; s=$(basename "$f"); s=${s%.xz}; s=${s%.gz}; s=${s%.*}
+  # The path goes in as an argument, never pasted into the shell code.
+  printf '%s\n' "${todo[@]}" | OPENBLAS_NUM_THREADS=1 xargs -d '\n' -P "$jobs" -I{} sh -c '
+    f=$1; s=$(basename "$f"); s=${s%.xz}; s=${s%.gz}; s=${s%.*}
     "$UNFOLD_BIN" pose -q --method "$UNFOLD_POSE_METHOD" "$f" -o "$UNFOLD_POSE_OUT/$s.off" \
-      --report "$UNFOLD_POSE_OUT/$s.json" $UNFOLD_POSE_EXTRA || echo "$s failed" >&2'
+      --report "$UNFOLD_POSE_OUT/$s.json" $UNFOLD_POSE_EXTRA || echo "$s failed" >&2' _ {}
 }
