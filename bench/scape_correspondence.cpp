@@ -69,12 +69,12 @@ int main(int argc, char** argv) {
   app.add_flag("--allow-reflections", align_options.pca.allow_reflections,
                "also try mirror images in the alignment (MDS forms are defined up to a reflection)");
   CLI11_PARSE(app, argc, argv);
-  const auto pairs = random_pose_pairs(pair_count, seed, poses);
-  if (list) {
-    for (const auto& [a, b] : pairs) std::printf("%03d %03d\n", a, b);
-    return 0;
-  }
   try {
+    const auto pairs = random_pose_pairs(pair_count, seed, poses);
+    if (list) {
+      for (const auto& [a, b] : pairs) std::printf("%03d %03d\n", a, b);
+      return 0;
+    }
     if (data.empty() || canonical.empty()) throw unfold::Error("--data and --canonical are required without --list");
     std::printf("%-10s %-10s %10s %12s\n", "source", "target", "D", "ICP mean");
     double sum = 0;
