@@ -1,6 +1,8 @@
 // unfold: detail-preserving canonical poses of articulated shapes. Thin front end over the
 // library: each command is in apps/commands/, shared conventions in cli_common.
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <exception>
 #include <string>
 #include <vector>
@@ -81,6 +83,12 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     unfold::cli::end_progress();
     std::fprintf(stderr, "unfold: error: internal: %s\n", e.what());
+    return 1;
+  }
+  // Data on stdout that could not be written (a full disk, a closed pipe's reader gone) is a
+  // failure, not a success with nothing to show.
+  if (std::fflush(stdout) != 0 || std::ferror(stdout)) {
+    std::fprintf(stderr, "unfold: error: standard output: cannot write (%s)\n", std::strerror(errno));
     return 1;
   }
   return 0;

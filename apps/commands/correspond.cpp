@@ -84,6 +84,8 @@ Eigen::VectorXi read_ground_truth(const std::string& spec, Eigen::Index source_v
   if (count != source_vertices)
     throw Error(spec, fmt::format("{} entries for {} source vertices (one line per source vertex)", count,
                                   source_vertices));
+  // With no known match there is nothing to measure: a distortion of 0 would read as perfect.
+  if ((gt.array() < 0).all()) throw Error(spec, "every entry is -1 (unknown): no known match to measure against");
   return gt;
 }
 

@@ -92,6 +92,19 @@ void add_evaluate_command(CLI::App& app) {
     const metrics::Extent x0 = metrics::extent(original.V, F), x1 = metrics::extent(canonical.V, F);
     auto stretch = [](double a, double b) { return a > 0 ? 100.0 * (b - a) / a : 0.0; };
     const double s_edge = stretch(g0_edge, g1_edge), s_heat = stretch(g0.length, g1.length);
+    // No geodesic is shorter than a straight line, so on one component the geodesic diameter is at
+    // least the extent along any axis. Heat-method distances on degenerate or folded triangles (MDS
+    // forms) can fall below it: say so rather than print an impossible stretch silently.
+    auto check_heat = [&](const std::string& file, double diameter, const metrics::Extent& x) {
+      const double side = x.size().maxCoeff();
+      if (comps.count == 1 && diameter < (1.0 - 1e-6) * side)
+        warn(fmt::format("{}: heat-method geodesic diameter {:.6g} is below the surface's extent {:.6g} along an axis, "
+                         "which no geodesic can be (degenerate or folded triangles): S (heat) is unreliable, S (edge "
+                         "graph) is not affected",
+                         file, diameter, side));
+    };
+    check_heat(args->original, g0.length, x0);
+    check_heat(args->canonical, g1.length, x1);
 
     nlohmann::json j;
     j["original"] = args->original;

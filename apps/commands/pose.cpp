@@ -95,9 +95,9 @@ void add_pose_options(CLI::App& cmd, PoseSettings& s) {
   cmd.add_option("--tolerance", o.solve.optimality_tolerance, "first-order optimality tolerance")
       ->capture_default_str()
       ->check(positive());
-  cmd.add_option("--quality", o.tet.quality, "TetGen radius-edge bound for the tet mesh (0 = none, the paper's tet counts; alpha stretches alike at any resolution only with a bound)")
+  cmd.add_option("--quality", o.tet.quality, "TetGen radius-edge bound for the tet mesh (0 = none, the paper's tet counts; alpha stretches alike at any resolution only with a bound; at least 1: below that TetGen never finishes)")
       ->capture_default_str()
-      ->check(non_negative());
+      ->check(zero_or_at_least(1.0));
   cmd.add_option("--max-tet-volume", o.tet.max_volume_fraction,
                  "largest tet volume as a fraction of the enclosed volume (0 = no limit)")
       ->capture_default_str()
@@ -141,6 +141,14 @@ solve::CanonicalPoseResult run_canonical_pose(const std::string& input, const Ei
   if (r.inverted_tets > 0) warn(fmt::format("{} tets are inverted in the result", r.inverted_tets));
   if (r.vertices_outside_tets > 0)
     warn(fmt::format("{} surface vertices belong to no tet and were left in place", r.vertices_outside_tets));
+  if (r.repaired_vertices > 0) {
+    // The repair changes the input itself (check_input_surface cannot see self-intersections).
+    const double diagonal = (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
+    warn(fmt::format("{}: the surface intersects itself or has degenerate faces; the repair moved {} vertices, "
+                     "at most {:.3g} ({:.1f} % of the bounding-box diagonal)",
+                     input, r.repaired_vertices, r.max_repair_displacement,
+                     diagonal > 0 ? 100.0 * r.max_repair_displacement / diagonal : 0.0));
+  }
   return r;
 }
 

@@ -20,9 +20,10 @@ void add_tetrahedralize_command(CLI::App& app) {
   cmd->add_option("input", args->input, "surface mesh (.off .obj .ply .stl, optionally .gz/.xz)")->required();
   cmd->add_option("-o,--output", args->output, "tet mesh (.mesh or .node/.ele)")->required();
   cmd->add_option("--report", args->report, "write a JSON report");
-  cmd->add_option("--quality", args->options.quality, "radius-edge quality bound (0 = none)")
+  cmd->add_option("--quality", args->options.quality,
+                  "radius-edge quality bound (0 = none; at least 1: below that TetGen never finishes)")
       ->capture_default_str()
-      ->check(non_negative());
+      ->check(zero_or_at_least(1.0));
   cmd->add_option("--max-tet-volume", args->options.max_volume_fraction,
                   "largest tet volume as a fraction of the enclosed volume (0 = no limit)")
       ->capture_default_str()

@@ -79,6 +79,16 @@ TEST(CorrespondCli, MatchesAMovedCopyAndReportsTheMeasures) {
   const CliRun bad_gt = run_cli("correspond " + a + " " + b + " -o " + map + " --ground-truth " + (dir / "gt.txt").string(), true);
   EXPECT_EQ(bad_gt.status, 1);
   EXPECT_NE(bad_gt.out.find("gt.txt: line 2"), std::string::npos) << bad_gt.out;
+  // No known match at all: an error, not a perfect distortion of 0.
+  const auto vertices = unfold::io::read_surface(a).V.rows();
+  {
+    std::ofstream unknown(dir / "unknown.txt");
+    for (Eigen::Index i = 0; i < vertices; ++i) unknown << "-1\n";
+  }
+  const CliRun none_gt =
+      run_cli("correspond " + a + " " + b + " -o " + map + " --ground-truth " + (dir / "unknown.txt").string(), true);
+  EXPECT_EQ(none_gt.status, 1) << none_gt.out;
+  EXPECT_NE(none_gt.out.find("unknown.txt: every entry is -1"), std::string::npos) << none_gt.out;
   EXPECT_EQ(run_cli("correspond --help").status, 0);
   fs::remove_all(dir);
 }

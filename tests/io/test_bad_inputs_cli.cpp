@@ -164,6 +164,54 @@ TEST_F(BadInputs, TopologicalDefectsNeedRepair) {
   }
 }
 
+// Vertices in one plane enclose nothing: one line, before TetGen (which aborted on an assertion
+// in its predicates, two lines of its own on stderr, or crashed).
+TEST_F(BadInputs, FlatSurfacesEncloseNoVolume) {
+  const std::string flat = off("flat.off", 4, 4, "0 0 0\n1 0 0\n0 1 0\n1 1 0\n", kTetrahedronFaces);
+  expect_rejected("tetrahedralize", flat, "the surface is flat (all its vertices lie in one plane): it encloses no volume");
+  expect_rejected("pose", flat, "it encloses no volume", "out.off");
+}
+
+// A self-intersecting surface is repaired by default, which moves vertices of the input itself:
+// pose says so (it did not, though a repair can move a vertex far: 56 % of the bounding box's
+// diagonal on a surface one of whose vertices was mirrored through the centre).
+TEST_F(BadInputs, ARepairThatMovesVerticesIsAnnounced) {
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi F;
+  unfold::testing::unit_icosphere(3, V, F);
+  int v = -1, u = -1;  // push vertex v over its neighbour u: its fan folds over u's
+  for (Eigen::Index f = 0; f < F.rows() && v < 0; ++f)
+    if (F(f, 0) > 12 && F(f, 1) > 12) {
+      v = F(f, 0);
+      u = F(f, 1);
+    }
+  ASSERT_GE(v, 0);
+  const Eigen::RowVector3d pu = V.row(u), pv = V.row(v);
+  V.row(v) = (pu + 0.5 * (pu - pv)).normalized();
+  const std::string folded = (dir_ / "folded.off").string();
+  unfold::io::write_surface(folded, V, F);
+  int status = 0;
+  std::string err = run("pose " + folded + " -o " + (dir_ / "p.off").string(), status);
+  EXPECT_EQ(status, 0) << err;
+  EXPECT_NE(err.find("warning: " + folded + ": the surface intersects itself or has degenerate faces; the repair moved "),
+            std::string::npos)
+      << err;
+  err = run("-q pose " + folded + " -o " + (dir_ / "q.off").string(), status);
+  EXPECT_EQ(status, 0);
+  EXPECT_EQ(err, "");
+}
+
+// Data that cannot be written to stdout is an error (it was rc 0 with nothing written).
+TEST_F(BadInputs, UnwritableStandardOutputIsAnError) {
+  if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full on this machine";
+  const std::string good = off("good.off", 4, 4, kTetrahedron, kTetrahedronFaces);
+  int status = 0;
+  const std::string err = run("check " + good + " > /dev/full", status);
+  EXPECT_EQ(status, 1) << err;
+  EXPECT_EQ(err.rfind("unfold: error: standard output: cannot write", 0), 0u) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+}
+
 TEST_F(BadInputs, ToleratedDefectsWarnAndProceed) {
   // One face flipped: TetGen ignores facet orientation, so this only warns.
   const std::string flipped = off("flipped.off", 4, 4, kTetrahedron, "3 0 1 2\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
@@ -308,7 +356,10 @@ TEST_F(BadInputs, BadOptionValuesAndCommands) {
     EXPECT_EQ(err, "unfold: error: " + message + "\n") << args;
     EXPECT_FALSE(fs::exists(out)) << args;
   };
-  expect_usage_error("tetrahedralize " + good + " -o " + out + " --quality -1", "--quality: must be >= 0, got -1");
+  expect_usage_error("tetrahedralize " + good + " -o " + out + " --quality -1", "--quality: must be 0 or >= 1, got -1");
+  // Below a radius-edge bound of 1 TetGen refines for ever (0.9 ran for minutes on 1,500 vertices).
+  expect_usage_error("tetrahedralize " + good + " -o " + out + " --quality 0.5", "--quality: must be 0 or >= 1, got 0.5");
+  expect_usage_error("pose " + good + " -o " + out + " --quality 0.9", "--quality: must be 0 or >= 1, got 0.9");
   expect_usage_error("tetrahedralize " + good + " -o " + out + " --quality nan", "--quality: not a finite number: 'nan'");
   expect_usage_error("pose " + good + " -o " + out + " --alpha 0", "--alpha: must be > 0, got 0");
   expect_usage_error("simplify " + good + " -o " + out + " --vertices abc", "--vertices: not an integer: 'abc'");

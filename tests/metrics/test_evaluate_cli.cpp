@@ -67,3 +67,34 @@ TEST(GeodesicMetricsCli, EvaluatePrintsJsonWritesReportAndChecksVertexCounts) {
   EXPECT_EQ(std::count(bad.begin(), bad.end(), '\n'), 1) << bad;
   fs::remove_all(dir);
 }
+
+// A canonical pose squashed flat (as folded MDS forms are): heat-method distances on its
+// degenerate triangles fall below its straight-line extent, which no geodesic can. evaluate warns
+// instead of printing an impossible stretch silently; the original itself gets no warning.
+TEST(GeodesicMetricsCli, EvaluateWarnsAboutImpossibleHeatDiameters) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("unfold_evaluate_flat_" + std::to_string(getpid()));
+  const std::string data = unfold::testing::shared_data_dir();
+  if (data.empty()) GTEST_SKIP() << "../shared/data is absent";
+  fs::create_directories(dir);
+  // McGill b0 (an ant) at 1,500 vertices, squashed along z (the generated shape's heat distances
+  // stay above its extent when squashed).
+  const std::string original = (dir / "shape.off").string(), squashed = (dir / "flat.off").string();
+  int status = 0;
+  run_command(std::string(UNFOLD_CLI_PATH) + " -q simplify " + data + "/mcgill_articulated/b0.obj.xz --vertices 1500 -o " +
+                  original,
+              status);
+  ASSERT_EQ(status, 0);
+  const auto mesh = unfold::io::read_surface(original);
+  Eigen::MatrixXd flat = mesh.V;
+  flat.col(2).setZero();
+  unfold::io::write_surface(squashed, flat, mesh.F);
+  const std::string err = (dir / "err.txt").string();
+  run_command(std::string(UNFOLD_CLI_PATH) + " evaluate " + original + " " + squashed + " 2> " + err, status, false);
+  EXPECT_EQ(status, 0);
+  std::ifstream in(err);
+  const std::string text((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_NE(text.find("warning: " + squashed + ": heat-method geodesic diameter"), std::string::npos) << text;
+  EXPECT_EQ(text.find("warning: " + original), std::string::npos) << text;
+  fs::remove_all(dir);
+}

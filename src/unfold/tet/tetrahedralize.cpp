@@ -1,6 +1,7 @@
 #include "unfold/tet/tetrahedralize.hpp"
 
 #include <Eigen/Geometry>
+#include <Eigen/SVD>
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -636,6 +637,19 @@ void check_input(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Tetra
   if (F.minCoeff() < 0 || F.maxCoeff() >= V.rows())
     throw Error("tetrahedralize: face index out of range (" + std::to_string(V.rows()) + " vertices)");
   if (options.quality < 0) throw Error("tetrahedralize: quality bound must be >= 0");
+  if (options.quality > 0 && options.quality < 1)
+    throw Error("tetrahedralize: a quality bound must be 0 (none) or at least 1 (TetGen does not finish below that)");
+  // Vertices in one plane (or on one line) enclose nothing, and TetGen aborts on them (an
+  // assertion in its predicates, or a segmentation fault) instead of failing.
+  std::vector<char> used = used_vertices(static_cast<int>(V.rows()), F);
+  Eigen::MatrixXd P(std::count(used.begin(), used.end(), 1), 3);
+  for (Eigen::Index i = 0, k = 0; i < V.rows(); ++i)
+    if (used[i]) P.row(k++) = V.row(i);
+  const Eigen::MatrixXd C = P.rowwise() - P.colwise().mean();
+  const Eigen::Vector3d spread = Eigen::JacobiSVD<Eigen::MatrixXd>(C).singularValues();
+  if (!(spread[2] > 1e-9 * spread[0]))
+    throw Error(spread[1] > 1e-9 * spread[0] ? "tetrahedralize: the surface is flat (all its vertices lie in one plane): it encloses no volume"
+                                             : "tetrahedralize: the surface's vertices lie on one line or at one point: it encloses no volume");
   if (options.max_volume_fraction < 0) throw Error("tetrahedralize: max volume fraction must be >= 0");
 }
 

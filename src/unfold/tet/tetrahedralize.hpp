@@ -9,6 +9,8 @@ namespace unfold::tet {
 
 struct TetrahedralizeOptions {
   /// TetGen radius-edge quality bound (-q); 0 = no quality refinement (the paper's tet counts).
+  /// Otherwise at least 1: TetGen's refinement does not terminate below that (0.9 ran for minutes
+  /// on a 1,500-vertex surface; 1.0 takes 0.2 s).
   double quality = 0.0;
   /// Optional maximum tet volume as a fraction of the enclosed volume (-a); 0 = none.
   double max_volume_fraction = 0.0;
