@@ -167,6 +167,14 @@ void check_surface_output(const std::string& path) {
   io::check_output_path(path);
 }
 
+void warn_if_vertex_order_is_lost(const std::string& path) {
+  if (io::mesh_extension(path) == ".stl")
+    warn(fmt::format("{}: STL stores every triangle's corners, not shared vertices: the file keeps the shape, but "
+                     "not the vertex order (vertex i of the input is vertex i of the pose) that evaluate, correspond "
+                     "and the ground truth rely on; write .off, .obj or .ply to keep it",
+                     path));
+}
+
 void check_volume_output(const std::string& path) {
   const std::string ext = io::mesh_extension(path);
   if (ext != ".mesh" && ext != ".node")
@@ -199,10 +207,11 @@ namespace {
 bool progress_line_open = false;
 }
 
-std::function<bool(const solve::IterationInfo&)> solver_progress(int max_iterations) {
-  return [max_iterations](const solve::IterationInfo& it) {
+std::function<bool(const solve::IterationInfo&)> solver_progress(int max_iterations, bool solver_prints_iterations) {
+  return [max_iterations, solver_prints_iterations](const solve::IterationInfo& it) {
     if (global_options().quiet) return true;
     if (global_options().verbose > 0) {
+      if (solver_prints_iterations) return true;  // its own line already says all of this
       std::fprintf(stderr, "iter %4d  energy %.10g  violation %.2e  optimality %.2e  %.1f s\n", it.iteration,
                    it.energy, it.constraint_violation, it.optimality, it.seconds);
     } else if (show_progress()) {

@@ -43,8 +43,9 @@ double peak_rss_mb();
 /// Writes a JSON document atomically (pretty-printed).
 void write_json(const std::string& path, const nlohmann::json& doc);
 
-/// Solver iteration callback: a one-line progress display on a terminal, a line per iteration with -v.
-std::function<bool(const solve::IterationInfo&)> solver_progress(int max_iterations);
+/// Solver iteration callback: a one-line progress display on a terminal, a line per iteration with
+/// -v unless the solver prints its own (solver_prints_iterations: the Newton solver does at -v).
+std::function<bool(const solve::IterationInfo&)> solver_progress(int max_iterations, bool solver_prints_iterations = false);
 /// A pairwise-matching progress callback: "\rLABEL: done/total pairs" on a terminal.
 std::function<void(std::int64_t, std::int64_t)> pair_progress(const std::string& label);
 /// Ends a progress line started by solver_progress or pair_progress.
@@ -95,6 +96,8 @@ decltype(auto) with_file_context(const std::string& path, F&& f) {
 /// Throws unless PATH names a format the writer knows and can be written (io::check_output_path);
 /// checked before long computations, and before any other output is written.
 void check_surface_output(const std::string& path);
+/// Warns when PATH's format (STL) cannot keep the vertex order of a pose.
+void warn_if_vertex_order_is_lost(const std::string& path);
 void check_volume_output(const std::string& path);
 /// io::check_output_path for an optional output (--report FILE and the like; empty = none).
 void check_output(const std::string& path);

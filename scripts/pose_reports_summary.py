@@ -21,14 +21,20 @@ def reports(path):
             r = json.load(open(f))
             yield r, r.get("seconds", {}).get("solve", r.get("seconds", {}).get("total", 0.0))
     else:
-        db = sqlite3.connect("file:%s?mode=ro" % path, uri=True)
+        from urllib.parse import quote
+        db = sqlite3.connect("file:%s?mode=ro" % quote(os.path.abspath(path)), uri=True)
         for rep, seconds in db.execute("select pose_report, seconds from shapes where ok = 1"):
             yield json.loads(rep), seconds
 
 
 def main():
+    if sys.argv[1:] in (["-h"], ["--help"]):
+        print(__doc__.strip())
+        return
     if len(sys.argv) != 2:
         sys.exit(__doc__)
+    if not os.path.exists(sys.argv[1]):
+        sys.exit("%s: no such database or folder" % sys.argv[1])
     rows = list(reports(sys.argv[1]))
     if not rows:
         sys.exit("%s: no pose reports" % sys.argv[1])
@@ -46,4 +52,5 @@ def main():
     print("seconds total %.0f, range %.0f-%.0f" % (sum(secs), min(secs), max(secs)))
 
 
-main()
+if __name__ == "__main__":
+    main()

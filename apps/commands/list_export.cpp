@@ -147,6 +147,7 @@ void add_export_command(CLI::App& app) {
       if (r.V.rows() == 0 || r.F.rows() == 0) throw Error(args->db, fmt::format("{}: no pose stored", r.name));
 
     if (!to_folder) {
+      warn_if_vertex_order_is_lost(args->output);
       io::write_surface(args->output, records.front().V, records.front().F);
       info(fmt::format("{}: {} -> {}", args->db, records.front().name, args->output));
       return;
@@ -159,6 +160,7 @@ void add_export_command(CLI::App& app) {
         throw Error(args->db, fmt::format("{} and {} would both be written to {}", at->second, r.name, paths.back().string()));
     }
     io::create_output_folder(args->out_dir);
+    if (!paths.empty()) warn_if_vertex_order_is_lost(paths.front().string());
     for (const std::filesystem::path& path : paths) {
       check_surface_output(path.string());
       check_distinct_outputs({path.string()}, {args->db});

@@ -116,7 +116,9 @@ void add_pose_options(CLI::App& cmd, PoseSettings& s) {
 solve::CanonicalPoseResult run_canonical_pose(const std::string& input, const Eigen::MatrixXd& V,
                                               const Eigen::MatrixXi& F, PoseSettings& s) {
   s.options.solve.verbosity = global_options().verbose;
-  if (s.solver_progress) s.options.solve.on_iteration = solver_progress(s.options.solve.max_iterations);
+  // The Newton solver prints a line per iteration at -v itself (Ipopt only at -v -v).
+  if (s.solver_progress)
+    s.options.solve.on_iteration = solver_progress(s.options.solve.max_iterations, s.options.solver == "newton");
   s.options.tet.verbose = global_options().verbose > 1;
   solve::CanonicalPoseResult r = solve::canonical_pose(V, F, s.options);
   end_progress();
@@ -294,6 +296,7 @@ void add_pose_command(CLI::App& app) {
     const auto limit = apply_thread_limit();
     // Fail on a bad output name before spending minutes on the solve.
     check_surface_output(args->output);
+    warn_if_vertex_order_is_lost(args->output);
     if (!args->tets_out.empty()) {
       check_volume_output(args->tets_out);
       if (args->settings.method != "unfold") throw Error(args->tets_out, "--tets-out needs --method unfold (MDS uses no tets)");

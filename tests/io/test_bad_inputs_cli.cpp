@@ -201,6 +201,18 @@ TEST_F(BadInputs, ARepairThatMovesVerticesIsAnnounced) {
   EXPECT_EQ(err, "");
 }
 
+// STL cannot keep a pose's vertex order (evaluate then measured 600 % stretch on a pose of 10 %):
+// pose says so before it starts.
+TEST_F(BadInputs, StlPosesWarnThatTheVertexOrderIsLost) {
+  const std::string good = off("good.off", 4, 4, kTetrahedron, kTetrahedronFaces);
+  const std::string stl = (dir_ / "p.stl").string();
+  int status = 0;
+  const std::string err = run("pose " + good + " -o " + stl, status);
+  EXPECT_EQ(status, 0) << err;
+  EXPECT_NE(err.find("warning: " + stl + ": STL stores every triangle's corners"), std::string::npos) << err;
+  EXPECT_EQ(run("pose " + good + " -o " + (dir_ / "p.off").string(), status).find("STL"), std::string::npos);
+}
+
 // Data that cannot be written to stdout is an error (it was rc 0 with nothing written).
 TEST_F(BadInputs, UnwritableStandardOutputIsAnError) {
   if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full on this machine";
