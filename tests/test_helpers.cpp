@@ -106,6 +106,17 @@ void unit_icosphere(int levels, Eigen::MatrixXd& V, Eigen::MatrixXi& F) {
   for (size_t i = 0; i < T.size(); ++i) F.row(static_cast<Eigen::Index>(i)) = T[i].transpose();
 }
 
+std::pair<int, int> fold_vertex_over_neighbour(Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    if (F(f, 0) > 12 && F(f, 1) > 12) {
+      const int v = F(f, 0), u = F(f, 1);
+      const Eigen::RowVector3d pu = V.row(u), pv = V.row(v);
+      V.row(v) = (pu + 0.5 * (pu - pv)).normalized();
+      return {v, u};
+    }
+  return {-1, -1};
+}
+
 std::string run_command(const std::string& command, int& status, bool merge_stderr) {
   std::string out;
   FILE* pipe = ::popen((merge_stderr ? command + " 2>&1" : command).c_str(), "r");

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <utility>
 
 namespace unfold::testing {
 
@@ -19,6 +20,11 @@ void unit_square_grid(int k, Eigen::MatrixXd& V, Eigen::MatrixXi& F, bool altern
 /// Unit icosphere: an icosahedron subdivided `levels` times (10 * 4^levels + 2 vertices), vertices
 /// projected to the unit sphere, faces outward.
 void unit_icosphere(int levels, Eigen::MatrixXd& V, Eigen::MatrixXi& F);
+
+/// Makes the surface (a unit icosphere) self-intersect locally: the first edge (v, u) of a face
+/// with both ends past the 12 icosahedron corners, v pushed over u (its fan folds over u's).
+/// Returns {v, u}, or {-1, -1} when there is no such face.
+std::pair<int, int> fold_vertex_over_neighbour(Eigen::MatrixXd& V, const Eigen::MatrixXi& F);
 
 /// The built-in articulated example shape (example::articulated_shape) at about `vertices`
 /// surface vertices in pose `pose_seed`, the other options at their defaults.

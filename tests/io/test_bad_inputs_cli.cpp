@@ -179,15 +179,7 @@ TEST_F(BadInputs, ARepairThatMovesVerticesIsAnnounced) {
   Eigen::MatrixXd V;
   Eigen::MatrixXi F;
   unfold::testing::unit_icosphere(3, V, F);
-  int v = -1, u = -1;  // push vertex v over its neighbour u: its fan folds over u's
-  for (Eigen::Index f = 0; f < F.rows() && v < 0; ++f)
-    if (F(f, 0) > 12 && F(f, 1) > 12) {
-      v = F(f, 0);
-      u = F(f, 1);
-    }
-  ASSERT_GE(v, 0);
-  const Eigen::RowVector3d pu = V.row(u), pv = V.row(v);
-  V.row(v) = (pu + 0.5 * (pu - pv)).normalized();
+  ASSERT_GE(unfold::testing::fold_vertex_over_neighbour(V, F).first, 0);
   const std::string folded = (dir_ / "folded.off").string();
   unfold::io::write_surface(folded, V, F);
   int status = 0;

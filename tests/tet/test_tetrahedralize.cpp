@@ -269,15 +269,10 @@ TEST(Tetrahedralize, FoldOverIsRepaired) {
   Eigen::MatrixXi F;
   icosphere(3, V, F);
   // Push vertex v over its neighbour u: its fan then folds over u's fan.
-  int v = -1, u = -1;
-  for (Eigen::Index f = 0; f < F.rows() && v < 0; ++f)
-    if (F(f, 0) > 12 && F(f, 1) > 12) {
-      v = F(f, 0);
-      u = F(f, 1);
-    }
+  const Eigen::MatrixXd V_before = V;
+  const auto [v, u] = unfold::testing::fold_vertex_over_neighbour(V, F);
   ASSERT_GE(v, 0);
-  const Eigen::RowVector3d pu = V.row(u), pv = V.row(v);
-  V.row(v) = (pu + 0.5 * (pu - pv)).normalized();
+  const Eigen::RowVector3d pu = V_before.row(u), pv = V_before.row(v);
   const auto defects = unfold::tet::find_soup_defects(V, F);
   ASSERT_GT(defects.intersecting_pairs.size(), 0u) << "the test surface should self-intersect";
 
