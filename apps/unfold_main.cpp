@@ -85,10 +85,15 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "unfold: error: internal: %s\n", e.what());
     return 1;
   }
-  // Data on stdout that could not be written (a full disk, a closed pipe's reader gone) is a
-  // failure, not a success with nothing to show.
-  if (std::fflush(stdout) != 0 || std::ferror(stdout)) {
-    std::fprintf(stderr, "unfold: error: standard output: cannot write (%s)\n", std::strerror(errno));
+  // Data on stdout that could not be written (a full disk) is a failure, not a success with
+  // nothing to show. The error may come from an earlier flush, when errno says nothing more.
+  errno = 0;
+  const bool flush_failed = std::fflush(stdout) != 0;
+  if (flush_failed || std::ferror(stdout)) {
+    if (flush_failed && errno != 0)
+      std::fprintf(stderr, "unfold: error: standard output: cannot write (%s)\n", std::strerror(errno));
+    else
+      std::fprintf(stderr, "unfold: error: standard output: cannot write\n");
     return 1;
   }
   return 0;

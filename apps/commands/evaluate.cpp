@@ -94,10 +94,12 @@ void add_evaluate_command(CLI::App& app) {
     const double s_edge = stretch(g0_edge, g1_edge), s_heat = stretch(g0.length, g1.length);
     // No geodesic is shorter than a straight line, so on one component the geodesic diameter is at
     // least the extent along any axis. Heat-method distances on degenerate or folded triangles (MDS
-    // forms) can fall below it: say so rather than print an impossible stretch silently.
+    // forms) can fall far below it: say so rather than print an impossible stretch silently. The
+    // sweeps' diameter is a lower bound and the heat method is off by a few percent on good
+    // meshes, so only a shortfall of more than 5 % counts (a straight limb's diameter is its extent).
     auto check_heat = [&](const std::string& file, double diameter, const metrics::Extent& x) {
       const double side = x.size().maxCoeff();
-      if (comps.count == 1 && diameter < (1.0 - 1e-6) * side)
+      if (comps.count == 1 && diameter < 0.95 * side)
         warn(fmt::format("{}: heat-method geodesic diameter {:.6g} is below the surface's extent {:.6g} along an axis, "
                          "which no geodesic can be (degenerate or folded triangles): S (heat) is unreliable, S (edge "
                          "graph) is not affected",

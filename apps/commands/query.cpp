@@ -55,12 +55,16 @@ void add_query_command(CLI::App& app) {
     const bool rerank = args->shared.neighbours > 0;
     if (rerank) retrieval::check_options(args->shared);
     const auto db = retrieval::ShapeDatabase::open(args->db, retrieval::ShapeDatabase::Mode::read_only);
+    // Settings, vocabulary and histograms from one committed state: an index or merge running
+    // beside this query must not hand it a new vocabulary with the old histograms.
+    std::optional<retrieval::ShapeDatabase::ReadSnapshot> snapshot(std::in_place, db);
     IndexSettings settings = stored_index_settings(db);
     descriptor::VisualVocabulary vocabulary;
     if (matcher == retrieval::Matcher::cmbof) vocabulary = retrieval::stored_vocabulary(db);
     const auto load_start = Clock::now();
     const retrieval::MatchableShapes models = retrieval::load_matchable_shapes(
         db, matcher, retrieval::word_weighting_from_string(args->word_weights));
+    snapshot.reset();
     const double load_seconds = seconds_since(load_start);
     if (models.names.empty()) throw Error(args->db, "no successfully indexed shape to match against");
 

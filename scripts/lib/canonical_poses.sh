@@ -40,11 +40,11 @@ make_canonical_poses() {
   done
   [ ${#todo[@]} -eq 0 ] && return 0
   echo "computing ${#todo[@]} canonical poses ($method) into $outdir" >&2
-  export UNFOLD_BIN=${UNFOLD_BIN:-build/unfold} UNFOLD_POSE_METHOD=$method UNFOLD_POSE_OUT=$outdir UNFOLD_POSE_EXTRA="${POSE_OPTIONS[*]:-}"
+  export UNFOLD_BIN=${UNFOLD_BIN:-build/unfold} UNFOLD_POSE_METHOD=$method UNFOLD_POSE_OUT=$outdir
   # One BLAS thread per job: the jobs themselves fill the cores.
-  # The path goes in as an argument, never pasted into the shell code.
+  # The path and the options go in as arguments, never pasted into the shell code.
   printf '%s\n' "${todo[@]}" | OPENBLAS_NUM_THREADS=1 xargs -d '\n' -P "$jobs" -I{} sh -c '
-    f=$1; s=$(basename "$f"); s=${s%.xz}; s=${s%.gz}; s=${s%.*}
+    f=$1; shift; s=$(basename "$f"); s=${s%.xz}; s=${s%.gz}; s=${s%.*}
     "$UNFOLD_BIN" pose -q --method "$UNFOLD_POSE_METHOD" "$f" -o "$UNFOLD_POSE_OUT/$s.off" \
-      --report "$UNFOLD_POSE_OUT/$s.json" $UNFOLD_POSE_EXTRA || echo "$s failed" >&2' _ {}
+      --report "$UNFOLD_POSE_OUT/$s.json" "$@" || echo "$s failed" >&2' _ {} ${POSE_OPTIONS[@]+"${POSE_OPTIONS[@]}"}
 }

@@ -47,6 +47,25 @@ TEST(MdsClassical, TopEigenpairsAgreeWithTheDenseSolver) {
   }
 }
 
+// Points spread evenly over a sphere: the top three eigenvalues are nearly equal, which a single
+// Lanczos sequence can get wrong (two of them and a lower one); and points in a plane, where the
+// third is 0. Both through the Lanczos path (more than 40 points), both exact up to a rigid motion.
+TEST(MdsClassical, RepeatedAndZeroEigenvaluesAreFound) {
+  const int k = 300;
+  Eigen::MatrixXd S(k, 3);
+  for (int i = 0; i < k; ++i) {  // a Fibonacci sphere
+    const double z = 1.0 - 2.0 * (i + 0.5) / k, r = std::sqrt(1.0 - z * z), phi = 2.399963229728653 * i;
+    S.row(i) << r * std::cos(phi), r * std::sin(phi), z;
+  }
+  const Eigen::MatrixXd X = classical_mds(euclidean_distances(S, S), 3);
+  EXPECT_LT(procrustes_rms(S, X), 1e-8);
+  Eigen::MatrixXd P = random_points(120, 3, 9);
+  P.col(2).setZero();
+  const Eigen::MatrixXd Y = classical_mds(euclidean_distances(P, P), 3);
+  EXPECT_LT(procrustes_rms(P, Y), 1e-8);
+  EXPECT_LT(Y.col(2).cwiseAbs().maxCoeff(), 1e-6);
+}
+
 TEST(MdsClassical, PlanarInputHasZeroThirdCoordinateAndSignConvention) {
   Eigen::MatrixXd P = random_points(30, 3, 5);
   P.col(2).setZero();

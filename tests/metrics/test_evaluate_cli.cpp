@@ -96,5 +96,17 @@ TEST(GeodesicMetricsCli, EvaluateWarnsAboutImpossibleHeatDiameters) {
   const std::string text((std::istreambuf_iterator<char>(in)), {});
   EXPECT_NE(text.find("warning: " + squashed + ": heat-method geodesic diameter"), std::string::npos) << text;
   EXPECT_EQ(text.find("warning: " + original), std::string::npos) << text;
+  // A long straight strip, whose diameter is about its extent, is no such case.
+  Eigen::MatrixXd S;
+  Eigen::MatrixXi SF;
+  grid(24, S, SF);
+  S.col(0) *= 20.0;
+  const std::string strip = (dir / "strip.off").string();
+  unfold::io::write_surface(strip, S, SF);
+  run_command(std::string(UNFOLD_CLI_PATH) + " evaluate " + strip + " " + strip + " 2> " + err, status, false);
+  EXPECT_EQ(status, 0);
+  std::ifstream in2(err);
+  const std::string text2((std::istreambuf_iterator<char>(in2)), {});
+  EXPECT_EQ(text2.find("heat-method geodesic diameter"), std::string::npos) << text2;
   fs::remove_all(dir);
 }

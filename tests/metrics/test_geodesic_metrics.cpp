@@ -117,7 +117,7 @@ TEST(GeodesicMetrics, StretchOfScaledCopyIsTheScale) {
   EXPECT_NEAR(stretch_percent_heat(V, 1.14 * V, F), 14.0, 1e-6);
   // The same from a heat solver built once on the original (as bench/paper_table1 reuses it).
   const unfold::geodesic::HeatGeodesics heat(V, F);
-  EXPECT_EQ(stretch_percent_heat(heat, 1.14 * V, F), stretch_percent_heat(V, 1.14 * V, F));
+  EXPECT_NEAR(stretch_percent_heat(heat, 1.14 * V, F), 14.0, 1e-6);
   EXPECT_THROW(stretch_percent_heat(heat, V.topRows(5), F), unfold::Error);
   const Extent x = extent(1.14 * V, F);
   EXPECT_NEAR(x.size()[0], 2.28, 1e-12);

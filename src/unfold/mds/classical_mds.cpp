@@ -21,6 +21,30 @@ void normalize_column_signs(Eigen::MatrixXd& M) {
   }
 }
 
+namespace {
+// One Krylov sequence can miss a repeated eigenvalue (a symmetric shape's top three are nearly
+// equal): power steps on B restricted to the complement of the found vectors, shifted by |lambda_1|
+// so that its largest algebraic eigenvalue dominates, must find nothing above the smallest found.
+// Their Rayleigh quotient never exceeds that largest eigenvalue, so a value above is a miss.
+bool none_missed(const Eigen::MatrixXd& B, const Eigen::VectorXd& values, const Eigen::MatrixXd& vectors) {
+  const double shift = std::abs(values[0]);
+  Eigen::VectorXd x = Eigen::VectorXd::LinSpaced(B.rows(), 1.0, 2.0).array().sin();  // deterministic
+  x -= vectors * (vectors.transpose() * x);
+  if (x.norm() == 0) return true;
+  x.normalize();
+  double quotient = 0;
+  for (int step = 0; step < 50; ++step) {
+    Eigen::VectorXd y = B * x + shift * x;
+    y -= vectors * (vectors.transpose() * y);
+    quotient = x.dot(y) - shift;
+    const double norm = y.norm();
+    if (norm == 0) return true;
+    x = y / norm;
+  }
+  return quotient <= values[values.size() - 1] + 1e-9 * std::abs(values[0]);
+}
+}  // namespace
+
 CenteredEigen centered_top_eigenpairs(const Eigen::MatrixXd& D, int dims, const std::string& who) {
   if (dims < 1) throw Error(who + ": dims must be at least 1");
   if (D.rows() != D.cols()) throw Error(who + ": distance matrix must be square");
@@ -51,7 +75,7 @@ CenteredEigen centered_top_eigenpairs(const Eigen::MatrixXd& D, int dims, const 
     Spectra::SymEigsSolver<Spectra::DenseSymMatProd<double>> eigs(product, take, subspace);
     eigs.init();
     eigs.compute(Spectra::SortRule::LargestAlge, 1000, 1e-12, Spectra::SortRule::LargestAlge);
-    if (eigs.info() == Spectra::CompInfo::Successful) {
+    if (eigs.info() == Spectra::CompInfo::Successful && none_missed(B, eigs.eigenvalues(), eigs.eigenvectors())) {
       out.values.head(take) = eigs.eigenvalues();  // descending
       out.vectors.leftCols(take) = eigs.eigenvectors();
       normalize_column_signs(out.vectors);

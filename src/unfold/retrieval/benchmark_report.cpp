@@ -73,7 +73,11 @@ BenchmarkReport write_benchmark_report(const std::filesystem::path& out, const E
   files.emplace_back(out / "metrics.json", json_text(report.metrics, 2) + "\n");
   io::write_files_atomic(files);
   // An earlier run's plot would not match the files.
-  if (curve.recall.empty()) std::filesystem::remove(out / "precision_recall.png");
+  if (curve.recall.empty()) {
+    std::error_code ec;
+    std::filesystem::remove(out / "precision_recall.png", ec);
+    if (ec) throw Error((out / "precision_recall.png").string(), "cannot remove an earlier run's plot (" + ec.message() + ")");
+  }
   return report;
 }
 

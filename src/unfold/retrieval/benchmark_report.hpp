@@ -33,8 +33,9 @@ void check_benchmark_report(const std::filesystem::path& out_dir, const std::vec
 /// precision_recall.png (one curve named curve_name; not written, and an old one removed, when no
 /// recall level has a query) and metrics.json = {"NN", "FT", "ST", "E",
 /// "DCG" (percent), "models", "queries"} plus the entries of `extra`. Returns the evaluation and
-/// the metrics written. All files are written in one all-or-nothing step (io::write_files_atomic):
-/// on a failure the folder keeps its earlier files. Throws unfold::Error as evaluate_retrieval, Error(out_dir, ...) before writing anything
+/// the metrics written. All files are written in one step (io::write_files_atomic): every content
+/// goes to a temp file before the first is renamed into place, so a failed write (a full disk)
+/// leaves the folder's earlier files. Throws unfold::Error as evaluate_retrieval, Error(out_dir, ...) before writing anything
 /// when no shape is a query (no class of options.min_class_size labelled shapes), or on a bad or
 /// failed write.
 BenchmarkReport write_benchmark_report(const std::filesystem::path& out_dir, const Eigen::MatrixXf& D,

@@ -574,6 +574,16 @@ std::size_t ShapeDatabase::size() const {
   return static_cast<std::size_t>(pragma_int(impl_->db, impl_->context, "SELECT count(*) FROM shapes"));
 }
 
+ShapeDatabase::ReadSnapshot::ReadSnapshot(const ShapeDatabase& db) : db_(db) {
+  exec(db_.impl_->db, db_.impl_->context, "BEGIN");
+  // A deferred transaction takes its snapshot at its first read: take it now.
+  exec(db_.impl_->db, db_.impl_->context, "SELECT count(*) FROM meta");
+}
+
+ShapeDatabase::ReadSnapshot::~ReadSnapshot() {
+  sqlite3_exec(db_.impl_->db, "COMMIT", nullptr, nullptr, nullptr);  // a read: nothing to lose
+}
+
 void ShapeDatabase::set_histograms(std::int64_t id, std::string blob) {
   impl_->require_writable("set_histograms");
   Transaction tx(impl_->db, impl_->context);

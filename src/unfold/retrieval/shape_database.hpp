@@ -179,6 +179,21 @@ class ShapeDatabase {
   /// SQLite's `PRAGMA integrity_check`: "ok", or the problems found, one per line.
   std::string integrity_check() const;
 
+  /// Keeps one read transaction open while it lives: every read of this database in that time
+  /// sees the same committed state, whatever another process commits meanwhile (a vocabulary and
+  /// the histograms made with it, read one after the other, belong together). Not for use
+  /// around writes of this connection.
+  class ReadSnapshot {
+   public:
+    explicit ReadSnapshot(const ShapeDatabase& db);
+    ~ReadSnapshot();
+    ReadSnapshot(const ReadSnapshot&) = delete;
+    ReadSnapshot& operator=(const ReadSnapshot&) = delete;
+
+   private:
+    const ShapeDatabase& db_;
+  };
+
  private:
   struct Impl;
   explicit ShapeDatabase(std::unique_ptr<Impl> impl);

@@ -165,7 +165,7 @@ CanonicalPoseResult canonical_pose(const Eigen::MatrixXd& V, const Eigen::Matrix
       original.push_back(static_cast<int>(i));
     }
   for (Eigen::Index i = 0; i < V.rows(); ++i) out.vertices_outside_tets += compact[i] < 0;
-  for (const int stand_in : tets.isolated_stand_ins)
+  for (const int stand_in : tets.isolated_stand_ins)  // one per isolated vertex (< n)
     if (stand_in >= 0) {
       --out.vertices_outside_tets;
       ++out.vertices_moved_with_a_duplicate;
@@ -256,7 +256,7 @@ CanonicalPoseResult canonical_pose(const Eigen::MatrixXd& V, const Eigen::Matrix
   out.V_tets = tets.V;
   for (int i = 0; i < used; ++i) out.V_tets.row(original[i]) = X.row(i);
   // A welded or merged duplicate follows its stand-in: the input's faces may still use it.
-  for (size_t k = 0; k < tets.isolated_vertices.size(); ++k)
+  for (size_t k = 0; k < std::min(tets.isolated_vertices.size(), tets.isolated_stand_ins.size()); ++k)
     if (tets.isolated_stand_ins[k] >= 0) out.V_tets.row(tets.isolated_vertices[k]) = out.V_tets.row(tets.isolated_stand_ins[k]);
   out.V = out.V_tets.topRows(V.rows());
   out.stretch_percent = metrics::stretch_percent(V, out.V, F);

@@ -593,8 +593,7 @@ class NewtonSolver {
     if (factor_negative > n_ + rank) return factor_negative - rank;
     prepare_low_rank();
     const Eigen::VectorXd ev = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(low_rank_S_).eigenvalues();
-    return kkt_->negative_eigenvalues() + static_cast<int>((ev.array() > 0).count()) -
-           static_cast<int>(low_rank_U_.cols());
+    return factor_negative + static_cast<int>((ev.array() > 0).count()) - rank;
   }
   Eigen::VectorXd kkt_times(const Eigen::VectorXd& u) const {
     Eigen::VectorXd out = low_rank_U_ * (low_rank_U_.transpose() * u);

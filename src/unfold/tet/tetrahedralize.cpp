@@ -642,6 +642,9 @@ void check_input(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Tetra
   // Vertices in one plane (or on one line) enclose nothing, and TetGen aborts on them (an
   // assertion in its predicates, or a segmentation fault) instead of failing.
   std::vector<char> used = used_vertices(static_cast<int>(V.rows()), F);
+  // Fewer than 4 distinct corners cannot span a volume (and would leave the SVD fewer than 3 values).
+  if (std::count(used.begin(), used.end(), 1) < 4)
+    throw Error("tetrahedralize: the faces use fewer than 4 vertices: they enclose no volume");
   Eigen::MatrixXd P(std::count(used.begin(), used.end(), 1), 3);
   for (Eigen::Index i = 0, k = 0; i < V.rows(); ++i)
     if (used[i]) P.row(k++) = V.row(i);
@@ -653,7 +656,6 @@ void check_input(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Tetra
   if (options.max_volume_fraction < 0) throw Error("tetrahedralize: max volume fraction must be >= 0");
 }
 
-// Fills the displacement fields of the result from the original and the final positions.
 // For each isolated vertex, a vertex some tet uses at exactly the same input position, or -1.
 std::vector<int> isolated_stand_ins(const Eigen::MatrixXd& V, const Eigen::MatrixXi& T, const std::vector<int>& isolated) {
   std::vector<int> out(isolated.size(), -1);
@@ -670,6 +672,7 @@ std::vector<int> isolated_stand_ins(const Eigen::MatrixXd& V, const Eigen::Matri
   return out;
 }
 
+// Fills the displacement fields of the result from the original and the final positions.
 void record_displacement(const Eigen::MatrixXd& V, const Eigen::MatrixXd& W, TetrahedralizeResult& res) {
   res.max_repair_displacement = 0.0;
   res.repaired_vertices = 0;
@@ -700,6 +703,7 @@ TetrahedralizeResult tetrahedralize_by_winding_number(const Eigen::MatrixXd& V, 
   if (!why.empty()) throw Error("tetrahedralize: delaunay-winding failed: " + why);
   res.path = "delaunay-winding";
   res.attempts.push_back("delaunay-winding: ok");
+  res.isolated_stand_ins = isolated_stand_ins(V, res.T, res.isolated_vertices);
   return res;
 }
 
