@@ -273,6 +273,22 @@ TEST_F(ShapeDatabaseTest, HistogramsAndMeta) {
   EXPECT_EQ(db.shape("b.obj")->histograms, "YB");
 }
 
+// A reader's snapshot: what another connection commits while it lives is not seen, afterwards it is.
+TEST_F(ShapeDatabaseTest, ReadSnapshotSeesOneCommittedState) {
+  ShapeDatabase writer = ShapeDatabase::open(dir_ / "s.db", Mode::read_write_create);
+  writer.set_meta("vocabulary", "old");
+  const ShapeDatabase reader = ShapeDatabase::open(dir_ / "s.db", Mode::read_only);
+  {
+    const ShapeDatabase::ReadSnapshot snapshot(reader);
+    writer.set_meta("vocabulary", "new");
+    EXPECT_EQ(*reader.meta("vocabulary"), "old");
+    writer.put(make_record("late.obj", 1));
+    EXPECT_EQ(reader.size(), 0u);
+  }
+  EXPECT_EQ(*reader.meta("vocabulary"), "new");
+  EXPECT_EQ(reader.size(), 1u);
+}
+
 TEST_F(ShapeDatabaseTest, PutRejectsBadRecordsAndWritesNothing) {
   ShapeDatabase db = ShapeDatabase::open(dir_ / "s.db", Mode::read_write_create);
   ShapeRecord r = make_record("x.obj", 1);
