@@ -577,7 +577,12 @@ std::size_t ShapeDatabase::size() const {
 ShapeDatabase::ReadSnapshot::ReadSnapshot(const ShapeDatabase& db) : db_(db) {
   exec(db_.impl_->db, db_.impl_->context, "BEGIN");
   // A deferred transaction takes its snapshot at its first read: take it now.
-  exec(db_.impl_->db, db_.impl_->context, "SELECT count(*) FROM meta");
+  try {
+    exec(db_.impl_->db, db_.impl_->context, "SELECT count(*) FROM meta");
+  } catch (...) {
+    sqlite3_exec(db_.impl_->db, "ROLLBACK", nullptr, nullptr, nullptr);  // no destructor will end it
+    throw;
+  }
 }
 
 ShapeDatabase::ReadSnapshot::~ReadSnapshot() {
