@@ -27,18 +27,19 @@ export out
 # With parallel jobs, one BLAS thread each: OpenBLAS threads spinning against the other jobs made a
 # SCAPE solve take 20 minutes of CPU instead of 2 (session 12).
 [ "$jobs" -gt 1 ] && export OPENBLAS_NUM_THREADS=1
-# An earlier run's report must not stand in for a solve that fails now.
+# Report names FOLDER_STEM (the sh -c below names its outputs the same way). An earlier run's
+# report must not stand in for a solve that fails now.
+names=()
 for f in "${inputs[@]}"; do
-  n=$(basename "$(dirname "$f")")_$(basename "$f" | cut -d. -f1)
-  rm -f "$out/$n.json"
+  names+=("$(basename "$(dirname "$f")")_$(basename "$f" | cut -d. -f1)")
+  rm -f "$out/${names[-1]}.json"
 done
 # The path and the options go in as arguments, never pasted into the shell code.
 printf '%s\n' "${inputs[@]}" | xargs -d '\n' -P "$jobs" -I{} sh -c \
   'p=$1; shift; n=$(basename "$(dirname "$p")")_$(basename "$p" | cut -d. -f1)
    build/unfold pose -q "$p" -o "$out/$n.off" --report "$out/$n.json" "$@" || echo "$p failed" >&2' _ {} "${extra[@]}"
 reports=()
-for f in "${inputs[@]}"; do
-  n=$(basename "$(dirname "$f")")_$(basename "$f" | cut -d. -f1)
+for n in "${names[@]}"; do
   [ -f "$out/$n.json" ] && reports+=("$out/$n.json")
 done
 build/report_table "${reports[@]}"

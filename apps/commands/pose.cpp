@@ -145,7 +145,7 @@ solve::CanonicalPoseResult run_canonical_pose(const std::string& input, const Ei
     warn(fmt::format("{} surface vertices belong to no tet and were left in place", r.vertices_outside_tets));
   if (r.repaired_vertices > 0) {
     // The repair changes the input itself (check_input_surface cannot see self-intersections).
-    const double diagonal = (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
+    const double diagonal = r.bbox_diagonal;
     warn(fmt::format("{}: the surface intersects itself or has degenerate faces; the repair moved {} vertices, "
                      "at most {:.3g} ({:.1f} % of the bounding-box diagonal)",
                      input, r.repaired_vertices, r.max_repair_displacement,

@@ -23,6 +23,8 @@ class ExactGeodesics {
   ExactGeodesics& operator=(const ExactGeodesics&) = delete;
   /// As exact_geodesic_distances(V, F, source).
   Eigen::VectorXd distances(int source);
+  /// The connected components of (V, F) that the solves keep apart (distances across are +inf).
+  const SurfaceComponents& components() const { return components_; }
 
  private:
   struct Component;

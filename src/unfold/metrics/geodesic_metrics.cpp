@@ -76,7 +76,7 @@ GeodesicErrorResult geodesic_error(const Eigen::MatrixXd& V_original, const Eige
   geodesic::ExactGeodesics exact_original(V_original, F);  // one setup for all the samples' solves
   const geodesic::DistanceFunction exact = [&](int s) { return exact_original.distances(s); };
   return finish(geodesic::farthest_point_sampling(static_cast<int>(V_original.rows()), options.samples,
-                                                  first_sample(geodesic::surface_components(V_original, F), options.first), exact),
+                                                  first_sample(exact_original.components(), options.first), exact),
                 V_canonical);
 }
 

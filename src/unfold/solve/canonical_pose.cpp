@@ -146,6 +146,7 @@ CanonicalPoseResult canonical_pose(const Eigen::MatrixXd& V, const Eigen::Matrix
   out.seconds_tetrahedralize = seconds_since(t0);
   out.tet_path = tets.path;
   out.max_repair_displacement = tets.max_repair_displacement;
+  out.bbox_diagonal = tets.bbox_diagonal;
   out.repaired_vertices = tets.repaired_vertices;
   out.dropped_flat_tets = tets.dropped_flat_tets;
   out.T = tets.T;

@@ -83,6 +83,7 @@ struct CanonicalPoseResult {
   Eigen::MatrixXi T;       ///< the tet mesh used
   std::string tet_path;    ///< which tetrahedralization path was taken
   double max_repair_displacement = 0;
+  double bbox_diagonal = 0;  ///< of the input surface (its units), to read max_repair_displacement
   int repaired_vertices = 0;
   int dropped_flat_tets = 0;  ///< zero-volume tets the tetrahedralizer returned (tet::TetrahedralizeResult)
   /// Surface vertices in no tet and at no solved vertex's input position: left where they were.
