@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <optional>
 
+#include "unfold/common/coordinate_range.hpp"
 #include "unfold/common/error.hpp"
 #include "unfold/io/mesh_io.hpp"
 #include "unfold/io/surface_check.hpp"
@@ -43,8 +44,11 @@ double peak_rss_mb() {
 void check_input_surface(const std::string& path, const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, bool repair) {
   const io::SurfaceDefects d = io::check_surface(V, F);
   if (d.clean()) return;
+  if (d.faces > 0 && !extent_is_supported(d.bbox_diagonal))  // no repair changes a size
+    throw Error(path, unsupported_extent_message(d.bbox_diagonal));
   io::SurfaceDefects blocking, tolerated;
   blocking.faces = tolerated.faces = d.faces;
+  blocking.bbox_diagonal = tolerated.bbox_diagonal = d.bbox_diagonal;  // a supported size (checked above)
   tolerated.components = 1;
   blocking.boundary_edges = d.boundary_edges;
   blocking.non_manifold_edges = d.non_manifold_edges;

@@ -1,5 +1,6 @@
 // unfold check FILE...: reads each surface and names its defects (open, non-manifold,
-// misoriented, several components, degenerate or duplicate data), one line per file.
+// misoriented, several components, degenerate or duplicate data, self-intersections, an
+// unsupported size), one line per file.
 #include <fmt/format.h>
 
 #include <cstdio>
@@ -8,6 +9,7 @@
 #include "unfold/common/error.hpp"
 #include "unfold/io/mesh_io.hpp"
 #include "unfold/io/surface_check.hpp"
+#include "unfold/tet/self_intersections.hpp"
 #include "unfold/common/json_text.hpp"
 
 namespace unfold::cli {
@@ -29,12 +31,25 @@ void add_check_command(CLI::App& app) {
       try {
         const io::SurfaceMesh mesh = io::read_surface(path);
         const io::SurfaceDefects d = io::check_surface(mesh.V, mesh.F);
-        bad += !d.clean();
-        j["clean"] = d.clean();
-        j["summary"] = d.describe();
+        // Self-intersections (exact predicates; touching faces and coincident vertices of
+        // different index count) need valid, finite data: pose would move vertices to undo them.
+        int intersecting_pairs = 0;
+        if (d.non_finite_vertices == 0 && d.out_of_range_faces == 0 && d.faces > 0)
+          intersecting_pairs = static_cast<int>(tet::find_soup_defects(mesh.V, mesh.F).intersecting_pairs.size());
+        const bool clean = d.clean() && intersecting_pairs == 0;
+        std::string summary = d.describe();
+        if (intersecting_pairs > 0)
+          summary = (d.clean() ? std::string() : summary + ", ") + fmt::format("{} intersecting face pairs", intersecting_pairs);
+        bad += !clean;
+        j["clean"] = clean;
+        j["summary"] = summary;
+        j["bbox_diagonal"] = d.bbox_diagonal;
         j["vertices"] = d.vertices;
         j["faces"] = d.faces;
-        j["defects"] = {{"unreferenced_vertices", d.unreferenced_vertices},
+        j["defects"] = {{"non_finite_vertices", d.non_finite_vertices},
+                        {"out_of_range_faces", d.out_of_range_faces},
+                        {"intersecting_face_pairs", intersecting_pairs},
+                        {"unreferenced_vertices", d.unreferenced_vertices},
                         {"duplicate_vertices", d.duplicate_vertices},
                         {"repeated_index_faces", d.repeated_index_faces},
                         {"zero_area_faces", d.zero_area_faces},
@@ -44,7 +59,7 @@ void add_check_command(CLI::App& app) {
                         {"non_manifold_vertices", d.non_manifold_vertices},
                         {"misoriented_edges", d.misoriented_edges},
                         {"components", d.components}};
-        if (!args->json) std::printf("%s: %s\n", path.c_str(), d.describe().c_str());
+        if (!args->json) std::printf("%s: %s\n", path.c_str(), summary.c_str());
       } catch (const Error& e) {
         ++bad;
         j["clean"] = false;

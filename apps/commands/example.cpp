@@ -6,6 +6,7 @@
 
 #include "cli_common.hpp"
 #include "pose_settings.hpp"
+#include "unfold/common/error.hpp"
 #include "unfold/example/articulated_shape.hpp"
 #include "unfold/io/mesh_io.hpp"
 #include "unfold/render/render.hpp"
@@ -28,7 +29,9 @@ void add_example_command(CLI::App& app) {
       ->check(count_within(200, 200000));
   cmd->add_option("--pose", args->shape.pose_seed, "pose seed (0 = straight limbs)")->capture_default_str();
   cmd->add_option("--bend", args->shape.bend, "joint bending 0..1")->capture_default_str()->check(within(0.0, 1.0));
-  cmd->add_flag("--generate-only", args->generate_only, "write input.off and stop");
+  cmd->add_flag("--generate-only", args->generate_only,
+                "write input.off and stop (a previous run's canonical.off, before_after.png and report.json are "
+                "removed: they would describe another input)");
   add_pose_options(*cmd, args->settings);
   cmd->callback([args] {
     const auto start = std::chrono::steady_clock::now();
@@ -41,17 +44,24 @@ void add_example_command(CLI::App& app) {
     for (const char* file : {"input.off", "canonical.off", "before_after.png", "report.json"})
       io::check_output_path(dir / file);
     io::write_surface(dir / "input.off", V, F);
-    if (args->generate_only) return;
+    if (args->generate_only) {
+      for (const char* file : {"canonical.off", "before_after.png", "report.json"}) {
+        std::error_code ec;
+        std::filesystem::remove(dir / file, ec);
+        if (ec) throw Error((dir / file).string(), "cannot remove a previous run's output: " + ec.message());
+      }
+      return;
+    }
     const solve::CanonicalPoseResult r = run_canonical_pose((dir / "input.off").string(), V, F, args->settings);
     io::write_surface(dir / "canonical.off", r.V, F);
     render::write_before_after_png((dir / "before_after.png").string(), V, r.V, F);
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     write_json((dir / "report.json").string(), pose_report((dir / "input.off").string(), args->settings, F, r, total));
-    if (!global_options().quiet)
-      std::printf("%s: %lld vertices, %lld tets, %s in %d iterations, stretch %.1f %%, max volume error %.1e, %.1f s\n",
-                  (dir / "canonical.off").c_str(), static_cast<long long>(V.rows()),
-                  static_cast<long long>(r.T.rows()), r.solve.converged ? "converged" : "NOT converged",
-                  r.solve.iterations, r.stretch_percent, r.max_relative_volume_error, total);
+    // The result line is data (stdout), which -q does not silence.
+    std::printf("%s: %lld vertices, %lld tets, %s in %d iterations, stretch %.1f %%, max volume error %.1e, %.1f s\n",
+                (dir / "canonical.off").c_str(), static_cast<long long>(V.rows()), static_cast<long long>(r.T.rows()),
+                r.solve.converged ? "converged" : "NOT converged", r.solve.iterations, r.stretch_percent,
+                r.max_relative_volume_error, total);
   });
 }
 

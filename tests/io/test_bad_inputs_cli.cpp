@@ -9,12 +9,15 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "test_helpers.hpp"
 #include "unfold/io/mesh_io.hpp"
+#include "unfold/common/error.hpp"
 #include "unfold/io/surface_check.hpp"
+#include "unfold/tet/tetrahedralize.hpp"
 
 namespace fs = std::filesystem;
 
@@ -172,6 +175,40 @@ TEST_F(BadInputs, FlatSurfacesEncloseNoVolume) {
   expect_rejected("pose", flat, "it encloses no volume", "out.off");
 }
 
+// A surface far smaller or larger than any real one has volumes outside the range of doubles
+// (a 1e-100 tetrahedron's volume is 1e-300, and its face areas underflowed to 0, so pose blamed
+// "zero-area faces"; TetGen crashed on a 1e200 one): one line naming the size, before TetGen.
+TEST_F(BadInputs, SurfacesOfUnsupportedSizeAreRefused) {
+  for (const double scale : {1e-100, 1e-45, 1e45, 1e200}) {
+    std::ostringstream v;
+    v.precision(17);
+    v << 0 << " " << 0 << " " << 0 << "\n" << scale << " 0 0\n0 " << scale << " 0\n0 0 " << scale << "\n";
+    const std::string tiny = off("scaled.off", 4, 4, v.str(), kTetrahedronFaces);
+    expect_rejected("pose", tiny, "outside the supported 1e-40 to 1e+40", "out.off");
+    expect_rejected("tetrahedralize", tiny, "rescale the surface");
+    int status = 0;
+    const std::string out =
+        unfold::testing::run_command(std::string(UNFOLD_CLI_PATH) + " check " + tiny, status, false);
+    EXPECT_EQ(status, 1);
+    EXPECT_NE(out.find("outside the supported"), std::string::npos) << out;
+    EXPECT_EQ(out.find("zero-area"), std::string::npos) << out;  // areas are measured relative to the size
+    EXPECT_THROW(unfold::tet::tetrahedralize(
+                     (Eigen::MatrixXd(4, 3) << 0, 0, 0, scale, 0, 0, 0, scale, 0, 0, 0, scale).finished(),
+                     (Eigen::MatrixXi(4, 3) << 0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3).finished()),
+                 unfold::Error);
+  }
+  // The bounds themselves are supported sizes.
+  for (const double scale : {2e-40, 5e39}) {
+    std::ostringstream v;
+    v.precision(17);
+    v << "0 0 0\n" << scale << " 0 0\n0 " << scale << " 0\n0 0 " << scale << "\n";
+    int status = 0;
+    const std::string out = unfold::testing::run_command(
+        std::string(UNFOLD_CLI_PATH) + " check " + off("ok.off", 4, 4, v.str(), kTetrahedronFaces), status, false);
+    EXPECT_EQ(status, 0) << out;
+  }
+}
+
 // A self-intersecting surface is repaired by default, which moves vertices of the input itself:
 // pose says so (it did not, though a repair can move a vertex far: 56 % of the bounding box's
 // diagonal on a surface one of whose vertices was mirrored through the centre).
@@ -268,6 +305,45 @@ TEST_F(BadInputs, EveryOutputIsCheckedBeforeTheWork) {
   std::string err = run("example --generate-only -o " + file, status);
   EXPECT_EQ(status, 1);
   EXPECT_EQ(err, "unfold: error: " + file + ": cannot create folder (a file of that name is in the way)\n");
+}
+
+// example --generate-only writes a new input.off: an earlier run's pose, picture and report
+// would describe another input, so they go (they were left beside it). The summary line of a
+// full run is data on stdout, which -q leaves alone (it silenced it).
+TEST_F(BadInputs, ExampleOutputsDescribeOneRun) {
+  const fs::path out = dir_ / "ex";
+  fs::create_directories(out);
+  for (const char* stale : {"canonical.off", "before_after.png", "report.json"}) std::ofstream(out / stale) << "old";
+  std::ofstream(out / "notes.txt") << "mine";
+  int status = 0;
+  std::string err = run("example --generate-only --vertices 300 -o " + out.string(), status);
+  EXPECT_EQ(status, 0) << err;
+  EXPECT_TRUE(fs::exists(out / "input.off"));
+  for (const char* stale : {"canonical.off", "before_after.png", "report.json"}) EXPECT_FALSE(fs::exists(out / stale)) << stale;
+  EXPECT_TRUE(fs::exists(out / "notes.txt"));  // only the command's own outputs
+
+  const std::string printed = unfold::testing::run_command(
+      std::string(UNFOLD_CLI_PATH) + " -q example --vertices 300 -o " + out.string() + " 2> " + (dir_ / "e.txt").string(),
+      status, false);
+  EXPECT_EQ(status, 0);
+  EXPECT_EQ(printed.rfind((out / "canonical.off").string() + ": ", 0), 0u) << printed;
+  EXPECT_NE(printed.find(" iterations, stretch "), std::string::npos) << printed;
+  EXPECT_EQ(read_text((dir_ / "e.txt").string()), "");
+  EXPECT_TRUE(fs::exists(out / "canonical.off"));
+}
+
+// A surface whose vertices all lie at one point has no frame: correspond names it (the error came
+// from the alignment without a file).
+TEST_F(BadInputs, CorrespondNamesASurfaceWithoutExtent) {
+  const std::string good = off("good.off", 4, 4, kTetrahedron, kTetrahedronFaces);
+  const std::string point = off("point.off", 4, 4, "1 1 1\n1 1 1\n1 1 1\n1 1 1\n", kTetrahedronFaces);
+  for (const std::string& args : {good + " " + point + " --normalize-scale", point + " " + good}) {
+    int status = 0;
+    const std::string err = run("correspond " + args + " -o " + (dir_ / "map.txt").string(), status);
+    EXPECT_EQ(status, 1);
+    EXPECT_EQ(err, "unfold: error: " + point + ": all vertices lie at one point: the surface has no extent to align\n");
+    EXPECT_FALSE(fs::exists(dir_ / "map.txt"));
+  }
 }
 
 // An output that exists as a folder but takes no files (/proc), or two outputs on one file, fail
@@ -431,6 +507,27 @@ TEST_F(BadInputs, CheckCommandNamesDefects) {
   EXPECT_EQ(status, 1);
   EXPECT_NE(out.find(two + ": 2 components"), std::string::npos) << out;
   EXPECT_NE(out.find("none.off: cannot open file"), std::string::npos) << out;
+
+  // Self-intersections, which pose repairs by moving vertices, are named too (check missed them).
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi F;
+  unfold::testing::unit_icosphere(3, V, F);
+  const std::string sphere = (dir_ / "sphere.off").string();
+  unfold::io::write_surface(sphere, V, F);
+  out = unfold::testing::run_command(std::string(UNFOLD_CLI_PATH) + " check " + sphere, status, false);
+  EXPECT_EQ(status, 0);
+  EXPECT_EQ(out, sphere + ": no defects\n");
+  ASSERT_GE(unfold::testing::fold_vertex_over_neighbour(V, F).first, 0);
+  const std::string folded = (dir_ / "folded.off").string();
+  unfold::io::write_surface(folded, V, F);
+  out = unfold::testing::run_command(std::string(UNFOLD_CLI_PATH) + " check " + folded, status, false);
+  EXPECT_EQ(status, 1);
+  EXPECT_NE(out.find(folded + ": "), std::string::npos) << out;
+  EXPECT_NE(out.find(" intersecting face pairs"), std::string::npos) << out;
+  out = unfold::testing::run_command(std::string(UNFOLD_CLI_PATH) + " check --json " + folded, status, false);
+  const nlohmann::json j = nlohmann::json::parse(out);
+  EXPECT_FALSE(j[0]["clean"].get<bool>());
+  EXPECT_GT(j[0]["defects"]["intersecting_face_pairs"].get<int>(), 0);
 }
 
 // The library check on its own: every counter on purpose-built defects.

@@ -9,6 +9,7 @@
 #include <numeric>
 #include <vector>
 
+#include "unfold/common/coordinate_range.hpp"
 #include "unfold/common/error.hpp"
 #include "unfold/common/union_find.hpp"
 
@@ -28,7 +29,7 @@ bool SurfaceDefects::clean() const {
   return non_finite_vertices == 0 && out_of_range_faces == 0 && unreferenced_vertices == 0 &&
          duplicate_vertices == 0 && repeated_index_faces == 0 && zero_area_faces == 0 && duplicate_faces == 0 &&
          boundary_edges == 0 && non_manifold_edges == 0 && non_manifold_vertices == 0 && misoriented_edges == 0 &&
-         components == 1;
+         components == 1 && extent_is_supported(bbox_diagonal);
 }
 
 std::string SurfaceDefects::describe() const {
@@ -37,6 +38,9 @@ std::string SurfaceDefects::describe() const {
     if (count > 0) parts.push_back(fmt::format("{} {}", count, what));
   };
   if (faces == 0) parts.push_back("no faces");
+  if (faces > 0 && !extent_is_supported(bbox_diagonal))
+    parts.push_back(fmt::format("bounding-box diagonal {:.3g}, outside the supported {:g} to {:g}", bbox_diagonal,
+                                kMinSupportedExtent, kMaxSupportedExtent));
   add(non_finite_vertices, "vertices with non-finite coordinates");
   add(out_of_range_faces, "faces with out-of-range vertex indices");
   if (boundary_edges > 0) parts.push_back(fmt::format("open surface ({} boundary edges)", boundary_edges));
@@ -80,7 +84,10 @@ SurfaceDefects check_surface(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F)
       hi = have_box ? Eigen::RowVector3d(hi.cwiseMax(p)) : p;
       have_box = true;
     }
-  const double area_floor = 1e-12 * (hi - lo).squaredNorm();
+  d.bbox_diagonal = (hi - lo).stableNorm();  // stable: a 1e-200 box must not read as 0
+  // Areas relative to the squared diagonal, computed on scaled edges: the products of a tiny
+  // shape's edges underflow (a 1e-100 shape's areas would all read as 0).
+  const double inverse_diagonal = d.bbox_diagonal > 0 ? 1.0 / d.bbox_diagonal : 0.0;
   for (int f = 0; f < m; ++f) {
     const int a = F(f, 0), b = F(f, 1), c = F(f, 2);
     if (a < 0 || b < 0 || c < 0 || a >= n || b >= n || c >= n) {
@@ -94,7 +101,8 @@ SurfaceDefects check_surface(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F)
     }
     usable[f] = 1;
     const Eigen::Vector3d pa = V.row(a).transpose(), pb = V.row(b).transpose(), pc = V.row(c).transpose();
-    if (pa.allFinite() && pb.allFinite() && pc.allFinite() && 0.5 * (pb - pa).cross(pc - pa).norm() <= area_floor)
+    if (pa.allFinite() && pb.allFinite() && pc.allFinite() &&
+        0.5 * ((pb - pa) * inverse_diagonal).cross((pc - pa) * inverse_diagonal).norm() <= 1e-12)
       ++d.zero_area_faces;
   }
   for (int i = 0; i < n; ++i) d.unreferenced_vertices += !referenced[i];

@@ -15,6 +15,8 @@ struct SurfaceDefects {
   int duplicate_vertices = 0;      ///< referenced vertices at exactly the position of a lower-index one
   int repeated_index_faces = 0;    ///< faces using one vertex twice
   int zero_area_faces = 0;         ///< other faces with area <= 1e-12 (bounding-box diagonal)^2
+  double bbox_diagonal = 0;        ///< of the finite vertices, in the input's units; a defect outside
+                                   ///< [kMinSupportedExtent, kMaxSupportedExtent] (common/coordinate_range.hpp)
   int duplicate_faces = 0;         ///< faces with the vertex set of an earlier face
   int boundary_edges = 0;          ///< edges of one face only (open surface)
   int non_manifold_edges = 0;      ///< edges of more than two faces
@@ -22,7 +24,8 @@ struct SurfaceDefects {
   int misoriented_edges = 0;       ///< two-face edges both faces traverse in the same direction
   int components = 0;              ///< connected components of the faces (sharing a vertex)
 
-  /// No defect at all (one component, closed, manifold, oriented, no degenerate or duplicate data).
+  /// No defect at all (one component, closed, manifold, oriented, no degenerate or duplicate data,
+  /// a supported size).
   bool clean() const;
   /// One line naming every defect with its count, e.g. "open surface (4 boundary edges), 2
   /// components"; "no defects" when clean.

@@ -12,6 +12,7 @@
 #include <numeric>
 #include <sstream>
 
+#include "unfold/common/coordinate_range.hpp"
 #include "unfold/common/error.hpp"
 #include "unfold/common/incidence.hpp"
 #include "unfold/tet/self_intersections.hpp"
@@ -634,6 +635,9 @@ void check_input(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Tetra
   if (V.cols() != 3 || V.rows() < 4) throw Error("tetrahedralize: need at least 4 vertices with 3 coordinates");
   if (F.cols() != 3 || F.rows() < 4) throw Error("tetrahedralize: need at least 4 triangles");
   if (!V.allFinite()) throw Error("tetrahedralize: vertex coordinates are not finite");
+  const double diagonal = (V.colwise().maxCoeff() - V.colwise().minCoeff()).stableNorm();
+  if (!extent_is_supported(diagonal))
+    throw Error("tetrahedralize: " + unsupported_extent_message(diagonal));
   if (F.minCoeff() < 0 || F.maxCoeff() >= V.rows())
     throw Error("tetrahedralize: face index out of range (" + std::to_string(V.rows()) + " vertices)");
   if (options.quality < 0) throw Error("tetrahedralize: quality bound must be >= 0");
