@@ -10,6 +10,7 @@
 #include <tbb/global_control.h>
 
 #include "unfold/common/error.hpp"
+#include "unfold/common/timing.hpp"
 #include "unfold/retrieval/shared_neighbours.hpp"
 #include "unfold/solve/solve_options.hpp"
 #include "unfold/tet/tetrahedralize.hpp"
@@ -31,10 +32,6 @@ void warn(const std::string& message);
 /// Informational line on stderr with -v.
 void info(const std::string& message);
 
-/// Seconds elapsed since `start` (steady clock), for the timings in reports.
-inline double seconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 /// Peak resident set size in MiB of this process or of its largest finished child (TetGen runs in
 /// one), whichever is larger.

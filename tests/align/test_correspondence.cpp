@@ -22,7 +22,7 @@ using unfold::testing::align::Shape;
 using unfold::testing::align::test_shape;
 
 namespace {
-um::SourceDistances geodesics(const Shape& s) {
+unfold::SourceDistances geodesics(const Shape& s) {
   return [&s](int v) { return unfold::geodesic::edge_graph_distances(s.V, s.F, v); };
 }
 Eigen::VectorXi identity(Eigen::Index n) { return Eigen::VectorXi::LinSpaced(n, 0, static_cast<int>(n) - 1); }

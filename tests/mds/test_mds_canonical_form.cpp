@@ -15,6 +15,7 @@
 #include "unfold/mds/mds_canonical_form.hpp"
 
 using namespace unfold::mds;
+using unfold::SourceDistances;
 using namespace unfold::mds_test;
 
 namespace {

@@ -7,18 +7,9 @@
 
 #include "unfold/common/error.hpp"
 #include "unfold/common/shortest_paths.hpp"
+#include "unfold/geodesic/farthest_point_sampling.hpp"
 
 namespace unfold::geodesic {
-namespace {
-
-int farthest_finite(const Eigen::VectorXd& dist) {
-  int best = -1;
-  for (Eigen::Index i = 0; i < dist.size(); ++i)
-    if (std::isfinite(dist[i]) && (best < 0 || dist[i] > dist[best])) best = static_cast<int>(i);
-  return best;
-}
-
-}  // namespace
 
 EdgeGraphGeodesics::EdgeGraphGeodesics(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F)
     : vertices_(static_cast<int>(V.rows())) {
@@ -59,15 +50,7 @@ double EdgeGraphGeodesics::diameter(int sweeps) const {
       source = seed;
     }
   }
-  double diameter = 0.0;
-  for (int s = 0; s < std::max(2, sweeps); ++s) {
-    const Eigen::VectorXd d = distances(source);
-    const int far = farthest_finite(d);
-    if (d[far] <= diameter) break;
-    diameter = d[far];
-    source = far;
-  }
-  return diameter;
+  return farthest_point_diameter(source, [this](int s) { return distances(s); }, sweeps).length;
 }
 
 Eigen::VectorXd edge_graph_distances(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, int source) {

@@ -11,7 +11,7 @@
 namespace unfold::geodesic {
 
 FarthestPointSampling farthest_point_sampling(int vertex_count, int count, int first,
-                                              const DistanceFunction& distance_from) {
+                                              const SourceDistances& distance_from) {
   if (first < 0 || first >= vertex_count)
     throw Error(fmt::format("farthest-point sampling: first vertex {} out of range (mesh has {} vertices)", first,
                             vertex_count));
@@ -59,16 +59,21 @@ std::vector<int> farthest_point_samples(const Eigen::MatrixXd& V, const Eigen::M
   return farthest_point_sampling(heat, count, first).samples;
 }
 
-DiameterEstimate farthest_point_diameter(int start, const DistanceFunction& distance_from, int sweeps) {
+int farthest_finite(const Eigen::VectorXd& d) {
+  int best = -1;
+  for (Eigen::Index v = 0; v < d.size(); ++v)
+    if (std::isfinite(d[v]) && (best < 0 || d[v] > d[best])) best = static_cast<int>(v);
+  return best;
+}
+
+DiameterEstimate farthest_point_diameter(int start, const SourceDistances& distance_from, int sweeps) {
   DiameterEstimate e;
   e.a = e.b = start;
   int source = start;
   for (int s = 0; s < std::max(2, sweeps); ++s) {
     const Eigen::VectorXd d = distance_from(source);
     ++e.solves;
-    int far = -1;
-    for (Eigen::Index v = 0; v < d.size(); ++v)
-      if (std::isfinite(d[v]) && (far < 0 || d[v] > d[far])) far = static_cast<int>(v);
+    const int far = farthest_finite(d);
     if (far < 0 || !(d[far] > e.length)) break;
     e.length = d[far];
     e.a = source;

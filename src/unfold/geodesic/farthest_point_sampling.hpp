@@ -5,12 +5,11 @@
 #include <functional>
 #include <vector>
 
+#include "unfold/common/source_distances.hpp"
+
 namespace unfold::geodesic {
 
 class HeatGeodesics;
-
-/// Distances from one vertex to all n vertices (+inf where unreachable).
-using DistanceFunction = std::function<Eigen::VectorXd(int source)>;
 
 struct FarthestPointSampling {
   std::vector<int> samples;  ///< distinct vertices, in selection order, samples[0] = first
@@ -29,7 +28,7 @@ struct FarthestPointSampling {
 /// component has fewer vertices. Calls distance_from exactly samples.size() times.
 /// Throws unfold::Error when `first` is out of range or count < 1.
 FarthestPointSampling farthest_point_sampling(int vertex_count, int count, int first,
-                                              const DistanceFunction& distance_from);
+                                              const SourceDistances& distance_from);
 
 /// Same with heat-method distances of a solver built once.
 FarthestPointSampling farthest_point_sampling(const HeatGeodesics& heat, int count, int first);
@@ -41,6 +40,9 @@ FarthestPointSampling farthest_point_sampling(const HeatGeodesics& heat, int cou
 std::vector<int> farthest_point_samples(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, int count,
                                         int first = 0);
 
+/// Index of the largest finite entry of d (lowest index on ties); -1 when no entry is finite.
+int farthest_finite(const Eigen::VectorXd& d);
+
 struct DiameterEstimate {
   double length = 0.0;  ///< largest distance found (a lower bound of the geodesic diameter)
   int a = -1, b = -1;   ///< its end vertices
@@ -51,7 +53,7 @@ struct DiameterEstimate {
 /// farthest vertex, from there to its farthest, ... until the distance stops growing or `sweeps`
 /// solves were made (>= 2). This "double sweep" is exact on paths and trees and in practice within
 /// a fraction of a percent on limb-like shapes; it never overestimates (up to the distance error).
-DiameterEstimate farthest_point_diameter(int start, const DistanceFunction& distance_from, int sweeps = 4);
+DiameterEstimate farthest_point_diameter(int start, const SourceDistances& distance_from, int sweeps = 4);
 
 /// Heat-method geodesic diameter of the largest component (start: its lowest vertex). 0 when the
 /// surface has no usable triangle.

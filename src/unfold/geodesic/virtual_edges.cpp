@@ -27,7 +27,7 @@ Eigen::MatrixXi random_vertex_pairs(int n, int k, std::uint64_t seed) {
   return E;
 }
 
-SourceDistanceFunction short_circuited(SourceDistanceFunction base, const Eigen::MatrixXd& V,
+SourceDistances short_circuited(SourceDistances base, const Eigen::MatrixXd& V,
                                        const Eigen::MatrixXi& virtual_edges) {
   if (virtual_edges.rows() == 0) return base;
   if (virtual_edges.cols() != 2 || virtual_edges.minCoeff() < 0 || virtual_edges.maxCoeff() >= V.rows())

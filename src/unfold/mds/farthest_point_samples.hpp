@@ -4,7 +4,7 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "unfold/mds/source_distances.hpp"
+#include "unfold/common/source_distances.hpp"
 
 namespace unfold::mds {
 

@@ -5,7 +5,7 @@
 #include <Eigen/Core>
 #include <string_view>
 
-#include "unfold/mds/source_distances.hpp"
+#include "unfold/common/source_distances.hpp"
 
 namespace unfold::mds {
 

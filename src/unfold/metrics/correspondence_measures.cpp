@@ -8,19 +8,13 @@
 #include <vector>
 
 #include "unfold/common/error.hpp"
+#include "unfold/geodesic/farthest_point_sampling.hpp"
 
 namespace unfold::metrics {
 namespace {
 
-int farthest_finite(const Eigen::VectorXd& d) {
-  int best = -1;
-  for (Eigen::Index i = 0; i < d.size(); ++i)
-    if (std::isfinite(d[i]) && (best < 0 || d[i] > d[best])) best = static_cast<int>(i);
-  return best;
-}
-
 double max_finite(const Eigen::VectorXd& d) {
-  const int k = farthest_finite(d);
+  const int k = geodesic::farthest_finite(d);
   return k < 0 ? 0.0 : d[k];
 }
 
@@ -87,15 +81,10 @@ Distortion ground_truth_distortion(const Eigen::VectorXi& map, const Eigen::Vect
 
   double diameter = options.diameter;
   if (diameter <= 0.0) {
-    int origin = ground_truth[sources.front()];
-    for (int s = 0; s < std::max(2, options.diameter_sweeps); ++s) {
-      const Eigen::VectorXd d = target_distances(origin);
-      ++result.geodesic_queries;
-      const int far = farthest_finite(d);
-      if (far < 0 || d[far] <= diameter) break;
-      diameter = d[far];
-      origin = far;
-    }
+    const geodesic::DiameterEstimate sweep =
+        geodesic::farthest_point_diameter(ground_truth[sources.front()], target_distances, options.diameter_sweeps);
+    result.geodesic_queries += sweep.solves;
+    diameter = sweep.length;
     for (double m : group_max) diameter = std::max(diameter, m);
   }
   result.diameter = diameter;

@@ -3,15 +3,16 @@
 #include <Eigen/Core>
 #include <functional>
 
+#include "unfold/common/source_distances.hpp"
+
 namespace unfold::metrics {
 
-/// Geodesic distances on the TARGET from target vertex `source` to every target vertex (an
-/// m-vector, units of the target; +infinity for unreachable vertices). The name follows the
-/// geodesic convention: `source` is the origin of the distance field, a target vertex.
-/// Example: with `const unfold::geodesic::EdgeGraphGeodesics g(V_t, F_t);` (built once),
-/// [&g](int s) { return g.distances(s); }.
-/// ground_truth_distortion may call it concurrently from several threads (options.parallel).
-using SourceDistances = std::function<Eigen::VectorXd(int source)>;
+// ground_truth_distortion takes the TARGET's distances as SourceDistances (common/): from target
+// vertex `source` to every target vertex (an m-vector, units of the target; +infinity for
+// unreachable vertices). `source` is the origin of the distance field, a target vertex. Example:
+// with `const unfold::geodesic::EdgeGraphGeodesics g(V_t, F_t);` (built once),
+// [&g](int s) { return g.distances(s); }. It may call it concurrently from several threads
+// (options.parallel).
 
 struct DistortionOptions {
   /// Evaluate at most this many source vertices (0 = all). When more have a ground truth, a

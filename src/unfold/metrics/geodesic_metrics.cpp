@@ -74,7 +74,7 @@ GeodesicErrorResult geodesic_error(const Eigen::MatrixXd& V_original, const Eige
     return geodesic_error(geodesic::HeatGeodesics(V_original, F), V_canonical, options.samples, options.first);
   if (options.samples < 2) throw Error(fmt::format("geodesic error: need at least 2 samples, got {}", options.samples));
   geodesic::ExactGeodesics exact_original(V_original, F);  // one setup for all the samples' solves
-  const geodesic::DistanceFunction exact = [&](int s) { return exact_original.distances(s); };
+  const SourceDistances exact = [&](int s) { return exact_original.distances(s); };
   return finish(geodesic::farthest_point_sampling(static_cast<int>(V_original.rows()), options.samples,
                                                   first_sample(exact_original.components(), options.first), exact),
                 V_canonical);

@@ -6,6 +6,7 @@
 #include <chrono>
 
 #include "unfold/common/error.hpp"
+#include "unfold/common/timing.hpp"
 #include "unfold/common/incidence.hpp"
 #include "unfold/energy/unfolding_problem.hpp"
 #include "unfold/mds/mds_canonical_form.hpp"
@@ -17,9 +18,6 @@
 
 namespace unfold::solve {
 namespace {
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 // Landmarks of the guide's MDS form (`unfold pose --method lmds`'s default).
 constexpr int kGuideLandmarks = 100;
 constexpr int kGuideIterations = 40;  // of the guided stage

@@ -14,6 +14,7 @@
 #include <optional>
 
 #include "unfold/common/error.hpp"
+#include "unfold/common/timing.hpp"
 #include "unfold/energy/tet_volume.hpp"
 #include "unfold/solve/symmetric_indefinite_solver.hpp"
 
@@ -26,8 +27,6 @@ using Clock = std::chrono::steady_clock;
 using Vec12 = Eigen::Matrix<double, 12, 1>;
 using Mat12 = Eigen::Matrix<double, 12, 12>;
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 // Quantities of one primal point x.
 struct Point {

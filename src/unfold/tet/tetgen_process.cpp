@@ -18,14 +18,12 @@
 #include <cstring>
 #include <vector>
 
+#include "unfold/common/timing.hpp"
+
 namespace unfold::tet::detail {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 
 std::string tetgen_error_text(int code) {
   switch (code) {

@@ -14,6 +14,7 @@
 
 #include "unfold/common/coordinate_range.hpp"
 #include "unfold/common/error.hpp"
+#include "unfold/common/timing.hpp"
 #include "unfold/common/incidence.hpp"
 #include "unfold/tet/self_intersections.hpp"
 #include "unfold/tet/tetgen_process.hpp"
@@ -23,10 +24,6 @@ namespace unfold::tet {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 
 // ---------------------------------------------------------------------------------------------
 // Surface topology
