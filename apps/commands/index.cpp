@@ -270,6 +270,7 @@ void add_index_command(CLI::App& app) {
     int skipped = 0;
     std::vector<std::string> stored_failed;  // skipped, but stored as failed by an earlier run
     std::vector<std::string> relabelled;     // skipped, stored with another class than --labels gives
+    std::vector<std::pair<std::string, std::string>> new_labels;  // theirs, set in one transaction below
     for (std::size_t i = 0; i < inputs.size(); ++i) {
       const std::string& in = inputs[i];
       Todo t{in, retrieval::shape_name(in), hashes[i], retrieval::label_of(labels, retrieval::shape_name(in))};
@@ -281,7 +282,7 @@ void add_index_command(CLI::App& app) {
         // keeps its stored class (the warning above names such shapes).
         if (!args->labels.empty() && !t.label.empty())
           if (const auto stored = db.shape(t.name, retrieval::Columns::summary); stored && stored->label != t.label) {
-            db.set_label(t.name, t.label);
+            new_labels.emplace_back(t.name, t.label);
             relabelled.push_back(t.name);
           }
         continue;
@@ -294,6 +295,7 @@ void add_index_command(CLI::App& app) {
       }
       todo.push_back(std::move(t));
     }
+    db.set_labels(new_labels);
     info(fmt::format("{} shapes to index, {} to describe again, {} already in {}", todo.size(), refresh.size(),
                      skipped, args->db));
     // Shown without -v: stored data changed.

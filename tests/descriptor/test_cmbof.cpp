@@ -381,6 +381,15 @@ TEST(Cmbof, WeightedClockMatchingAgainstBruteForce) {
   EXPECT_NEAR(cmbof_distance(a, b, g), brute, 1e-12);
   EXPECT_NEAR(cmbof_distance(b, a, g), brute, 1e-12);
   EXPECT_EQ(cmbof_distance(a, a, g), 0.0);
+  // Clock matching's table walk gives each view pair's distance to the bit (same terms, same
+  // order as the per-pair merge of cmbof_view_distance), so the best mean is the same double.
+  double exact = 1e9;
+  for (const auto& p : perms) {
+    double sum = 0.0;
+    for (int v = 0; v < 66; ++v) sum += cmbof_view_distance(a, v, b, p[v], g);
+    exact = std::min(exact, sum / 66.0);
+  }
+  EXPECT_EQ(cmbof_distance(a, b, g), exact);
   EXPECT_THROW(cmbof_distance(a, b, WordWeights(299, 1.0)), unfold::Error);
   g[7] = -1.0;
   EXPECT_THROW(cmbof_distance(a, b, g), unfold::Error);

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "test_helpers.hpp"
+#include "unfold/common/error.hpp"
 #include "unfold/retrieval/shape_database.hpp"
 
 namespace fs = std::filesystem;
@@ -225,6 +226,21 @@ TEST_F(ShapeDatabaseTest, ShapesAreInNaturalOrderWithTheRequestedColumns) {
   EXPECT_EQ(geo[0].V.rows(), 7);
   EXPECT_FALSE(geo[0].features.empty());
   EXPECT_TRUE(geo[0].histograms.empty());
+}
+
+// Labels set together are set in one transaction: all of them, or none when one names no shape.
+TEST_F(ShapeDatabaseTest, SetLabelsIsAllOrNothing) {
+  ShapeDatabase db = ShapeDatabase::open(dir_ / "s.db", Mode::read_write_create);
+  for (int i : {1, 2, 3}) db.put(make_record("b" + std::to_string(i) + ".obj", i));
+  db.set_labels({{"b1.obj", "cats"}, {"b3.obj", "dogs"}});
+  EXPECT_EQ(db.shape("b1.obj", Columns::summary)->label, "cats");
+  EXPECT_EQ(db.shape("b2.obj", Columns::summary)->label, make_record("b2.obj", 2).label);
+  EXPECT_EQ(db.shape("b3.obj", Columns::summary)->label, "dogs");
+  EXPECT_THROW(db.set_labels({{"b2.obj", "birds"}, {"none.obj", "fish"}}), unfold::Error);
+  EXPECT_EQ(db.shape("b2.obj", Columns::summary)->label, make_record("b2.obj", 2).label);  // rolled back
+  db.set_label("b2.obj", "");
+  EXPECT_EQ(db.shape("b2.obj", Columns::summary)->label, "");
+  db.set_labels({});
 }
 
 TEST_F(ShapeDatabaseTest, ReadersLeaveNoWalFilesBehind) {

@@ -31,10 +31,12 @@ RigidAlignmentResult align_from_frames(const Eigen::MatrixXd& V_source, const Ei
   IcpOptions few = options.icp;
   few.max_iterations = options.hypothesis_icp_iterations;
   tbb::parallel_for(0, h_count, [&](int h) {
-    const RigidTransform T = icp(source_sample, target_tree, hypotheses[h], few).transform;
+    const IcpResult refinement = icp(source_sample, target_tree, hypotheses[h], few);
+    const RigidTransform& T = refinement.transform;
     refined[h] = T;
-    // As symmetric_mean_distance, on the samples.
-    scores[h] = 0.5 * (mean_closest_distance(source_sample, target_tree, T) +
+    // As symmetric_mean_distance, on the samples. ICP's mean distance is the forward half: the
+    // same queries of the same points, made once more here before.
+    scores[h] = 0.5 * (refinement.mean_distance +
                        T.scale * mean_closest_distance(target_sample, source_tree, T.inverse()));
   });
   int best = 0;
@@ -45,7 +47,10 @@ RigidAlignmentResult align_from_frames(const Eigen::MatrixXd& V_source, const Ei
   RigidAlignmentResult r;
   r.transform = final_icp.transform;
   r.mean_distance = final_icp.mean_distance;
-  r.symmetric_mean_distance = symmetric_mean_distance(source_tree, target_tree, final_icp.transform);
+  // symmetric_mean_distance's forward half is the ICP's own mean distance (V_source to the target).
+  r.symmetric_mean_distance =
+      0.5 * (final_icp.mean_distance + final_icp.transform.scale * mean_closest_distance(
+                                                                        V_target, source_tree, final_icp.transform.inverse()));
   r.hypothesis = best;
   r.iterations = final_icp.iterations;
   r.converged = final_icp.converged;

@@ -606,12 +606,22 @@ void ShapeDatabase::set_histograms(const std::vector<std::pair<std::int64_t, std
 }
 
 void ShapeDatabase::set_label(std::string_view name, std::string_view label) {
+  set_labels({{std::string(name), std::string(label)}});
+}
+
+void ShapeDatabase::set_labels(const std::vector<std::pair<std::string, std::string>>& name_labels) {
   impl_->require_writable("set_label");
+  if (name_labels.empty()) return;
+  Transaction tx(impl_->db, impl_->context);  // one commit (one fsync) for all of them
   Statement s(impl_->db, impl_->context, "UPDATE shapes SET label = ?1 WHERE name = ?2");
-  s.bind_text(1, label);
-  s.bind_text(2, name);
-  s.run();
-  if (sqlite3_changes(impl_->db) != 1) throw Error(impl_->context, "set_label: no shape named '" + std::string(name) + "'");
+  for (const auto& [name, label] : name_labels) {
+    s.reset();
+    s.bind_text(1, label);
+    s.bind_text(2, name);
+    s.run();
+    if (sqlite3_changes(impl_->db) != 1) throw Error(impl_->context, "set_label: no shape named '" + name + "'");
+  }
+  tx.commit();
 }
 
 void ShapeDatabase::set_meta(std::string_view key, std::string_view value) {

@@ -156,6 +156,9 @@ class ShapeDatabase {
   /// enters no pose, descriptor or vocabulary, so nothing else changes. Throws when there is no
   /// such shape.
   void set_label(std::string_view name, std::string_view label);
+  /// The same for (name, label) pairs, all in one transaction: all are set or, when one names no
+  /// shape (which throws), none.
+  void set_labels(const std::vector<std::pair<std::string, std::string>>& name_labels);
 
   /// Sets (inserts or replaces) a metadata value; one transaction.
   void set_meta(std::string_view key, std::string_view value);
