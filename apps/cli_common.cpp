@@ -130,6 +130,17 @@ CLI::Validator count_within(long long lo, long long hi) {
       fmt::format("INT in [{} - {}]", lo, hi));
 }
 
+void add_match_options(CLI::App& cmd, std::string& match, std::string& word_weights) {
+  cmd.add_option("--match", match, "cmbof (CM-BOF histograms) or corr (correspondence cost, Eq. 10)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"cmbof", "corr"}));
+  cmd.add_option("--word-weights", word_weights,
+                 "CM-BOF view distance: idf (words weighted by the database's inverse view frequency) or "
+                 "none (every word 1, as Lian et al. 2010)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"idf", "none"}));
+}
+
 void add_shared_neighbour_options(CLI::App& cmd, retrieval::SharedNeighbourOptions& options) {
   auto* k = cmd.add_option("--shared-neighbours", options.neighbours,
                            "re-rank by shared nearest neighbours: a model's distance shrinks by up to --shared-weight "

@@ -75,6 +75,9 @@ CLI::Validator count_within(long long lo, long long hi);
 /// fail on self-intersections instead of moving the few folded vertices apart).
 void add_repair_flags(CLI::App& cmd, bool& repair_topology, tet::TetrahedralizeOptions& tet);
 
+/// --match (cmbof or corr) and --word-weights (idf or none) of `benchmark` and `query`.
+void add_match_options(CLI::App& cmd, std::string& match, std::string& word_weights);
+
 /// --shared-neighbours K (0 = off) and --shared-weight W of `benchmark` and `query`: the
 /// shared-nearest-neighbour re-ranking of retrieval/shared_neighbours.hpp.
 void add_shared_neighbour_options(CLI::App& cmd, retrieval::SharedNeighbourOptions& options);

@@ -22,14 +22,7 @@ void add_benchmark_command(CLI::App& app) {
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("--db", args->db, "shape database made by `unfold index` (class labels required)")->required();
-  cmd->add_option("--match", args->match, "cmbof (CM-BOF histograms) or corr (correspondence cost, Eq. 10)")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"cmbof", "corr"}));
-  cmd->add_option("--word-weights", args->word_weights,
-                  "CM-BOF view distance: idf (words weighted by the database's inverse view frequency) or "
-                  "none (every word 1, as Lian et al. 2010)")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"idf", "none"}));
+  add_match_options(*cmd, args->match, args->word_weights);
   cmd->add_option("--out", args->out, "output folder: distances.matrix, models.tsv, metrics.json, ranks.tsv, "
                                       "precision_recall.csv, precision_recall.png")
       ->required();

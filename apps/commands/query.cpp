@@ -34,14 +34,7 @@ void add_query_command(CLI::App& app) {
   auto args = std::make_shared<Args>();
   cmd->add_option("input", args->input, "query surface mesh (.off .obj .ply .stl, optionally .gz/.xz)")->required();
   cmd->add_option("--db", args->db, "shape database made by `unfold index`")->required();
-  cmd->add_option("--match", args->match, "cmbof (CM-BOF histograms) or corr (correspondence cost, Eq. 10)")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"cmbof", "corr"}));
-  cmd->add_option("--word-weights", args->word_weights,
-                  "CM-BOF view distance: idf (words weighted by the database's inverse view frequency) or "
-                  "none (every word 1, as Lian et al. 2010)")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"idf", "none"}));
+  add_match_options(*cmd, args->match, args->word_weights);
   add_shared_neighbour_options(*cmd, args->shared);
   cmd->add_option("-k", args->k, "how many shapes to list (0 = all)")->capture_default_str()->check(non_negative());
   cmd->add_flag("--json", args->json, "print the ranking as JSON instead of a table");
