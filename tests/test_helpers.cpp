@@ -117,6 +117,32 @@ std::pair<int, int> fold_vertex_over_neighbour(Eigen::MatrixXd& V, const Eigen::
   return {-1, -1};
 }
 
+Eigen::VectorXd central_difference_gradient(const std::function<double(const Eigen::VectorXd&)>& f,
+                                            const Eigen::VectorXd& x, double h) {
+  Eigen::VectorXd g(x.size());
+  for (Eigen::Index i = 0; i < x.size(); ++i) {
+    Eigen::VectorXd xp = x, xm = x;
+    xp[i] += h;
+    xm[i] -= h;
+    g[i] = (f(xp) - f(xm)) / (2 * h);
+  }
+  return g;
+}
+
+Eigen::MatrixXd central_difference_jacobian(const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& f,
+                                            const Eigen::VectorXd& x, double h) {
+  Eigen::MatrixXd J;
+  for (Eigen::Index j = 0; j < x.size(); ++j) {
+    Eigen::VectorXd xp = x, xm = x;
+    xp[j] += h;
+    xm[j] -= h;
+    const Eigen::VectorXd column = (f(xp) - f(xm)) / (2 * h);
+    if (j == 0) J.resize(column.size(), x.size());
+    J.col(j) = column;
+  }
+  return J;
+}
+
 std::string run_command(const std::string& command, int& status, bool merge_stderr) {
   std::string out;
   FILE* pipe = ::popen((merge_stderr ? command + " 2>&1" : command).c_str(), "r");

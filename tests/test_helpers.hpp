@@ -30,6 +30,13 @@ std::pair<int, int> fold_vertex_over_neighbour(Eigen::MatrixXd& V, const Eigen::
 /// surface vertices in pose `pose_seed`, the other options at their defaults.
 void articulated_example(int vertices, unsigned pose_seed, Eigen::MatrixXd& V, Eigen::MatrixXi& F);
 
+/// Central differences of a scalar function at x: entry i is (f(x + h e_i) - f(x - h e_i)) / (2 h).
+Eigen::VectorXd central_difference_gradient(const std::function<double(const Eigen::VectorXd&)>& f,
+                                            const Eigen::VectorXd& x, double h = 1e-6);
+/// The same for a vector function (m values): the m x n Jacobian, column j from the steps along e_j.
+Eigen::MatrixXd central_difference_jacobian(const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& f,
+                                            const Eigen::VectorXd& x, double h = 1e-6);
+
 /// Runs a shell command and returns its stdout (with stderr folded in when merge_stderr); status
 /// is its exit code (-1 if it could not run or did not exit normally).
 std::string run_command(const std::string& command, int& status, bool merge_stderr = true);

@@ -39,14 +39,9 @@ TEST(PoseGuide, GradientMatchesFiniteDifferences) {
   Eigen::VectorXd g = Eigen::VectorXd::Zero(x.size());
   guide.add_gradient(x, 1.0, g);
   ASSERT_GT(g.norm(), 1e-2);
-  const double h = 1e-6;
-  for (Eigen::Index i = 0; i < x.size(); ++i) {
-    Eigen::VectorXd xp = x, xm = x;
-    xp[i] += h;
-    xm[i] -= h;
-    const double fd = (guide.energy(xp) - guide.energy(xm)) / (2 * h);
-    EXPECT_NEAR(g[i], fd, 1e-6 * (1 + std::abs(g[i]))) << "dof " << i;
-  }
+  const Eigen::VectorXd fd =
+      unfold::testing::central_difference_gradient([&](const Eigen::VectorXd& y) { return guide.energy(y); }, x);
+  for (Eigen::Index i = 0; i < x.size(); ++i) EXPECT_NEAR(g[i], fd[i], 1e-6 * (1 + std::abs(g[i]))) << "dof " << i;
 }
 
 TEST(PoseGuide, IgnoresRigidMotionsAndVanishesOnTheTarget) {

@@ -46,14 +46,9 @@ TEST(RegionCharge, GradientMatchesFiniteDifferences) {
   Eigen::VectorXd g = Eigen::VectorXd::Zero(x.size());
   p.region_charge().add_gradient(x, 1.0, g);
   ASSERT_GT(g.norm(), 1e-3);  // the term does push
-  const double h = 1e-6;
-  for (Eigen::Index i = 0; i < x.size(); ++i) {
-    Eigen::VectorXd xp = x, xm = x;
-    xp[i] += h;
-    xm[i] -= h;
-    const double fd = (p.region_charge().energy(xp) - p.region_charge().energy(xm)) / (2 * h);
-    EXPECT_NEAR(g[i], fd, 1e-6 * (1 + std::abs(g[i]))) << "dof " << i;
-  }
+  const Eigen::VectorXd fd = unfold::testing::central_difference_gradient(
+      [&](const Eigen::VectorXd& y) { return p.region_charge().energy(y); }, x);
+  for (Eigen::Index i = 0; i < x.size(); ++i) EXPECT_NEAR(g[i], fd[i], 1e-6 * (1 + std::abs(g[i]))) << "dof " << i;
 }
 
 // diag(d) (x) I_3 + U U^T, what the Newton solver factorizes and adds by Woodbury, is the exact
@@ -70,17 +65,14 @@ TEST(RegionCharge, HessianPartsMatchFiniteDifferencesOfGradient) {
   Eigen::MatrixXd H = U * U.transpose();
   for (Eigen::Index i = 0; i < d.size(); ++i)
     for (int c = 0; c < 3; ++c) H(3 * i + c, 3 * i + c) += d[i];
-  const double h = 1e-6;
-  double worst = 0;
-  for (Eigen::Index j = 0; j < m; ++j) {
-    Eigen::VectorXd xp = x, xm = x, gp = Eigen::VectorXd::Zero(m), gm = Eigen::VectorXd::Zero(m);
-    xp[j] += h;
-    xm[j] -= h;
-    p.region_charge().add_gradient(xp, scale, gp);
-    p.region_charge().add_gradient(xm, scale, gm);
-    worst = std::max(worst, ((gp - gm) / (2 * h) - H.col(j)).cwiseAbs().maxCoeff());
-  }
-  EXPECT_LT(worst, 1e-5 * (1 + H.cwiseAbs().maxCoeff()));
+  const Eigen::MatrixXd fd = unfold::testing::central_difference_jacobian(
+      [&](const Eigen::VectorXd& y) {
+        Eigen::VectorXd g = Eigen::VectorXd::Zero(m);
+        p.region_charge().add_gradient(y, scale, g);
+        return g;
+      },
+      x);
+  EXPECT_LT((fd - H).cwiseAbs().maxCoeff(), 1e-5 * (1 + H.cwiseAbs().maxCoeff()));
 }
 
 // Rigid motions change nothing; scaling by s only adds the constant -beta log s, so the term

@@ -32,14 +32,10 @@ TEST(UnfoldingProblem, GradientMatchesFiniteDifferences) {
     for (Eigen::Index i = 0; i < x.size(); ++i) x[i] += 0.03 * std::sin(1.7 * i);  // off the rest state
     Eigen::VectorXd g = Eigen::VectorXd::Zero(x.size());
     p.add_energy_gradient(x, 1.0, g);
-    const double h = 1e-6;
-    for (Eigen::Index i = 0; i < x.size(); ++i) {
-      Eigen::VectorXd xp = x, xm = x;
-      xp[i] += h;
-      xm[i] -= h;
-      EXPECT_NEAR(g[i], (p.energy(xp) - p.energy(xm)) / (2 * h), 1e-6 * (1 + std::abs(g[i])))
-          << unfold::energy::charge_form_name(form) << " dof " << i;
-    }
+    const Eigen::VectorXd fd =
+        unfold::testing::central_difference_gradient([&](const Eigen::VectorXd& y) { return p.energy(y); }, x);
+    for (Eigen::Index i = 0; i < x.size(); ++i)
+      EXPECT_NEAR(g[i], fd[i], 1e-6 * (1 + std::abs(g[i]))) << unfold::energy::charge_form_name(form) << " dof " << i;
   }
 }
 

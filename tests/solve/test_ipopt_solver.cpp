@@ -40,15 +40,9 @@ TEST(IpoptSolver, ObjectiveGradientMatchesFiniteDifferences) {
     const Eigen::VectorXd x = perturbed(p);
     const int m = constraint_count(p);
     const auto d = ipopt_derivatives_dense(p, x, 1.0, Eigen::VectorXd::Zero(m));
-    const double h = 1e-6;
-    for (Eigen::Index i = 0; i < x.size(); ++i) {
-      Eigen::VectorXd xp = x, xm = x;
-      xp[i] += h;
-      xm[i] -= h;
-      const double fd = (ipopt_derivatives_dense(p, xp, 1, Eigen::VectorXd::Zero(m)).objective -
-                         ipopt_derivatives_dense(p, xm, 1, Eigen::VectorXd::Zero(m)).objective) / (2 * h);
-      EXPECT_NEAR(d.gradient[i], fd, 1e-6 * (1 + std::abs(fd)));
-    }
+    const Eigen::VectorXd fd = unfold::testing::central_difference_gradient(
+        [&](const Eigen::VectorXd& y) { return ipopt_derivatives_dense(p, y, 1, Eigen::VectorXd::Zero(m)).objective; }, x);
+    for (Eigen::Index i = 0; i < x.size(); ++i) EXPECT_NEAR(d.gradient[i], fd[i], 1e-6 * (1 + std::abs(fd[i])));
   }
 }
 
@@ -60,15 +54,8 @@ TEST(IpoptSolver, ConstraintJacobianMatchesFiniteDifferences) {
     const int m = constraint_count(p);
     const Eigen::VectorXd zero = Eigen::VectorXd::Zero(m);
     const auto d = ipopt_derivatives_dense(p, x, 1.0, zero);
-    const double h = 1e-6;
-    Eigen::MatrixXd fd(m, x.size());
-    for (Eigen::Index j = 0; j < x.size(); ++j) {
-      Eigen::VectorXd xp = x, xm = x;
-      xp[j] += h;
-      xm[j] -= h;
-      fd.col(j) = (ipopt_derivatives_dense(p, xp, 1, zero).constraints -
-                   ipopt_derivatives_dense(p, xm, 1, zero).constraints) / (2 * h);
-    }
+    const Eigen::MatrixXd fd = unfold::testing::central_difference_jacobian(
+        [&](const Eigen::VectorXd& y) { return Eigen::VectorXd(ipopt_derivatives_dense(p, y, 1, zero).constraints); }, x);
     EXPECT_LT((d.jacobian - fd).cwiseAbs().maxCoeff(), 1e-6 * (1 + fd.cwiseAbs().maxCoeff()));
   }
 }
@@ -88,14 +75,7 @@ TEST(IpoptSolver, LagrangianHessianMatchesFiniteDifferences) {
       const auto dy = ipopt_derivatives_dense(p, y, 1.0, lambda);
       return Eigen::VectorXd(sigma * dy.gradient + dy.jacobian.transpose() * lambda);
     };
-    const double h = 1e-6;
-    Eigen::MatrixXd fd(x.size(), x.size());
-    for (Eigen::Index j = 0; j < x.size(); ++j) {
-      Eigen::VectorXd xp = x, xm = x;
-      xp[j] += h;
-      xm[j] -= h;
-      fd.col(j) = (lagrangian_gradient(xp) - lagrangian_gradient(xm)) / (2 * h);
-    }
+    const Eigen::MatrixXd fd = unfold::testing::central_difference_jacobian(lagrangian_gradient, x);
     EXPECT_LT((d.hessian - fd).cwiseAbs().maxCoeff(), 1e-5 * (1 + fd.cwiseAbs().maxCoeff()));
   }
 }
