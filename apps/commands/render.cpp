@@ -89,6 +89,10 @@ void add_render_command(CLI::App& app) {
     }
     const render::Image img = render::render_meshes(meshes, args->options);
     render::write_png(args->output, img);
+    for (std::size_t i = 0; i < meshes.size(); ++i)
+      if (img.covered_pixels[i] == 0)
+        warn(fmt::format("{}: no pixel of {} shows the surface (seen edge-on, or too small: try another --view)",
+                         args->inputs[i], args->output));
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     info(fmt::format("{}: {} x {} pixels, {} panel{} in {:.2f} s", args->output, img.width, img.height,
                      meshes.size(), meshes.size() == 1 ? "" : "s", seconds));

@@ -279,6 +279,21 @@ TEST(RenderPanels, TwoMeshesSideBySideEachOccupyTheirPanel) {
   EXPECT_NEAR(foreground(same, bg, 0, 300), disc, 0.03 * disc);
   EXPECT_NEAR(foreground(same, bg, 300, 600), disc / 16, 0.06 * disc / 16);
 
+  // Each panel counts the pixels that show its mesh; a flat square seen edge-on shows none.
+  ASSERT_EQ(img.covered_pixels.size(), 2u);
+  EXPECT_EQ(img.covered_pixels[0], left);
+  EXPECT_EQ(img.covered_pixels[1], right);
+  Eigen::MatrixXd Q(4, 3);
+  Q << 0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0;
+  Eigen::MatrixXi FQ(2, 3);
+  FQ << 0, 1, 2, 0, 2, 3;
+  RenderOptions edge_on = o;
+  edge_on.view_direction = Eigen::Vector3d(1, 0, 0);
+  const Image flat = unfold::render::render_meshes({{Q, FQ}, {V1, F1}}, edge_on);
+  EXPECT_EQ(flat.covered_pixels[0], 0);
+  EXPECT_EQ(foreground(flat, bg, 0, 300), 0);
+  EXPECT_GT(flat.covered_pixels[1], 0);
+
   // The separator is a thin line between the panels, off the background colour.
   o.panel_separator = true;
   const Image sep = unfold::render::render_meshes({{V1, F1}, {V2, F2}}, o);
@@ -506,6 +521,16 @@ TEST(RenderCli, WritesAPngAndReportsErrorsOnOneLine) {
 
   out = run(cli + " render " + (dir / "a.off").string() + " -o " + (dir / "v.png").string() + " --view 0,0,-1", status);
   EXPECT_EQ(status, 0) << out;
+
+  // A blank panel is written (the picture is what was asked for) but announced.
+  const Eigen::MatrixXd Q = (Eigen::MatrixXd(4, 3) << 0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0).finished();
+  unfold::io::write_surface(dir / "flat.off", Q, (Eigen::MatrixXi(2, 3) << 0, 1, 2, 0, 2, 3).finished());
+  out = run(cli + " render " + (dir / "flat.off").string() + " -o " + (dir / "f.png").string() + " --view 1,0,0",
+            status);
+  EXPECT_EQ(status, 0);
+  EXPECT_EQ(out, "unfold: warning: " + (dir / "flat.off").string() + ": no pixel of " + (dir / "f.png").string() +
+                     " shows the surface (seen edge-on, or too small: try another --view)\n");
+  EXPECT_TRUE(fs::exists(dir / "f.png"));
 
   out = run(cli + " render " + (dir / "a.off").string() + " -o " + (dir / "x.jpg").string(), status);
   EXPECT_NE(status, 0);

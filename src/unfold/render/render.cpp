@@ -407,6 +407,8 @@ Image render_meshes(const std::vector<std::pair<Eigen::MatrixXd, Eigen::MatrixXi
   // ---- per band: rasterize its triangles in index order into a band buffer, then shade and
   // downsample its output rows. Bands are independent, so the result does not depend on threads.
   const int count = ss * ss;
+  // Pixels showing each mesh, per band (each band writes its own row, so no thread shares one).
+  std::vector<std::int64_t> band_covered(static_cast<std::size_t>(bands) * n, 0);
   tbb::enumerable_thread_specific<std::vector<Sample>> band_buffers;
   tbb::parallel_for(tbb::blocked_range<int>(0, bands, 1), [&](const tbb::blocked_range<int>& r) {
     std::vector<Sample>& samples = band_buffers.local();
@@ -466,17 +468,25 @@ Image render_meshes(const std::vector<std::pair<Eigen::MatrixXd, Eigen::MatrixXi
       for (int y = row0 / ss; y <= row1 / ss; ++y)
         for (int x = 0; x < o.width; ++x) {
           int sum[3] = {0, 0, 0};
+          int shown = -1;  // the mesh of the pixel's first covered sample
           for (int j = 0; j < ss; ++j)
             for (int i = 0; i < ss; ++i) {
               std::uint8_t c[3];
-              shade(samples[static_cast<std::size_t>(y * ss + j - row0) * SW + (x * ss + i)], c);
+              const Sample& smp = samples[static_cast<std::size_t>(y * ss + j - row0) * SW + (x * ss + i)];
+              if (shown < 0 && smp.triangle >= 0) shown = tri_mesh[static_cast<std::size_t>(smp.triangle)];
+              shade(smp, c);
               sum[0] += c[0], sum[1] += c[1], sum[2] += c[2];
             }
+          if (shown >= 0) ++band_covered[static_cast<std::size_t>(b) * n + shown];
           std::uint8_t* px = &img.rgb[3 * (static_cast<std::size_t>(y) * o.width + x)];
           for (int k = 0; k < 3; ++k) px[k] = static_cast<std::uint8_t>((sum[k] + count / 2) / count);
         }
     }
   });
+
+  img.covered_pixels.assign(n, 0);
+  for (int b = 0; b < bands; ++b)
+    for (int i = 0; i < n; ++i) img.covered_pixels[i] += band_covered[static_cast<std::size_t>(b) * n + i];
 
   // ---- panel separators ---------------------------------------------------------------------------------
   if (o.panel_separator && n > 1) {

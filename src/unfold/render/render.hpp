@@ -22,6 +22,9 @@ namespace unfold::render {
 struct Image {
   int width = 0, height = 0;
   std::vector<std::uint8_t> rgb;
+  /// Per mesh (panel) of render_meshes: how many pixels show it (at least one of their samples).
+  /// 0 means a blank panel: a flat mesh seen exactly edge-on, say.
+  std::vector<std::int64_t> covered_pixels;
 
   std::array<std::uint8_t, 3> at(int x, int y) const {
     const std::size_t i = 3 * (static_cast<std::size_t>(y) * width + x);
