@@ -41,18 +41,23 @@ for i in "${!formats[@]}"; do
     *) for s in "$seeds"/*."$f"; do [ -f "$s" ] && cp "$s" "$out/corpus_$f/"; done ;;
   esac
 done
+# Crashes of this run only: the folder keeps those of earlier runs (until copied into the
+# regression folder), which must not be counted again.
+stamp=$out/run-started
+touch "$stamp"
 run_one() {
-  f=$1; per=$2; out=$3
+  f=$1; per=$2; out=$3; stamp=$4
   log=$out/fuzz_$f.log
   "$out/fuzz_$f" "$out/corpus_$f" -max_total_time="$per" -max_len=65536 -timeout=10 -rss_limit_mb=2048 \
     -artifact_prefix="$out/crashes/$f-" -print_final_stats=1 > "$log" 2>&1 || true
   execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo 0)
-  crashes=$(ls "$out/crashes" | grep -c "^$f-" || true)
+  crashes=$(find "$out/crashes" -maxdepth 1 -type f -name "$f-*" -newer "$stamp" | wc -l)
   printf '%-8s %8s s %12s executions %6s corpus files %4s crashes\n' "$f" "$per" "${execs:-0}" \
     "$(ls "$out/corpus_$f" | wc -l)" "$crashes"
 }
 export -f run_one
-printf '%s\n' "${formats[@]}" | xargs -P "$jobs" -I{} bash -c 'run_one {} '"$per $out"
-found=$(ls "$out/crashes" | wc -l)
-echo "total: ${#formats[@]} readers x $per s, $found crashing inputs in $out/crashes"
+printf '%s\n' "${formats[@]}" | xargs -P "$jobs" -I{} bash -c 'run_one "$@"' _ {} "$per" "$out" "$stamp"
+found=$(find "$out/crashes" -maxdepth 1 -type f -newer "$stamp" | wc -l)
+earlier=$(( $(find "$out/crashes" -maxdepth 1 -type f | wc -l) - found ))
+echo "total: ${#formats[@]} readers x $per s, $found crashing inputs in $out/crashes (and $earlier from earlier runs)"
 [ "$found" -eq 0 ]
