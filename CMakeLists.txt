@@ -63,6 +63,7 @@ file(GLOB UNFOLD_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/apps/*.cpp ${
 add_executable(unfold ${UNFOLD_APP_SOURCES})
 target_include_directories(unfold PRIVATE ${CMAKE_SOURCE_DIR}/apps)
 target_link_libraries(unfold PRIVATE unfold_lib CLI11::CLI11)
+target_compile_definitions(unfold PRIVATE UNFOLD_VERSION="${PROJECT_VERSION}")
 
 if(UNFOLD_BUILD_TESTS)
   enable_testing()

@@ -19,6 +19,11 @@ static constexpr const char* kDescriptorVersion =
 // minimum), for the same reason: a database's poses come from one solver revision.
 static constexpr const char* kSolverRevision = "3: newton projected barrier fallback";
 
+std::string version_text() {
+  return std::string("unfold ") + UNFOLD_VERSION + "\nsolver revision " + kSolverRevision + "\ndescriptor " +
+         kDescriptorVersion;
+}
+
 io::SurfaceMesh read_indexed_surface(const std::string& input, const IndexSettings& settings, int* input_vertices) {
   io::SurfaceMesh mesh = io::read_surface(input);
   if (input_vertices) *input_vertices = static_cast<int>(mesh.V.rows());

@@ -23,6 +23,11 @@ struct IndexSettings {
 io::SurfaceMesh read_indexed_surface(const std::string& input, const IndexSettings& settings,
                                      int* input_vertices = nullptr);
 
+/// What `unfold --version` prints: the program version, then the solver revision and the
+/// descriptor version an index records (their first words, "3:" and "cmbof-3:", name them), one
+/// per line. Scripts name pose caches after the solver revision.
+std::string version_text();
+
 /// Meta key of the settings JSON.
 inline constexpr const char* kIndexSettingsMetaKey = "index_settings";
 

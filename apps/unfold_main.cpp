@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "cli_common.hpp"
+#include "index_settings.hpp"
 #include "unfold/common/error.hpp"
 #include "unfold/solve/process_settings.hpp"
 
@@ -22,6 +23,7 @@ int main(int argc, char** argv) {
   auto* verbose = app.add_flag("-v,--verbose", g.verbose, "more detail on stderr (solver iterations)");
   quiet->excludes(verbose);  // which would win is a guess either way
   app.add_option("--threads", g.threads, "worker threads (0 = all cores)")->check(non_negative());
+  app.set_version_flag("--version", version_text(), "print the version, the solver revision and the descriptor version");
   add_pose_command(app);
   add_tetrahedralize_command(app);
   add_example_command(app);
@@ -71,6 +73,9 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
     return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    std::printf("%s\n", e.what());
+    return 0;
   } catch (const CLI::RuntimeError& e) {  // a command's own exit code, its messages already printed
     return e.get_exit_code();
   } catch (const CLI::ParseError& e) {

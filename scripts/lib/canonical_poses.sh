@@ -1,8 +1,9 @@
 # Sourced by the measurement scripts: canonical poses cached under build/, computed once.
 #
 # canonical_poses_dir METHOD -> prints the cache directory of METHOD's canonical poses; with extra
-#   pose options in the array POSE_OPTIONS, a directory of its own named after them
-#   (e.g. build/scape-poses-charge-linear-quality-0)
+#   pose options in the array POSE_OPTIONS, a directory of its own named after them and, for
+#   unfold, after the solver revision of UNFOLD_BIN (`unfold --version`), so that a solver change
+#   never leaves such a cache standing in for it (e.g. build/scape-poses-r3-charge-linear-quality-0)
 # make_canonical_poses METHOD JOBS OUTDIR INPUT... : writes OUTDIR/STEM.off and OUTDIR/STEM.json
 #   for every INPUT (STEM = file name without .off/.obj and .xz/.gz) that has no OUTDIR/STEM.off
 #   yet, JOBS at a time; a failure is reported on stderr and the others go on. Extra options
@@ -22,7 +23,12 @@ canonical_poses_dir() {
   local dir
   if [ "$1" = unfold ]; then dir=build/scape-poses-v4; else dir="build/scape-poses-$1"; fi
   if [ -n "${POSE_OPTIONS[*]:-}" ]; then
-    [ "$1" = unfold ] && dir=build/scape-poses
+    if [ "$1" = unfold ]; then
+      local revision
+      revision=$("${UNFOLD_BIN:-build/unfold}" --version | sed -n 's/^solver revision \([0-9][0-9]*\):.*/\1/p')
+      [ -n "$revision" ] || { echo "canonical_poses_dir: no solver revision from ${UNFOLD_BIN:-build/unfold} --version" >&2; return 1; }
+      dir=build/scape-poses-r$revision
+    fi
     dir="$dir$(options_suffix "${POSE_OPTIONS[@]}")"
   fi
   echo "$dir"

@@ -477,6 +477,20 @@ TEST_F(BadInputs, HelpWinsOverBadOptions) {
   }
 }
 
+// --version prints the program version and the two revisions an index records (the scripts name
+// pose caches after the solver revision), on stdout, exit code 0, also after a command's name.
+TEST_F(BadInputs, VersionNamesTheSolverAndDescriptorRevisions) {
+  for (const std::string args : {"--version", "-q --version", "pose --version"}) {
+    int status = 0;
+    const std::string out = unfold::testing::run_command(std::string(UNFOLD_CLI_PATH) + " " + args, status, false);
+    EXPECT_EQ(status, 0) << args;
+    EXPECT_EQ(out.rfind("unfold ", 0), 0u) << out;
+    EXPECT_NE(out.find("\nsolver revision "), std::string::npos) << out;
+    EXPECT_NE(out.find("\ndescriptor cmbof-"), std::string::npos) << out;
+    EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 3) << out;
+  }
+}
+
 // Data goes to stdout, diagnostics to stderr, at every verbosity: the logs of TetGen and Ipopt
 // (-v -v) once went to stdout and broke `unfold -v -v query --json`.
 TEST_F(BadInputs, VerboseDiagnosticsStayOffStdout) {
