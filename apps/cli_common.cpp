@@ -12,6 +12,7 @@
 
 #include "unfold/common/coordinate_range.hpp"
 #include "unfold/common/error.hpp"
+#include "unfold/energy/tet_volume.hpp"
 #include "unfold/io/mesh_io.hpp"
 #include "unfold/io/surface_check.hpp"
 #include "unfold/common/json_text.hpp"
@@ -128,6 +129,23 @@ CLI::Validator count_within(long long lo, long long hi) {
         return v >= lo && v <= hi ? std::string() : "must be " + range + ", got " + s;
       },
       fmt::format("INT in [{} - {}]", lo, hi));
+}
+
+double largest_tet_volume_fraction(const Eigen::MatrixXd& V, const Eigen::MatrixXi& T) {
+  if (T.rows() == 0) return 0.0;
+  const Eigen::VectorXd volumes = energy::tet_volumes(V, T);
+  const double total = volumes.sum();
+  return total > 0 ? volumes.maxCoeff() / total : 0.0;
+}
+
+void warn_if_tet_volume_bound_unmet(const std::string& input, double max_volume_fraction, const Eigen::MatrixXd& V,
+                                    const Eigen::MatrixXi& T) {
+  if (!(max_volume_fraction > 0)) return;
+  const double largest = largest_tet_volume_fraction(V, T);
+  if (largest > max_volume_fraction * (1 + 1e-9))
+    warn(fmt::format("{}: the largest tet holds {:.3g} of the volume, above --max-tet-volume {:g}: TetGen adds no "
+                     "points on the surface, so it could not split it",
+                     input, largest, max_volume_fraction));
 }
 
 void add_match_options(CLI::App& cmd, std::string& match, std::string& word_weights) {

@@ -477,6 +477,27 @@ TEST_F(BadInputs, HelpWinsOverBadOptions) {
   }
 }
 
+// TetGen cannot split a tet whose split point would lie on the surface (it adds none there), and
+// then ignores --max-tet-volume silently: a single tetrahedron stayed one tet at 0.01. Announced.
+TEST_F(BadInputs, AnUnmetTetVolumeBoundIsAnnounced) {
+  const std::string good = off("good.off", 4, 4, kTetrahedron, kTetrahedronFaces);
+  int status = 0;
+  std::string err = run("tetrahedralize " + good + " -o " + (dir_ / "t.mesh").string() + " --max-tet-volume 0.01 --report " +
+                            (dir_ / "t.json").string(),
+                        status);
+  EXPECT_EQ(status, 0) << err;
+  EXPECT_EQ(err, "unfold: warning: " + good +
+                     ": the largest tet holds 1 of the volume, above --max-tet-volume 0.01: TetGen adds no points on the "
+                     "surface, so it could not split it\n");
+  std::ifstream in(dir_ / "t.json");
+  EXPECT_EQ(nlohmann::json::parse(in).at("volume").at("largest_tet_volume_fraction").get<double>(), 1.0);
+  err = run("pose " + good + " -o " + (dir_ / "p.off").string() + " --max-tet-volume 0.01", status);
+  EXPECT_NE(err.find("above --max-tet-volume 0.01"), std::string::npos) << err;
+  err = run("tetrahedralize " + good + " -o " + (dir_ / "u.mesh").string() + " --max-tet-volume 1", status);
+  EXPECT_EQ(status, 0);
+  EXPECT_EQ(err, "");  // a bound that holds says nothing
+}
+
 // --version prints the program version and the two revisions an index records (the scripts name
 // pose caches after the solver revision), on stdout, exit code 0, also after a command's name.
 TEST_F(BadInputs, VersionNamesTheSolverAndDescriptorRevisions) {
