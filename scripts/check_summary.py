@@ -29,7 +29,7 @@ def main():
             for kind, count in f["defects"].items():
                 if (kind == "components" and count > 1) or (kind != "components" and count > 0):
                     c[kind] += 1
-            if "outside the supported" in f["summary"]:
+            if not f["size_supported"]:
                 c["unsupported_size"] += 1
     kinds = sorted({k for c in per_folder.values() for k in c} - {"files", "clean"})
     print("| folder | files | clean | " + " | ".join(kinds) + " |")

@@ -42,22 +42,24 @@ for i in "${!formats[@]}"; do
   esac
 done
 # Crashes of this run only: the folder keeps those of earlier runs (until copied into the
-# regression folder), which must not be counted again.
-stamp=$out/run-started
-touch "$stamp"
+# regression folder), which must not be counted again. The names there before the run are listed
+# (a timestamp would miss a crash in the same clock tick as the start, on a seed).
+before=$out/crashes-before-run
+ls -1 "$out/crashes" | sort > "$before"
+new_crashes() { ls -1 "$out/crashes" | sort | comm -13 "$before" -; }
 run_one() {
-  f=$1; per=$2; out=$3; stamp=$4
+  f=$1; per=$2; out=$3; before=$4
   log=$out/fuzz_$f.log
   "$out/fuzz_$f" "$out/corpus_$f" -max_total_time="$per" -max_len=65536 -timeout=10 -rss_limit_mb=2048 \
     -artifact_prefix="$out/crashes/$f-" -print_final_stats=1 > "$log" 2>&1 || true
   execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo 0)
-  crashes=$(find "$out/crashes" -maxdepth 1 -type f -name "$f-*" -newer "$stamp" | wc -l)
+  crashes=$(ls -1 "$out/crashes" | sort | comm -13 "$before" - | grep -c "^$f-" || true)
   printf '%-8s %8s s %12s executions %6s corpus files %4s crashes\n' "$f" "$per" "${execs:-0}" \
     "$(ls "$out/corpus_$f" | wc -l)" "$crashes"
 }
 export -f run_one
-printf '%s\n' "${formats[@]}" | xargs -P "$jobs" -I{} bash -c 'run_one "$@"' _ {} "$per" "$out" "$stamp"
-found=$(find "$out/crashes" -maxdepth 1 -type f -newer "$stamp" | wc -l)
-earlier=$(( $(find "$out/crashes" -maxdepth 1 -type f | wc -l) - found ))
+printf '%s\n' "${formats[@]}" | xargs -P "$jobs" -I{} bash -c 'run_one "$@"' _ {} "$per" "$out" "$before"
+found=$(new_crashes | wc -l)
+earlier=$(wc -l < "$before")
 echo "total: ${#formats[@]} readers x $per s, $found crashing inputs in $out/crashes (and $earlier from earlier runs)"
 [ "$found" -eq 0 ]

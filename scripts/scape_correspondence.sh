@@ -3,7 +3,8 @@
 # beside the paper's 0.178: canonical poses are aligned (PCA + ICP), matched by closest points,
 # and D is measured with geodesics on the original target pose. Canonical poses are cached in
 # build/scape-poses-v4/ (ours), build/scape-poses-METHOD/ or, with extra pose options,
-# build/scape-poses-OPTIONS/, and computed only when missing.
+# build/scape-poses-rREVISION-OPTIONS/ (ours, REVISION the solver's) or build/scape-poses-METHOD-OPTIONS/,
+# and computed only when missing (scripts/lib/canonical_poses.sh).
 # Usage: scripts/scape_correspondence.sh [--jobs J] [--method unfold|cmds|lsmds|lmds] [--seed S]
 #                                        [-- extra unfold pose options]
 set -euo pipefail

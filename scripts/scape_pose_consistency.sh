@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Pose consistency (Sec. 4.2): canonical poses of SCAPE mesh000..mesh009 (or the poses given as
 # NNN arguments), per pair the aligned RMS distance / sqrt(area) of the original poses and of
-# their canonical poses, and the means. Canonical poses are cached in build/scape-poses[-METHOD]/
-# (with extra pose options: build/scape-poses-OPTIONS/) and computed only when missing.
+# their canonical poses, and the means. Canonical poses are cached in build/scape-poses-v4/ (ours)
+# or build/scape-poses-METHOD/ (with extra pose options: build/scape-poses-rREVISION-OPTIONS/ or
+# build/scape-poses-METHOD-OPTIONS/) and computed only when missing (scripts/lib/canonical_poses.sh).
 # Usage: scripts/scape_pose_consistency.sh [--jobs J] [--method unfold|cmds|lsmds|lmds] [NNN ...]
 #                                          [-- extra unfold pose options]
 set -euo pipefail
@@ -23,7 +24,7 @@ while [ $# -gt 0 ]; do
   esac
 done
 [ ${#poses[@]} -gt 0 ] || poses=(000 001 002 003 004 005 006 007 008 009)
-# Extra pose options get their own cache: build/scape-poses-OPTIONS (e.g. -solver-newton-charge-log).
+# Extra pose options get their own cache, e.g. build/scape-poses-r3-solver-newton-charge-log.
 out=$(canonical_poses_dir "$method")
 orig=(); canon=()
 for p in "${poses[@]}"; do orig+=("$data/mesh$p.off.xz"); canon+=("$out/mesh$p.off"); done

@@ -3,9 +3,12 @@
 // unsupported size), one line per file.
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <array>
 #include <cstdio>
 
 #include "cli_common.hpp"
+#include "unfold/common/coordinate_range.hpp"
 #include "unfold/common/error.hpp"
 #include "unfold/io/mesh_io.hpp"
 #include "unfold/io/surface_check.hpp"
@@ -24,6 +27,7 @@ void add_check_command(CLI::App& app) {
   cmd->add_option("inputs", args->inputs, "surface meshes (.off .obj .ply .stl, optionally .gz/.xz)")->required();
   cmd->add_flag("--json", args->json, "print one JSON document (an array, one object per file) instead of lines");
   cmd->callback([args] {
+    const auto limit = apply_thread_limit();  // the self-intersection test runs in parallel
     nlohmann::json all = nlohmann::json::array();
     int bad = 0;
     for (const std::string& path : args->inputs) {
@@ -32,10 +36,17 @@ void add_check_command(CLI::App& app) {
         const io::SurfaceMesh mesh = io::read_surface(path);
         const io::SurfaceDefects d = io::check_surface(mesh.V, mesh.F);
         // Self-intersections (exact predicates; touching faces and coincident vertices of
-        // different index count) need valid, finite data: pose would move vertices to undo them.
+        // different index count), on valid, finite data: pose's repair moves vertices to undo
+        // them. A face given twice is a duplicate face (counted above, and dropped by --repair),
+        // not also an intersecting pair.
         int intersecting_pairs = 0;
         if (d.non_finite_vertices == 0 && d.out_of_range_faces == 0 && d.faces > 0)
-          intersecting_pairs = static_cast<int>(tet::find_soup_defects(mesh.V, mesh.F).intersecting_pairs.size());
+          for (const auto& [f, g] : tet::find_soup_defects(mesh.V, mesh.F).intersecting_pairs) {
+            std::array<int, 3> a{mesh.F(f, 0), mesh.F(f, 1), mesh.F(f, 2)}, b{mesh.F(g, 0), mesh.F(g, 1), mesh.F(g, 2)};
+            std::sort(a.begin(), a.end());
+            std::sort(b.begin(), b.end());
+            intersecting_pairs += a != b;
+          }
         const bool clean = d.clean() && intersecting_pairs == 0;
         std::string summary = d.describe();
         if (intersecting_pairs > 0)
@@ -44,6 +55,7 @@ void add_check_command(CLI::App& app) {
         j["clean"] = clean;
         j["summary"] = summary;
         j["bbox_diagonal"] = d.bbox_diagonal;
+        j["size_supported"] = extent_is_supported(d.bbox_diagonal);
         j["vertices"] = d.vertices;
         j["faces"] = d.faces;
         j["defects"] = {{"non_finite_vertices", d.non_finite_vertices},

@@ -154,7 +154,7 @@ void add_correspond_command(CLI::App& app) {
     if (B.V.rows() == 0) throw Error(args->target, "the surface has no vertices");
     // A surface at one point has no frame to align (PCA would fail without naming the file).
     for (const auto& [path, mesh] : {std::pair{&args->source, &A}, std::pair{&args->target, &B}})
-      if (!((mesh->V.colwise().maxCoeff() - mesh->V.colwise().minCoeff()).norm() > 0))
+      if (!((mesh->V.colwise().maxCoeff() - mesh->V.colwise().minCoeff()).maxCoeff() > 0))
         throw Error(*path, "all vertices lie at one point: the surface has no extent to align");
     Eigen::VectorXi ground_truth;
     if (!args->ground_truth.empty())

@@ -31,7 +31,7 @@ void add_example_command(CLI::App& app) {
   cmd->add_option("--bend", args->shape.bend, "joint bending 0..1")->capture_default_str()->check(within(0.0, 1.0));
   cmd->add_flag("--generate-only", args->generate_only,
                 "write input.off and stop (a previous run's canonical.off, before_after.png and report.json are "
-                "removed: they would describe another input)");
+                "removed, by every run: they would describe another input)");
   add_pose_options(*cmd, args->settings);
   cmd->callback([args] {
     const auto start = std::chrono::steady_clock::now();
@@ -44,14 +44,14 @@ void add_example_command(CLI::App& app) {
     for (const char* file : {"input.off", "canonical.off", "before_after.png", "report.json"})
       io::check_output_path(dir / file);
     io::write_surface(dir / "input.off", V, F);
-    if (args->generate_only) {
-      for (const char* file : {"canonical.off", "before_after.png", "report.json"}) {
-        std::error_code ec;
-        std::filesystem::remove(dir / file, ec);
-        if (ec) throw Error((dir / file).string(), "cannot remove a previous run's output: " + ec.message());
-      }
-      return;
+    // A previous run's outputs describe another input: they go now, so that a run that fails or
+    // stops after this point (or --generate-only) never leaves them beside the new input.
+    for (const char* file : {"canonical.off", "before_after.png", "report.json"}) {
+      std::error_code ec;
+      std::filesystem::remove(dir / file, ec);
+      if (ec) throw Error((dir / file).string(), "cannot remove a previous run's output: " + ec.message());
     }
+    if (args->generate_only) return;
     const solve::CanonicalPoseResult r = run_canonical_pose((dir / "input.off").string(), V, F, args->settings);
     io::write_surface(dir / "canonical.off", r.V, F);
     render::write_before_after_png((dir / "before_after.png").string(), V, r.V, F);

@@ -20,15 +20,20 @@ canonical_poses_dir() {
   # Our default poses changed in session 12 (log charge, quality tet mesh), session 13 (Newton
   # solver) and session 19 (its projected fallback, solver revision 3): a new name each time, so
   # that caches of former defaults (build/scape-poses, -v2, -v3) are never read as the current ones.
-  local dir
-  if [ "$1" = unfold ]; then dir=build/scape-poses-v4; else dir="build/scape-poses-$1"; fi
+  local dir revision=
+  if [ "$1" = unfold ]; then
+    revision=$("${UNFOLD_BIN:-build/unfold}" --version | sed -n 's/^solver revision \([0-9][0-9]*\):.*/\1/p')
+    [ -n "$revision" ] || { echo "canonical_poses_dir: no solver revision from ${UNFOLD_BIN:-build/unfold} --version" >&2; return 1; }
+  fi
+  if [ "$1" = unfold ]; then
+    # build/scape-poses-v4 holds solver revision 3's default poses; a new revision must not read them.
+    [ "$revision" = 3 ] || { echo "canonical_poses_dir: build/scape-poses-v4 holds solver revision 3's poses, this build is revision $revision: give its default poses a new folder here" >&2; return 1; }
+    dir=build/scape-poses-v4
+  else
+    dir="build/scape-poses-$1"
+  fi
   if [ -n "${POSE_OPTIONS[*]:-}" ]; then
-    if [ "$1" = unfold ]; then
-      local revision
-      revision=$("${UNFOLD_BIN:-build/unfold}" --version | sed -n 's/^solver revision \([0-9][0-9]*\):.*/\1/p')
-      [ -n "$revision" ] || { echo "canonical_poses_dir: no solver revision from ${UNFOLD_BIN:-build/unfold} --version" >&2; return 1; }
-      dir=build/scape-poses-r$revision
-    fi
+    [ "$1" = unfold ] && dir=build/scape-poses-r$revision
     dir="$dir$(options_suffix "${POSE_OPTIONS[@]}")"
   fi
   echo "$dir"

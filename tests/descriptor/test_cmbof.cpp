@@ -382,14 +382,34 @@ TEST(Cmbof, WeightedClockMatchingAgainstBruteForce) {
   EXPECT_NEAR(cmbof_distance(b, a, g), brute, 1e-12);
   EXPECT_EQ(cmbof_distance(a, a, g), 0.0);
   // Clock matching's table walk gives each view pair's distance to the bit (same terms, same
-  // order as the per-pair merge of cmbof_view_distance), so the best mean is the same double.
-  double exact = 1e9;
-  for (const auto& p : perms) {
-    double sum = 0.0;
-    for (int v = 0; v < 66; ++v) sum += cmbof_view_distance(a, v, b, p[v], g);
-    exact = std::min(exact, sum / 66.0);
+  // order as the per-pair merge of cmbof_view_distance), so the best mean is the same double:
+  // on many pairs, with words of weight 0, empty views and two vocabulary sizes on one thread.
+  auto best_of_merges = [&perms](const ViewHistograms& x, const ViewHistograms& y, const WordWeights& w) {
+    double exact = 1e9;
+    for (const auto& p : perms) {
+      double sum = 0.0;
+      for (int v = 0; v < 66; ++v) sum += cmbof_view_distance(x, v, y, p[v], w);
+      exact = std::min(exact, sum / 66.0);
+    }
+    return exact;
+  };
+  for (int words : {300, 17}) {
+    WordWeights w(words);
+    for (int k = 0; k < words; ++k) w[k] = k % 5 == 0 ? 0.0 : std::uniform_real_distribution<double>(0.0, 3.0)(rng);
+    for (unsigned seed = 40; seed < 46; ++seed) {
+      ViewHistograms x = random_histograms(words, 40, seed), y = random_histograms(words, 40, seed + 100);
+      if (seed == 41) {  // some empty views
+        std::vector<std::vector<int>> wx(66), cx(66);
+        for (int v = 0; v < 66; ++v)
+          if (v % 3 != 0) {
+            wx[v].assign(x.words(v).begin(), x.words(v).end());
+            cx[v].assign(x.counts(v).begin(), x.counts(v).end());
+          }
+        x = ViewHistograms(words, wx, cx);
+      }
+      EXPECT_EQ(cmbof_distance(x, y, w), best_of_merges(x, y, w)) << words << " words, seed " << seed;
+    }
   }
-  EXPECT_EQ(cmbof_distance(a, b, g), exact);
   EXPECT_THROW(cmbof_distance(a, b, WordWeights(299, 1.0)), unfold::Error);
   g[7] = -1.0;
   EXPECT_THROW(cmbof_distance(a, b, g), unfold::Error);

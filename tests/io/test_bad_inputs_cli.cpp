@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -15,6 +16,7 @@
 
 #include "test_helpers.hpp"
 #include "unfold/io/mesh_io.hpp"
+#include "unfold/common/coordinate_range.hpp"
 #include "unfold/common/error.hpp"
 #include "unfold/io/surface_check.hpp"
 #include "unfold/tet/tetrahedralize.hpp"
@@ -197,7 +199,7 @@ TEST_F(BadInputs, SurfacesOfUnsupportedSizeAreRefused) {
                      (Eigen::MatrixXi(4, 3) << 0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3).finished()),
                  unfold::Error);
   }
-  // The bounds themselves are supported sizes.
+  // Sizes near the bounds pass the whole check.
   for (const double scale : {2e-40, 5e39}) {
     std::ostringstream v;
     v.precision(17);
@@ -207,6 +209,19 @@ TEST_F(BadInputs, SurfacesOfUnsupportedSizeAreRefused) {
         std::string(UNFOLD_CLI_PATH) + " check " + off("ok.off", 4, 4, v.str(), kTetrahedronFaces), status, false);
     EXPECT_EQ(status, 0) << out;
   }
+  // The bounds themselves are supported, the next doubles outside are not.
+  EXPECT_TRUE(unfold::extent_is_supported(unfold::kMinSupportedExtent));
+  EXPECT_TRUE(unfold::extent_is_supported(unfold::kMaxSupportedExtent));
+  EXPECT_FALSE(unfold::extent_is_supported(std::nextafter(unfold::kMinSupportedExtent, 0.0)));
+  EXPECT_FALSE(unfold::extent_is_supported(std::nextafter(unfold::kMaxSupportedExtent, 1e300)));
+  EXPECT_FALSE(unfold::extent_is_supported(std::nan("")));
+  // check_surface measures the diagonal without underflow (a squared 1e-200 is 0).
+  Eigen::MatrixXd W(4, 3);
+  W << 0, 0, 0, 1e-200, 0, 0, 0, 1e-200, 0, 0, 0, 1e-200;
+  Eigen::MatrixXi T(4, 3);
+  T << 0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3;
+  EXPECT_NEAR(unfold::io::check_surface(W, T).bbox_diagonal, std::sqrt(3.0) * 1e-200, 1e-214);
+  EXPECT_EQ(unfold::io::check_surface(W, T).zero_area_faces, 0);
 }
 
 // A self-intersecting surface is repaired by default, which moves vertices of the input itself:
@@ -542,6 +557,13 @@ TEST_F(BadInputs, CheckCommandNamesDefects) {
   EXPECT_EQ(status, 1);
   EXPECT_NE(out.find(two + ": 2 components"), std::string::npos) << out;
   EXPECT_NE(out.find("none.off: cannot open file"), std::string::npos) << out;
+
+  // A face given twice is a duplicate face, not also a pair of intersecting faces.
+  const std::string twice = off("twice.off", 4, 5, kTetrahedron, std::string(kTetrahedronFaces) + "3 0 2 1\n");
+  out = unfold::testing::run_command(std::string(UNFOLD_CLI_PATH) + " check " + twice, status, false);
+  EXPECT_EQ(status, 1);
+  EXPECT_NE(out.find("1 duplicate faces"), std::string::npos) << out;
+  EXPECT_EQ(out.find("intersecting"), std::string::npos) << out;
 
   // Self-intersections, which pose repairs by moving vertices, are named too (check missed them).
   Eigen::MatrixXd V;
