@@ -138,11 +138,8 @@ double largest_tet_volume_fraction(const Eigen::MatrixXd& V, const Eigen::Matrix
   return total > 0 ? volumes.maxCoeff() / total : 0.0;
 }
 
-void warn_if_tet_volume_bound_unmet(const std::string& input, double max_volume_fraction, const Eigen::MatrixXd& V,
-                                    const Eigen::MatrixXi& T) {
-  if (!(max_volume_fraction > 0)) return;
-  const double largest = largest_tet_volume_fraction(V, T);
-  if (largest > max_volume_fraction * (1 + 1e-9))
+void warn_if_tet_volume_bound_unmet(const std::string& input, double max_volume_fraction, double largest) {
+  if (max_volume_fraction > 0 && largest > max_volume_fraction * (1 + 1e-9))
     warn(fmt::format("{}: the largest tet holds {:.3g} of the volume, above --max-tet-volume {:g}: TetGen adds no "
                      "points on the surface, so it could not split it",
                      input, largest, max_volume_fraction));

@@ -101,11 +101,11 @@ void warn_if_vertex_order_is_lost(const std::string& path);
 
 /// The largest tet's share of the whole tet mesh's volume (V n x 3, T k x 4); 0 for no tets.
 double largest_tet_volume_fraction(const Eigen::MatrixXd& V, const Eigen::MatrixXi& T);
-/// Warns when --max-tet-volume (a fraction of the enclosed volume, 0 = none) is exceeded by the
-/// tets of `input`'s tet mesh: TetGen adds no points on the surface (-Y), so it cannot split a
-/// tet whose split point would lie there, and it ignores the bound then without saying so.
-void warn_if_tet_volume_bound_unmet(const std::string& input, double max_volume_fraction, const Eigen::MatrixXd& V,
-                                    const Eigen::MatrixXi& T);
+/// Warns when --max-tet-volume (a fraction of the enclosed volume, 0 = none) is below the largest
+/// tet's share (largest_tet_volume_fraction) of `input`'s tet mesh: TetGen adds no points on the
+/// surface (-Y), so it cannot split a tet whose split point would lie there, and it ignores the
+/// bound then without saying so.
+void warn_if_tet_volume_bound_unmet(const std::string& input, double max_volume_fraction, double largest_fraction);
 void check_volume_output(const std::string& path);
 /// io::check_output_path for an optional output (--report FILE and the like; empty = none).
 void check_output(const std::string& path);

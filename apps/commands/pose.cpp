@@ -141,7 +141,9 @@ solve::CanonicalPoseResult run_canonical_pose(const std::string& input, const Ei
     warn(fmt::format("{}: the solver did not converge ({}) after {} iterations; the result is its last iterate",
                      input, r.solve.status, r.solve.iterations));
   if (r.inverted_tets > 0) warn(fmt::format("{} tets are inverted in the result", r.inverted_tets));
-  warn_if_tet_volume_bound_unmet(input, s.options.tet.max_volume_fraction, r.V_tets_rest, r.T);
+  if (s.options.tet.max_volume_fraction > 0)
+    warn_if_tet_volume_bound_unmet(input, s.options.tet.max_volume_fraction,
+                                   largest_tet_volume_fraction(r.V_tets_rest, r.T));
   if (r.vertices_outside_tets > 0)
     warn(fmt::format("{} surface vertices belong to no tet and were left in place", r.vertices_outside_tets));
   if (r.repaired_vertices > 0) {

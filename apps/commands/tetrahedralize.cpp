@@ -42,7 +42,8 @@ void add_tetrahedralize_command(CLI::App& app) {
         with_file_context(args->input, [&] { return tet::tetrahedralize(mesh.V, mesh.F, args->options); });
     const double seconds_tet = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     io::write_tet_mesh(args->output, {r.V, r.T, mesh.F});
-    warn_if_tet_volume_bound_unmet(args->input, args->options.max_volume_fraction, r.V, r.T);
+    const double largest_fraction = largest_tet_volume_fraction(r.V, r.T);
+    warn_if_tet_volume_bound_unmet(args->input, args->options.max_volume_fraction, largest_fraction);
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     info(fmt::format("{}: {} vertices, {} tets via {} in {:.2f} s", args->input, r.V.rows(), r.T.rows(), r.path,
                      seconds_tet));
@@ -56,7 +57,7 @@ void add_tetrahedralize_command(CLI::App& app) {
                      {"quality", args->options.quality},
                      {"repaired_vertices", r.repaired_vertices},
                      {"dropped_flat_tets", r.dropped_flat_tets},
-                     {"largest_tet_volume_fraction", largest_tet_volume_fraction(r.V, r.T)},
+                     {"largest_tet_volume_fraction", largest_fraction},
                      {"max_repair_displacement", r.max_repair_displacement}};
       j["seconds"] = {{"tetrahedralize", seconds_tet}, {"total", total}};
       j["peak_rss_mb"] = peak_rss_mb();
