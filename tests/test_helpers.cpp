@@ -2,8 +2,10 @@
 
 #include <sys/wait.h>
 
+#include <cmath>
 #include <cstdio>
 #include <map>
+#include <numbers>
 #include <random>
 #include <vector>
 
@@ -115,6 +117,27 @@ std::pair<int, int> fold_vertex_over_neighbour(Eigen::MatrixXd& V, const Eigen::
       return {v, u};
     }
   return {-1, -1};
+}
+
+void box(double a, double b, double c, Eigen::MatrixXd& V, Eigen::MatrixXi& F) {
+  V.resize(8, 3);
+  for (int i = 0; i < 8; ++i) V.row(i) << (i & 1 ? a : 0), (i & 2 ? b : 0), (i & 4 ? c : 0);
+  F.resize(12, 3);
+  F << 0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4, 2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6, 1, 3, 5, 3, 7, 5;
+}
+
+void torus(double R, double r, int nu, int nv, Eigen::MatrixXd& V, Eigen::MatrixXi& F) {
+  V.resize(nu * nv, 3);
+  F.resize(2 * nu * nv, 3);
+  for (int i = 0; i < nu; ++i)
+    for (int j = 0; j < nv; ++j) {
+      const double u = 2 * std::numbers::pi * i / nu, v = 2 * std::numbers::pi * j / nv;
+      V.row(i * nv + j) << (R + r * std::cos(v)) * std::cos(u), (R + r * std::cos(v)) * std::sin(u), r * std::sin(v);
+      const int a = i * nv + j, b = ((i + 1) % nu) * nv + j, c = ((i + 1) % nu) * nv + (j + 1) % nv,
+                d = i * nv + (j + 1) % nv;
+      F.row(2 * a) << a, b, c;
+      F.row(2 * a + 1) << a, c, d;
+    }
 }
 
 Eigen::VectorXd central_difference_gradient(const std::function<double(const Eigen::VectorXd&)>& f,

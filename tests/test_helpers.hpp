@@ -21,6 +21,13 @@ void unit_square_grid(int k, Eigen::MatrixXd& V, Eigen::MatrixXi& F, bool altern
 /// projected to the unit sphere, faces outward.
 void unit_icosphere(int levels, Eigen::MatrixXd& V, Eigen::MatrixXi& F);
 
+/// Axis-aligned box [0, a] x [0, b] x [0, c]: 8 vertices, 12 outward triangles.
+void box(double a, double b, double c, Eigen::MatrixXd& V, Eigen::MatrixXi& F);
+
+/// Torus of radii R > r about the z axis on an nu x nv grid (vertex i nv + j at angles 2 pi i / nu
+/// around the axis and 2 pi j / nv around the tube), each quad split into two outward triangles.
+void torus(double R, double r, int nu, int nv, Eigen::MatrixXd& V, Eigen::MatrixXi& F);
+
 /// Makes the surface (a unit icosphere) self-intersect locally: the first edge (v, u) of a face
 /// with both ends past the 12 icosahedron corners, v pushed over u (its fan folds over u's).
 /// Returns {v, u}, or {-1, -1} when there is no such face.

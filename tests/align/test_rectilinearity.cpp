@@ -14,13 +14,7 @@ using namespace unfold::align;
 
 namespace {
 
-/// Axis-aligned box [0, a] x [0, b] x [0, c], 8 vertices, 12 outward triangles.
-void box(double a, double b, double c, Eigen::MatrixXd& V, Eigen::MatrixXi& F) {
-  V.resize(8, 3);
-  for (int i = 0; i < 8; ++i) V.row(i) << (i & 1 ? a : 0), (i & 2 ? b : 0), (i & 4 ? c : 0);
-  F.resize(12, 3);
-  F << 0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4, 2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6, 1, 3, 5, 3, 7, 5;
-}
+using unfold::testing::box;
 
 Eigen::Matrix3d some_rotation() {
   return (Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()) * Eigen::AngleAxisd(-1.1, Eigen::Vector3d::UnitZ()))

@@ -24,20 +24,7 @@ using namespace unfold::descriptor;
 
 namespace {
 
-/// Torus with radii R > r, (nu x nv) quads split into triangles, outward.
-void torus(double R, double r, int nu, int nv, Eigen::MatrixXd& V, Eigen::MatrixXi& F) {
-  V.resize(nu * nv, 3);
-  F.resize(2 * nu * nv, 3);
-  for (int i = 0; i < nu; ++i)
-    for (int j = 0; j < nv; ++j) {
-      const double u = 2 * M_PI * i / nu, v = 2 * M_PI * j / nv;
-      V.row(i * nv + j) << (R + r * std::cos(v)) * std::cos(u), (R + r * std::cos(v)) * std::sin(u), r * std::sin(v);
-      const int a = i * nv + j, b = ((i + 1) % nu) * nv + j, c = ((i + 1) % nu) * nv + (j + 1) % nv,
-                d = i * nv + (j + 1) % nv;
-      F.row(2 * a) << a, b, c;
-      F.row(2 * a + 1) << a, c, d;
-    }
-}
+using unfold::testing::torus;
 
 /// Histograms from dense per-view count vectors (66 views, `words` words).
 ViewHistograms from_dense(int words, const std::vector<std::vector<int>>& dense) {

@@ -35,13 +35,7 @@ void icosphere(int level, double r, const Eigen::Vector3d& c, Eigen::MatrixXd& V
   V = ((r * V).rowwise() + c.transpose()).eval();
 }
 
-/// An axis-aligned box [0,a] x [0,b] x [0,c] as 12 outward triangles.
-void box(double a, double b, double c, Eigen::MatrixXd& V, Eigen::MatrixXi& F) {
-  V.resize(8, 3);
-  for (int i = 0; i < 8; ++i) V.row(i) << (i & 1 ? a : 0), (i & 2 ? b : 0), (i & 4 ? c : 0);
-  F.resize(12, 3);
-  F << 0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4, 2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6, 1, 3, 5, 3, 7, 5;
-}
+using unfold::testing::box;
 
 std::array<std::uint8_t, 3> bytes(const Eigen::Vector3d& c) {
   return {static_cast<std::uint8_t>(std::lround(c.x() * 255)), static_cast<std::uint8_t>(std::lround(c.y() * 255)),

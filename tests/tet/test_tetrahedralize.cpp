@@ -72,24 +72,7 @@ void box_surface(int k, Eigen::MatrixXd& V, Eigen::MatrixXi& F) {
 }
 
 // Torus (R = 1, r = 0.4) on a u x v grid, outward.
-void torus(int nu, int nv, Eigen::MatrixXd& V, Eigen::MatrixXi& F) {
-  V.resize(nu * nv, 3);
-  F.resize(2 * nu * nv, 3);
-  for (int i = 0; i < nu; ++i)
-    for (int j = 0; j < nv; ++j) {
-      const double u = 2 * std::numbers::pi * i / nu, w = 2 * std::numbers::pi * j / nv;
-      V.row(i * nv + j) << (1 + 0.4 * std::cos(w)) * std::cos(u), (1 + 0.4 * std::cos(w)) * std::sin(u),
-          0.4 * std::sin(w);
-    }
-  int f = 0;
-  for (int i = 0; i < nu; ++i)
-    for (int j = 0; j < nv; ++j) {
-      const int a = i * nv + j, b = ((i + 1) % nu) * nv + j, c = ((i + 1) % nu) * nv + (j + 1) % nv,
-                d = i * nv + (j + 1) % nv;
-      F.row(f++) << a, b, c;
-      F.row(f++) << a, c, d;
-    }
-}
+void torus(int nu, int nv, Eigen::MatrixXd& V, Eigen::MatrixXi& F) { unfold::testing::torus(1.0, 0.4, nu, nv, V, F); }
 
 double divergence_volume(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
   double vol = 0;
