@@ -628,7 +628,8 @@ std::string try_delaunay_winding(const Problem& pb, const Eigen::MatrixXd& W, co
 }
 
 
-void check_input(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const TetrahedralizeOptions& options) {
+// Returns the bounding-box diagonal it measured (stably: a tiny box must not read as 0).
+double check_input(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const TetrahedralizeOptions& options) {
   if (V.cols() != 3 || V.rows() < 4) throw Error("tetrahedralize: need at least 4 vertices with 3 coordinates");
   if (F.cols() != 3 || F.rows() < 4) throw Error("tetrahedralize: need at least 4 triangles");
   if (!V.allFinite()) throw Error("tetrahedralize: vertex coordinates are not finite");
@@ -655,6 +656,7 @@ void check_input(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Tetra
     throw Error(spread[1] > 1e-9 * spread[0] ? "tetrahedralize: the surface is flat (all its vertices lie in one plane): it encloses no volume"
                                              : "tetrahedralize: the surface's vertices lie on one line or at one point: it encloses no volume");
   if (options.max_volume_fraction < 0) throw Error("tetrahedralize: max volume fraction must be >= 0");
+  return diagonal;
 }
 
 // For each isolated vertex, a vertex some tet uses at exactly the same input position, or -1.
@@ -690,11 +692,11 @@ void record_displacement(const Eigen::MatrixXd& V, const Eigen::MatrixXd& W, Tet
 
 TetrahedralizeResult tetrahedralize_by_winding_number(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
                                                       const TetrahedralizeOptions& options) {
-  check_input(V, F, options);
+  const double diagonal = check_input(V, F, options);
   TetrahedralizeResult res;
   Problem pb(options);
   pb.n = static_cast<int>(V.rows());
-  res.bbox_diagonal = (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
+  res.bbox_diagonal = diagonal;
   Eigen::MatrixXi G = F;
   res.removed_faces = drop_bad_faces(G, /*dedupe=*/false);
   const double vol = divergence_volume(V, G);
@@ -711,12 +713,12 @@ TetrahedralizeResult tetrahedralize_by_winding_number(const Eigen::MatrixXd& V, 
 TetrahedralizeResult tetrahedralize(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
                                     const TetrahedralizeOptions& options) {
   const auto t0 = Clock::now();
-  check_input(V, F, options);
+  const double diagonal = check_input(V, F, options);
 
   TetrahedralizeResult res;
   Problem pb(options);
   pb.n = static_cast<int>(V.rows());
-  res.bbox_diagonal = (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
+  res.bbox_diagonal = diagonal;
 
   Eigen::MatrixXd W = V;
   Eigen::MatrixXi G = F;
