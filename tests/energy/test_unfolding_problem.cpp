@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+
 #include "test_helpers.hpp"
 #include "unfold/common/error.hpp"
 #include "unfold/energy/tet_volume.hpp"
@@ -37,6 +39,56 @@ TEST(UnfoldingProblem, GradientMatchesFiniteDifferences) {
     for (Eigen::Index i = 0; i < x.size(); ++i)
       EXPECT_NEAR(g[i], fd[i], 1e-6 * (1 + std::abs(g[i]))) << unfold::energy::charge_form_name(form) << " dof " << i;
   }
+}
+
+// Both solvers assemble the spring Hessian from spring_hessian_block: +K on the two diagonal
+// blocks, -K off the diagonal. Assembled, it must be the Jacobian of the spring gradient; with
+// compression = false it must only add curvature (its block minus the exact one is positive
+// semidefinite: only the compressed edges' negative transverse term goes) and keep
+// every stretched edge's block as it is.
+TEST(UnfoldingProblem, SpringHessianBlocksAreTheGradientsJacobian) {
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi T;
+  unfold::testing::cube_tet_mesh(2, 0.3, V, T);
+  UnfoldingProblem p(V, T, 50);
+  Eigen::VectorXd x = p.rest_dofs();
+  for (Eigen::Index i = 0; i < x.size(); ++i) x[i] += 0.05 * std::sin(1.3 * i);  // some edges compressed
+  const Eigen::Index n = x.size();
+  auto assembled = [&](bool compression) {
+    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
+    for (Eigen::Index e = 0; e < p.edges().rows(); ++e) {
+      const int i = p.edges()(e, 0), j = p.edges()(e, 1);
+      const Eigen::Matrix3d K = p.spring_hessian_block(e, x, 2.0, compression);
+      H.block<3, 3>(3 * i, 3 * i) += K;
+      H.block<3, 3>(3 * j, 3 * j) += K;
+      H.block<3, 3>(3 * i, 3 * j) -= K;
+      H.block<3, 3>(3 * j, 3 * i) -= K;
+    }
+    return H;
+  };
+  const Eigen::MatrixXd H = assembled(true);
+  const Eigen::MatrixXd fd = unfold::testing::central_difference_jacobian(
+      [&](const Eigen::VectorXd& y) {
+        Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
+        p.add_spring_gradient(y, 2.0, g);
+        return g;
+      },
+      x);
+  EXPECT_LT((H - fd).cwiseAbs().maxCoeff(), 1e-6 * (1 + H.cwiseAbs().maxCoeff()));
+  int compressed = 0;
+  for (Eigen::Index e = 0; e < p.edges().rows(); ++e) {
+    const double len = (x.segment<3>(3 * p.edges()(e, 0)) - x.segment<3>(3 * p.edges()(e, 1))).norm();
+    const Eigen::Matrix3d dropped = p.spring_hessian_block(e, x, 2.0, true) - p.spring_hessian_block(e, x, 2.0, false);
+    if (len >= p.edge_rest_lengths()[e]) {
+      EXPECT_EQ(dropped.cwiseAbs().maxCoeff(), 0.0) << "stretched edge " << e;
+    } else {
+      ++compressed;
+      EXPECT_LT(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(dropped).eigenvalues().maxCoeff(), 1e-15)
+          << "compressed edge " << e;
+    }
+  }
+  EXPECT_GT(compressed, 0);
+  EXPECT_LT(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(H - assembled(false)).eigenvalues().maxCoeff(), 1e-12);
 }
 
 // phi's derivatives, from which the solvers build their Hessians, against finite differences.

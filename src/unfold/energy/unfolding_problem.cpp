@@ -167,6 +167,17 @@ void UnfoldingProblem::add_spring_gradient(const Eigen::VectorXd& x, double scal
   }
 }
 
+Eigen::Matrix3d UnfoldingProblem::spring_hessian_block(Eigen::Index e, const Eigen::Ref<const Eigen::VectorXd>& x,
+                                                      double scale, bool compression) const {
+  const Eigen::Vector3d d = x.segment<3>(3 * edges_(e, 0)) - x.segment<3>(3 * edges_(e, 1));
+  const double len = d.norm();
+  if (len == 0) return Eigen::Matrix3d::Zero();
+  const Eigen::Vector3d u = d / len;
+  const double r = edge_rest_[e];
+  const double transverse = compression ? 1.0 - r / len : std::max(0.0, 1.0 - r / len);
+  return scale * edge_weight_[e] * (transverse * Eigen::Matrix3d::Identity() + (r / len) * u * u.transpose());
+}
+
 Eigen::VectorXd UnfoldingProblem::tet_volumes_of(const Eigen::VectorXd& x) const {
   Eigen::VectorXd vol(T_.rows());
   for (Eigen::Index t = 0; t < T_.rows(); ++t)

@@ -118,6 +118,12 @@ class UnfoldingProblem {
   double charge_energy(const Eigen::VectorXd& x) const;
   /// Adds the gradient of spring_energy() times `scale` into g (size 3n).
   void add_spring_gradient(const Eigen::VectorXd& x, double scale, Eigen::VectorXd& g) const;
+  /// Edge e's spring Hessian block d^2 / dx_i^2 of scale * 0.5 w_e (l_e - r_e)^2 at dofs x (3n), 3 x 3:
+  /// scale w_e ((1 - r_e / l_e) I + (r_e / l_e) u u^T), u the unit edge vector; the blocks of the
+  /// pair (i, j) are +K, +K and -K. With compression = false the transverse term of a compressed
+  /// edge (l_e < r_e, the only negative curvature) is dropped. Zero for a zero-length edge.
+  Eigen::Matrix3d spring_hessian_block(Eigen::Index e, const Eigen::Ref<const Eigen::VectorXd>& x, double scale,
+                                       bool compression = true) const;
   /// phi and its derivatives at the moment I (> 0).
   ChargeDerivatives charge_derivatives(double I) const;
   /// The edge springs' sum 0.5 sum_e w_e (l_e - r_e)^2 at dofs x (3n), dimensionless.

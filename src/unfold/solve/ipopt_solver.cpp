@@ -188,16 +188,9 @@ class UnfoldingTnlp final : public Ipopt::TNLP {
       for (int a = 0; a < 3; ++a) H[6 * i + a * (a + 1) / 2 + a] = charge_diagonal;
     if (moment_) H[nele - 1] = obj_factor * p_.charge_derivatives(x[3 * n_]).d2;
     // Edge springs: K on both diagonal blocks, -K off the diagonal.
-    const Eigen::VectorXd& w = p_.edge_weights();
-    const Eigen::VectorXd& r = p_.edge_rest_lengths();
     for (int e = 0; e < e_; ++e) {
       const int i = E(e, 0), j = E(e, 1);
-      const Eigen::Vector3d d = X.segment<3>(3 * i) - X.segment<3>(3 * j);
-      const double len = d.norm();
-      if (len == 0) continue;
-      const Eigen::Vector3d u = d / len;
-      const Eigen::Matrix3d K =
-          obj_factor * w[e] * ((1.0 - r[e] / len) * Eigen::Matrix3d::Identity() + (r[e] / len) * u * u.transpose());
+      const Eigen::Matrix3d K = p_.spring_hessian_block(e, X, obj_factor);
       add_diagonal_block(H, i, K);
       add_diagonal_block(H, j, K);
       add_edge_block(H, e, -K);  // symmetric, so orientation does not matter

@@ -465,18 +465,11 @@ class NewtonSolver {
     for (int i = 0; i < n_; ++i)
       for (int a = 0; a < 3; ++a)
         values_[diag_slot(i, a, a)] += charge_diagonal + region_diagonal_[i] + n_ * p_.pose_guide().hessian_diagonal(i);
-    const Eigen::VectorXd& w = p_.edge_weights();
-    const Eigen::VectorXd& r = p_.edge_rest_lengths();
     for (int e = 0; e < E_.rows(); ++e) {
       const int i = E_(e, 0), j = E_(e, 1);
-      const Eigen::Vector3d d = pt.x.segment<3>(3 * i) - pt.x.segment<3>(3 * j);
-      const double len = d.norm();
-      if (len == 0) continue;
-      const Eigen::Vector3d u = d / len;
       // Exact spring curvature, compressive (negative) part included: dropping it (projected
       // Newton) made the final convergence linear, 150 iterations instead of 24 on McGill b60.
-      const double transverse = convex ? std::max(0.0, 1.0 - r[e] / len) : 1.0 - r[e] / len;
-      const Eigen::Matrix3d K = n_ * w[e] * (transverse * Eigen::Matrix3d::Identity() + (r[e] / len) * u * u.transpose());
+      const Eigen::Matrix3d K = p_.spring_hessian_block(e, pt.x, n_, !convex);
       add_vertex_block(i, K);
       add_vertex_block(j, K);
       add_pair_block(i, j, e, -K);
