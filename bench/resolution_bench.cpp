@@ -1,5 +1,5 @@
 // Resolution and sampling robustness (Sec. 4.3, Fig. 13; issue 12): every shape is unfolded at
-// its input resolution and after simplification to about 1.5K irregular tets, and the two
+// its input resolution and after simplification to about 1.3K irregular tets, and the two
 // canonical poses are compared after rigid alignment (symmetric mean surface-to-surface distance
 // / sqrt(area), metrics::aligned_surface_distance); the same for least-squares MDS.
 //   resolution_bench MESH... [--coarse-vertices 450] [--solver newton]
@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
   app.add_option("meshes", inputs, "surface meshes")->required();
   app.add_option("--charge", charge, "charge form (linear or log)")->capture_default_str()->check(CLI::IsMember({"linear", "log"}));
   app.add_option("--quality", quality, "TetGen radius-edge bound (0 = none)")->capture_default_str();
-  app.add_option("--coarse-vertices", coarse_vertices, "vertices of the simplified mesh (about 1.5K tets at 450)")
+  app.add_option("--coarse-vertices", coarse_vertices, "vertices of the simplified mesh (about 1.3K tets at 450)")
       ->capture_default_str();
   app.add_option("--solver", solver, "newton or ipopt")->capture_default_str();
   CLI11_PARSE(app, argc, argv);

@@ -32,11 +32,11 @@ def main():
             if not f["size_supported"]:
                 c["unsupported_size"] += 1
     kinds = sorted({k for c in per_folder.values() for k in c} - {"files", "clean"})
-    print("| folder | files | clean | " + " | ".join(kinds) + " |")
+    print("| " + " | ".join(["folder", "files", "clean"] + kinds) + " |")
     print("|---|" + "---:|" * (len(kinds) + 2))
     for folder in sorted(per_folder, key=lambda x: (x == "all", x)):
         c = per_folder[folder]
-        print(f"| {folder} | {c['files']} | {c['clean']} | " + " | ".join(str(c[k]) for k in kinds) + " |")
+        print("| " + " | ".join([folder, str(c["files"]), str(c["clean"])] + [str(c[k]) for k in kinds]) + " |")
     return 0
 
 

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Set-up, build, then unfold the built-in articulated example into example-out/:
-# input.off, canonical.off and report.json.
+# input.off, canonical.off, before_after.png and report.json.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Resolution robustness (issue 12, Fig. 13): 5 benchmark shapes unfolded at input resolution and
-# simplified to about 1.5K tets; distance between the two canonical poses, ours beside LS-MDS.
+# simplified to about 1.3K tets; distance between the two canonical poses, ours beside LS-MDS.
 # Usage: scripts/resolution_bench.sh [--coarse-vertices N]
 set -euo pipefail
 cd "$(dirname "$0")/.."
