@@ -145,6 +145,13 @@ void warn_if_tet_volume_bound_unmet(const std::string& input, double max_volume_
                      input, largest, max_volume_fraction));
 }
 
+void warn_if_repair_moved_vertices(const std::string& input, int moved, double displacement, double bbox_diagonal) {
+  if (moved == 0) return;
+  warn(fmt::format("{}: the surface intersects itself or has degenerate faces; the repair moved {} vertices, at most "
+                   "{:.3g} ({:.1f} % of the bounding-box diagonal)",
+                   input, moved, displacement, bbox_diagonal > 0 ? 100.0 * displacement / bbox_diagonal : 0.0));
+}
+
 void add_match_options(CLI::App& cmd, std::string& match, std::string& word_weights) {
   cmd.add_option("--match", match, "cmbof (CM-BOF histograms) or corr (correspondence cost, Eq. 10)")
       ->capture_default_str()

@@ -106,6 +106,11 @@ double largest_tet_volume_fraction(const Eigen::MatrixXd& V, const Eigen::Matrix
 /// surface (-Y), so it cannot split a tet whose split point would lie there, and it ignores the
 /// bound then without saying so.
 void warn_if_tet_volume_bound_unmet(const std::string& input, double max_volume_fraction, double largest_fraction);
+/// Warns when the tetrahedralization's repair of self-intersections or degenerate faces moved
+/// `moved` input vertices, at most `displacement` (file units, against the bounding-box diagonal):
+/// the output no longer has the input's exact vertex positions (check_input_surface cannot see
+/// self-intersections).
+void warn_if_repair_moved_vertices(const std::string& input, int moved, double displacement, double bbox_diagonal);
 void check_volume_output(const std::string& path);
 /// io::check_output_path for an optional output (--report FILE and the like; empty = none).
 void check_output(const std::string& path);

@@ -146,14 +146,7 @@ solve::CanonicalPoseResult run_canonical_pose(const std::string& input, const Ei
                                    largest_tet_volume_fraction(r.V_tets_rest, r.T));
   if (r.vertices_outside_tets > 0)
     warn(fmt::format("{} surface vertices belong to no tet and were left in place", r.vertices_outside_tets));
-  if (r.repaired_vertices > 0) {
-    // The repair changes the input itself (check_input_surface cannot see self-intersections).
-    const double diagonal = r.bbox_diagonal;
-    warn(fmt::format("{}: the surface intersects itself or has degenerate faces; the repair moved {} vertices, "
-                     "at most {:.3g} ({:.1f} % of the bounding-box diagonal)",
-                     input, r.repaired_vertices, r.max_repair_displacement,
-                     diagonal > 0 ? 100.0 * r.max_repair_displacement / diagonal : 0.0));
-  }
+  warn_if_repair_moved_vertices(input, r.repaired_vertices, r.max_repair_displacement, r.bbox_diagonal);
   return r;
 }
 

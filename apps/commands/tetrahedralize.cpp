@@ -5,6 +5,7 @@
 
 #include "cli_common.hpp"
 #include "unfold/io/mesh_io.hpp"
+#include "unfold/tet/boundary_faces.hpp"
 #include "unfold/tet/tetrahedralize.hpp"
 
 namespace unfold::cli {
@@ -41,7 +42,12 @@ void add_tetrahedralize_command(CLI::App& app) {
     const tet::TetrahedralizeResult r =
         with_file_context(args->input, [&] { return tet::tetrahedralize(mesh.V, mesh.F, args->options); });
     const double seconds_tet = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    io::write_tet_mesh(args->output, {r.V, r.T, mesh.F});
+    // The file's triangles are the tet mesh's surface: the input's faces when they are exactly
+    // its boundary, else (a repair closed holes or dropped faces, the winding-number path kept
+    // another volume) the boundary itself.
+    const Eigen::MatrixXi boundary = tet::boundary_faces(r.T);
+    io::write_tet_mesh(args->output, {r.V, r.T, tet::same_oriented_triangles(boundary, mesh.F) ? mesh.F : boundary});
+    warn_if_repair_moved_vertices(args->input, r.repaired_vertices, r.max_repair_displacement, r.bbox_diagonal);
     const double largest_fraction = largest_tet_volume_fraction(r.V, r.T);
     warn_if_tet_volume_bound_unmet(args->input, args->options.max_volume_fraction, largest_fraction);
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

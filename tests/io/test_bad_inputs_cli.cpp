@@ -19,6 +19,7 @@
 #include "unfold/common/coordinate_range.hpp"
 #include "unfold/common/error.hpp"
 #include "unfold/io/surface_check.hpp"
+#include "unfold/tet/boundary_faces.hpp"
 #include "unfold/tet/tetrahedralize.hpp"
 
 namespace fs = std::filesystem;
@@ -243,6 +244,35 @@ TEST_F(BadInputs, ARepairThatMovesVerticesIsAnnounced) {
   err = run("-q pose " + folded + " -o " + (dir_ / "q.off").string(), status);
   EXPECT_EQ(status, 0);
   EXPECT_EQ(err, "");
+  // tetrahedralize runs the same repair and said nothing (only -v named the path).
+  err = run("tetrahedralize " + folded + " -o " + (dir_ / "t.mesh").string(), status);
+  EXPECT_EQ(status, 0) << err;
+  EXPECT_NE(err.find("warning: " + folded + ": the surface intersects itself or has degenerate faces; the repair moved "),
+            std::string::npos)
+      << err;
+}
+
+// The Triangles of tetrahedralize's .mesh are the tet mesh's surface. They were the input's faces
+// as read, so after --repair they listed a duplicate and a degenerate face, or missed the faces
+// that closed a hole. Clean input keeps its own faces, in its order.
+TEST_F(BadInputs, TetrahedralizedSurfaceIsTheTetMeshBoundary) {
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi F;
+  unfold::testing::unit_icosphere(1, V, F);
+  Eigen::MatrixXi open = F.topRows(F.rows() - 1);  // one face missing
+  Eigen::MatrixXi extra(F.rows() + 2, 3);           // a duplicate face and one repeating a vertex
+  extra << F, F.row(0), Eigen::RowVector3i(0, 0, 1);
+  int status = 0;
+  for (const auto& [name, faces] : {std::pair<std::string, Eigen::MatrixXi>{"clean", F}, {"open", open}, {"extra", extra}}) {
+    const std::string in = (dir_ / (name + ".off")).string(), out = (dir_ / (name + ".mesh")).string();
+    unfold::io::write_surface(in, V, faces);
+    const std::string err = run("tetrahedralize " + in + " -o " + out + (name == "clean" ? "" : " --repair"), status);
+    ASSERT_EQ(status, 0) << name << ": " << err;
+    const unfold::io::TetMesh m = unfold::io::read_tet_mesh(out);
+    EXPECT_TRUE(unfold::tet::same_oriented_triangles(m.F, unfold::tet::boundary_faces(m.T))) << name;
+    EXPECT_EQ(m.F.rows(), F.rows()) << name;  // the closed icosphere's faces, each once
+    if (name == "clean") EXPECT_EQ(m.F, F);
+  }
 }
 
 // STL cannot keep a pose's vertex order (evaluate then measured 600 % stretch on a pose of 10 %):

@@ -248,6 +248,35 @@ TEST_F(MeshIoOff, PolygonsAreFanTriangulated) {
   EXPECT_EQ(m.F, irows({{0, 1, 2}, {0, 2, 3}, {0, 3, 4}, {5, 0, 1}, {5, 1, 2}}));
 }
 
+// A concave polygon is not fanned: from a corner that does not see the others the fan leaves the
+// polygon, and the triangles overlap and flip (then tetrahedralize found "intersecting face pairs"
+// and its repair moved the input's vertices). The L-shape below starts at such a corner in each
+// format; its triangles must tile it: each turns the polygon's way, and their areas add up to its
+// area, 3.
+TEST_F(MeshIoOff, ConcavePolygonsAreTriangulatedInside) {
+  const std::string corners = "2 0 0\n2 1 0\n1 1 0\n1 2 0\n0 2 0\n0 0 0\n";
+  for (const std::string& file :
+       {put("l.off", "OFF\n6 1 0\n" + corners + "6 0 1 2 3 4 5\n"),
+        put("l.obj", "v " + std::string("2 0 0\nv 2 1 0\nv 1 1 0\nv 1 2 0\nv 0 2 0\nv 0 0 0\nf 1 2 3 4 5 6\n")),
+        put("l.ply", "ply\nformat ascii 1.0\nelement vertex 6\nproperty float x\nproperty float y\nproperty float z\n"
+                     "element face 1\nproperty list uchar int vertex_indices\nend_header\n" + corners + "6 0 1 2 3 4 5\n")}) {
+    SCOPED_TRACE(file);
+    const SurfaceMesh m = read_surface(file);
+    ASSERT_EQ(m.F.rows(), 4);
+    double area = 0;
+    for (Eigen::Index f = 0; f < m.F.rows(); ++f) {
+      const Eigen::Vector3d a = m.V.row(m.F(f, 0)), b = m.V.row(m.F(f, 1)), c = m.V.row(m.F(f, 2));
+      const double z = (b - a).cross(c - a).z() / 2;  // the polygon turns counter-clockwise about +z
+      EXPECT_GT(z, 0) << "face " << f;
+      area += z;
+    }
+    EXPECT_NEAR(area, 3.0, 1e-12);
+  }
+  // A convex polygon keeps the fan from its first corner (a quad's 0-2 diagonal, as files expect).
+  const SurfaceMesh q = read_surface(put("q.off", "OFF\n4 1 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n"));
+  EXPECT_EQ(q.F, irows({{0, 1, 2}, {0, 2, 3}}));
+}
+
 TEST_F(MeshIoOff, Errors) {
   expect_read_error(put("h.off", "OFFX\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"), "line 1: bad header 'OFFX'");
   expect_read_error(put("n.off", "3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"), "bad header '3'");

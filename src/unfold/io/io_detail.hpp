@@ -52,24 +52,39 @@ std::string compression_suffix(const std::filesystem::path& path);
 void append_double(std::string& out, double x);
 void append_int(std::string& out, long long x);
 
-/// Collects vertices and triangles while parsing; turns into a SurfaceMesh at the end.
+/// Appends to tri (3 per triangle) a triangulation of the polygon of n >= 4 corners (indices into
+/// xyz, 3 doubles per vertex), with the polygon's orientation: the fan (0,1,2), (0,2,3), ... when
+/// the polygon is convex, else a constrained Delaunay triangulation in its best-fit plane (CGAL),
+/// which stays inside a concave polygon where the fan may cross itself.
+void triangulate_polygon(const std::vector<double>& xyz, const int* corners, std::size_t n, std::vector<int>& tri);
+
+/// Collects vertices and faces while parsing; turns into a SurfaceMesh at the end. Polygons are
+/// triangulated there, once every vertex is known (a PLY file may list its faces first).
 struct Soup {
   std::vector<double> xyz;  // 3 per vertex
   std::vector<int> tri;     // 3 per triangle
+  // Polygons of 4 or more corners: polygon p's corners are polygon_corners[polygon_start[p] ..
+  // polygon_start[p + 1]), and its triangles go after the first polygon_slot[p] triangles of tri,
+  // so the faces keep the file's order.
+  std::vector<int> polygon_corners;
+  std::vector<std::size_t> polygon_start{0}, polygon_slot;
   int num_vertices() const { return static_cast<int>(xyz.size() / 3); }
   void add_vertex(double x, double y, double z) {
     xyz.push_back(x);
     xyz.push_back(y);
     xyz.push_back(z);
   }
-  /// Fan-triangulates polygon idx[0..n) (n >= 3): (0,1,2), (0,2,3), ...
+  /// Adds the face idx[0..n) (n >= 3).
   void add_polygon(const int* idx, std::size_t n) {
-    for (std::size_t i = 1; i + 1 < n; ++i) {
-      tri.push_back(idx[0]);
-      tri.push_back(idx[i]);
-      tri.push_back(idx[i + 1]);
+    if (n == 3) {
+      tri.insert(tri.end(), idx, idx + 3);
+      return;
     }
+    polygon_slot.push_back(tri.size() / 3);
+    polygon_corners.insert(polygon_corners.end(), idx, idx + n);
+    polygon_start.push_back(polygon_corners.size());
   }
+  bool has_faces() const { return !tri.empty() || !polygon_slot.empty(); }
 };
 
 /// Copies the soup into Eigen matrices; throws if it has no vertices or no faces.

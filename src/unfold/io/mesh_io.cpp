@@ -153,12 +153,28 @@ void append_int(std::string& out, long long x) {
 
 SurfaceMesh soup_to_mesh(const Soup& soup, const std::string& name) {
   if (soup.xyz.empty()) throw Error(name, "the file has no vertices");
-  if (soup.tri.empty()) throw Error(name, "the file has no faces");
+  if (!soup.has_faces()) throw Error(name, "the file has no faces");
   SurfaceMesh m;
   m.V = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(
       soup.xyz.data(), static_cast<Eigen::Index>(soup.xyz.size() / 3), 3);
+  if (soup.polygon_slot.empty()) {
+    m.F = Eigen::Map<const Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>>(
+        soup.tri.data(), static_cast<Eigen::Index>(soup.tri.size() / 3), 3);
+    return m;
+  }
+  // Triangles and triangulated polygons in the file's order.
+  std::vector<int> tri;
+  tri.reserve(soup.tri.size() + 3 * (soup.polygon_corners.size() - 2 * soup.polygon_slot.size()));
+  std::size_t copied = 0;  // triangles of soup.tri already in tri
+  for (std::size_t p = 0; p < soup.polygon_slot.size(); ++p) {
+    tri.insert(tri.end(), soup.tri.begin() + 3 * copied, soup.tri.begin() + 3 * soup.polygon_slot[p]);
+    copied = soup.polygon_slot[p];
+    triangulate_polygon(soup.xyz, soup.polygon_corners.data() + soup.polygon_start[p],
+                        soup.polygon_start[p + 1] - soup.polygon_start[p], tri);
+  }
+  tri.insert(tri.end(), soup.tri.begin() + 3 * copied, soup.tri.end());
   m.F = Eigen::Map<const Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>>(
-      soup.tri.data(), static_cast<Eigen::Index>(soup.tri.size() / 3), 3);
+      tri.data(), static_cast<Eigen::Index>(tri.size() / 3), 3);
   return m;
 }
 

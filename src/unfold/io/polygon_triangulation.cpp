@@ -1,0 +1,62 @@
+// Triangulation of the polygons (more than 3 corners) that OFF, OBJ, PLY and STL files may hold.
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
+#include <CGAL/utility.h>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "unfold/io/io_detail.hpp"
+
+namespace unfold::io::detail {
+namespace {
+
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+
+void fan(const int* corners, std::size_t n, std::vector<int>& tri) {
+  for (std::size_t i = 1; i + 1 < n; ++i) tri.insert(tri.end(), {corners[0], corners[i], corners[i + 1]});
+}
+
+}  // namespace
+
+void triangulate_polygon(const std::vector<double>& xyz, const int* corners, std::size_t n, std::vector<int>& tri) {
+  auto point = [&](std::size_t i) { return Eigen::Vector3d(xyz[3 * corners[i]], xyz[3 * corners[i] + 1], xyz[3 * corners[i] + 2]); };
+  // Newell's normal: the polygon's area vector, defined for non-planar polygons too.
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < n; ++i) normal += point(i).cross(point((i + 1) % n));
+  // A polygon that turns the same way at every corner (seen along its normal) is convex: the fan
+  // from its first corner is a valid triangulation, and the one files expect (a quad's 0-2 split).
+  bool convex = true;
+  for (std::size_t i = 0; i < n && convex; ++i) {
+    const Eigen::Vector3d a = point((i + n - 1) % n), b = point(i), c = point((i + 1) % n);
+    convex = (b - a).cross(c - b).dot(normal) >= 0;
+  }
+  if (convex || !(normal.squaredNorm() > 0)) {
+    fan(corners, n, tri);
+    return;
+  }
+  // A concave polygon: the fan may leave it and cross itself (an L-shaped face split from a corner
+  // that does not see the others). CGAL fills it by a constrained Delaunay triangulation in its
+  // best-fit plane, falling back to its 3D search for polygons far from planar.
+  std::vector<Kernel::Point_3> points;
+  points.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d p = point(i);
+    points.emplace_back(p.x(), p.y(), p.z());
+  }
+  std::vector<CGAL::Triple<int, int, int>> triangles;
+  CGAL::Polygon_mesh_processing::triangulate_hole_polyline(
+      points, std::back_inserter(triangles), CGAL::parameters::use_2d_constrained_delaunay_triangulation(true));
+  if (triangles.size() != n - 2) {  // nothing found (a polygon that crosses itself): keep the file's own split
+    fan(corners, n, tri);
+    return;
+  }
+  for (const auto& t : triangles) {
+    int a = t.first, b = t.second, c = t.third;
+    // The polygon's orientation, whatever order CGAL returned the corners in.
+    if ((point(b) - point(a)).cross(point(c) - point(a)).dot(normal) < 0) std::swap(b, c);
+    tri.insert(tri.end(), {corners[a], corners[b], corners[c]});
+  }
+}
+
+}  // namespace unfold::io::detail
