@@ -198,6 +198,7 @@ std::unique_ptr<tbb::global_control> apply_thread_limit() {
 }
 
 void check_surface_output(const std::string& path) {
+  if (path.empty()) throw Error("the output file name is empty");
   const std::string ext = io::mesh_extension(path);
   if (ext != ".off" && ext != ".obj" && ext != ".ply" && ext != ".stl")
     throw Error(path, fmt::format("unsupported output format '{}' (expected .off, .obj, .ply, .stl)", ext));

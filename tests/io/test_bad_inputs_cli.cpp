@@ -350,6 +350,13 @@ TEST_F(BadInputs, EveryOutputIsCheckedBeforeTheWork) {
   std::string err = run("example --generate-only -o " + file, status);
   EXPECT_EQ(status, 1);
   EXPECT_EQ(err, "unfold: error: " + file + ": cannot create folder (a file of that name is in the way)\n");
+  // An empty name (a script's unset variable) is named as such ("unsupported output format ''").
+  err = run("pose " + good + " -o ''", status);
+  EXPECT_EQ(status, 1);
+  EXPECT_EQ(err, "unfold: error: the output file name is empty\n");
+  err = run("check ''", status);
+  EXPECT_EQ(status, 1);
+  EXPECT_EQ(err, "unfold: error: the input file name is empty\n");
 }
 
 // example --generate-only writes a new input.off: an earlier run's pose, picture and report

@@ -290,6 +290,10 @@ TEST_F(MeshIoOff, Errors) {
                     "file ends after 1 of the 2 declared faces");
   expect_read_error(put("tf.off", "OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1\n3 0 1 2\n"),
                     "line 6: face has 2 of its 3 vertex indices");
+  // More faces (or anything else) than the header declares: the rest was dropped silently.
+  expect_read_error(put("mf.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n3 0 2 1\n"),
+                    "line 7: more data after the 1 faces the header declares (do its counts match the file?)");
+  EXPECT_EQ(read_surface(put("tc.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2 255 0 0\n\n# end\n  \n")).F.rows(), 1);
   expect_read_error(put("tf2.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1"),
                     "line 6: file ends after 0 of the 1 declared faces");
   expect_read_error(put("tv2.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1"),
@@ -339,6 +343,28 @@ TEST_F(MeshIoObj, NegativeIndicesAreRelative) {
 TEST_F(MeshIoObj, PolygonsAreFanTriangulated) {
   const SurfaceMesh m = read_surface(put("p.obj", "v 0 0 0\nv 1 0 0\nv 2 1 0\nv 1 2 0\nv 0 1 0\nf 1 2 3 4 5\n"));
   EXPECT_EQ(m.F, irows({{0, 1, 2}, {0, 2, 3}, {0, 3, 4}}));
+}
+
+// A backslash that ends a line continues the statement on the next one (OBJ spec); it was read
+// as a face index ("bad face vertex index '\\'").
+TEST_F(MeshIoObj, BackslashContinuesALine) {
+  const SurfaceMesh m = read_surface(
+      put("c.obj", "v 0 0 0\nv 1 0 \\\n 0\nv 1 1 0\nv 0 1 0\nv 5 5 5\nf 1 2\\\n 3\nf 1 3 \\  \r\n\\\n 4\n"));
+  expect_square(m);
+  expect_read_error(put("mid.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 \\ 2 3\n"), "line 4: bad face vertex index '\\'");
+}
+
+// A UTF-8 byte-order mark (Windows editors) is not part of the first token: OBJ lost its first
+// vertex to it and shifted every face, OFF and PLY refused their header.
+TEST_F(MeshIoObj, Utf8ByteOrderMarkIsSkipped) {
+  const std::string bom = "\xEF\xBB\xBF";
+  expect_square(read_surface(put("b.obj", bom + "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 5 5 5\nf 1 2 3\nf 1 3 4\n")));
+  expect_square(read_surface(put("b.off", bom + "OFF\n5 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n5 5 5\n3 0 1 2\n3 0 2 3\n")));
+  const SurfaceMesh p = read_surface(put("b.ply", bom + "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+                                                        "property float y\nproperty float z\nelement face 1\n"
+                                                        "property list uchar int vertex_indices\nend_header\n"
+                                                        "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"));
+  EXPECT_EQ(p.F, irows({{0, 1, 2}}));
 }
 
 TEST_F(MeshIoObj, FacesMayPrecedeTheirVertices) {
@@ -553,7 +579,21 @@ TEST_F(MeshIoStl, BinaryEvenWhenHeaderStartsWithSolid) {
     const SurfaceMesh m = read_surface(put("b.stl", stl_binary(tris, header)));
     EXPECT_EQ(m.V, rows({{1, 1, 0}, {0, 0, 0}, {1, 0, 0}, {0, 1, 0}}));
     EXPECT_EQ(m.F, irows({{0, 1, 2}, {1, 0, 3}}));
+    // With padding after the last record it was read as ASCII and refused ("no 'endsolid' line").
+    const SurfaceMesh padded = read_surface(put("p.stl", stl_binary(tris, header) + std::string(2, '\0')));
+    EXPECT_EQ(padded.V, m.V);
+    EXPECT_EQ(padded.F, m.F);
   }
+}
+
+// ASCII keywords in upper case (some exporters) read like lower case; an "SOLID" file was taken
+// for binary and refused with a header that "declares 824211557 triangles".
+TEST_F(MeshIoStl, AsciiKeywordsInAnyCase) {
+  const SurfaceMesh m = read_surface(put("u.stl",
+                                         "SOLID part\nFACET NORMAL 0 0 1\nOUTER LOOP\nVERTEX 0 0 0\nVERTEX 1 0 0\n"
+                                         "VERTEX 0 1 0\nENDLOOP\nENDFACET\nEndSolid part\n"));
+  EXPECT_EQ(m.V, rows({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}));
+  EXPECT_EQ(m.F, irows({{0, 1, 2}}));
 }
 
 TEST_F(MeshIoStl, Errors) {
@@ -737,6 +777,9 @@ TEST_F(MeshIoCompression, CorruptAndTruncatedData) {
   expect_read_error(p, "corrupt xz data");
   const fs::path q = put("cut3.off.gz", gz.substr(0, gz.size() - 4));
   expect_read_error(q, "corrupt gzip data (truncated file)");
+  // Text after a whole stream is named as such, not as "incorrect header check".
+  expect_read_error(put("trail.off.gz", gz + "garbage\n"),
+                    "corrupt gzip data (bytes after the end of the compressed stream are not gzip data)");
 }
 
 // ---- atomic writing -------------------------------------------------------------------------------
@@ -747,6 +790,37 @@ TEST_F(MeshIoAtomic, ReplacesExistingFileAndLeavesNoTempFiles) {
   expect_square(read_surface(p));
   write_file_atomic(dir_ / "b.txt.xz", "x");
   EXPECT_EQ(entries(), (std::vector<std::string>{"a.off", "b.txt.xz"}));
+}
+
+// A replaced file keeps its permissions: the temp file was created 0666 minus the umask, so a
+// private file (0600) became readable by all through the rename.
+TEST_F(MeshIoAtomic, ReplacedFileKeepsItsPermissions) {
+  const fs::path p = put("private.off", "old");
+  fs::permissions(p, fs::perms::owner_read | fs::perms::owner_write);
+  write_surface(p, kSquareV, kSquareF);
+  expect_square(read_surface(p));
+  EXPECT_EQ(fs::status(p).permissions() & fs::perms::mask, fs::perms::owner_read | fs::perms::owner_write);
+  fs::permissions(p, fs::perms::owner_all | fs::perms::group_read);  // odd bits come along too
+  write_surface(p, kSquareV, kSquareF);
+  EXPECT_EQ(fs::status(p).permissions() & fs::perms::mask, fs::perms::owner_all | fs::perms::group_read);
+}
+
+// A name the file system takes (up to 255 bytes) is written, its temp file's name cut to fit; a
+// longer one fails the check before the work. The 244-byte name below passed the check and failed
+// at the rename, after the whole solve.
+TEST_F(MeshIoAtomic, LongFileNamesAreWrittenOrRefusedUpFront) {
+  const fs::path ok = dir_ / (std::string(251, 'a') + ".off");
+  check_output_path(ok);
+  write_surface(ok, kSquareV, kSquareF);
+  expect_square(read_surface(ok));
+  EXPECT_EQ(entries(), (std::vector<std::string>{ok.filename().string()}));
+  const fs::path too_long = dir_ / (std::string(252, 'b') + ".off");
+  try {
+    check_output_path(too_long);
+    ADD_FAILURE() << "a 256-byte file name passed the check";
+  } catch (const unfold::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot create file (file name too long)"), std::string::npos) << e.what();
+  }
 }
 
 TEST_F(MeshIoAtomic, FailureLeavesNoPartialOutput) {
@@ -825,6 +899,9 @@ TEST_F(MeshIoErrors, MissingFileAndDirectory) {
   expect_error([&] { read_file_bytes(dir_ / "nothing.bin"); }, dir_ / "nothing.bin", "cannot open file");
   fs::create_directory(dir_ / "dir.off");
   expect_read_error(dir_ / "dir.off", "cannot open file");
+  // With a trailing slash it said "the file name has no extension"; an empty name named no file.
+  expect_read_error(dir_ / "dir.off" / "", "cannot open file (it is a directory)");
+  EXPECT_EQ(error_message([] { read_surface(""); }), "the input file name is empty");
 }
 
 TEST_F(MeshIoErrors, EmptyFiles) {

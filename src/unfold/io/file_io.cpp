@@ -10,6 +10,7 @@
 #include <atomic>
 #include <cctype>
 #include <cerrno>
+#include <climits>
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -78,6 +79,7 @@ std::string detail::gunzip(std::string_view in, const std::string& name, std::si
   const char* next_in = in.data();
   std::size_t left_in = in.size();  // not yet given to zlib
   std::size_t produced = 0;
+  bool later_member = false;  // past the first gzip member
   for (;;) {
     feed_input(zs, next_in, left_in, max_chunk);
     if (produced == out.size()) out.resize(out.size() * 2);
@@ -93,6 +95,7 @@ std::string detail::gunzip(std::string_view in, const std::string& name, std::si
       const char* rest_end = in.data() + in.size();
       if (std::all_of(rest, rest_end, [](char c) { return c == 0; })) break;
       inflateReset(&zs);
+      later_member = true;
       continue;
     }
     if (rc == Z_OK) continue;
@@ -103,7 +106,11 @@ std::string detail::gunzip(std::string_view in, const std::string& name, std::si
     }
     if (rc == Z_BUF_ERROR && zs.avail_out == 0) continue;  // needs more output space
     const std::string msg = zs.msg ? zs.msg : "error " + std::to_string(rc);
+    // Bytes after a complete stream that do not start another one: name them as such (gzip(1)
+    // ignores them with a warning; "incorrect header check" sent users looking at the start).
+    const bool trailing = later_member && zs.total_out == 0 && rc == Z_DATA_ERROR;
     inflateEnd(&zs);
+    if (trailing) throw Error(name, "corrupt gzip data (bytes after the end of the compressed stream are not gzip data)");
     throw Error(name, "corrupt gzip data (" + msg + ")");
   }
   inflateEnd(&zs);
@@ -207,6 +214,10 @@ int write_all(int fd, std::string_view bytes) {
   return 0;
 }
 
+/// Bytes of the target's name that a temp file's name keeps: with ".tmp.PID.N" around them they
+/// stay below NAME_MAX (255).
+constexpr std::size_t kTempNameStem = 200;
+
 /// Writes bytes to a fresh temp file next to target; returns its path. Throws (leaving nothing
 /// behind) on failure.
 fs::path write_temp(const fs::path& target, std::string_view bytes) {
@@ -216,8 +227,11 @@ fs::path write_temp(const fs::path& target, std::string_view bytes) {
   fs::path tmp;
   int fd = -1;
   for (int attempt = 0; attempt < 100 && fd < 0; ++attempt) {
-    std::string tmp_name(".");  // hidden: ".NAME.tmp.PID.N"
-    tmp_name += target.filename().string();
+    // Hidden: ".NAME.tmp.PID.N", NAME cut to kTempNameStem bytes so that the temp name fits the
+    // file system's limit whenever the target's does (it failed after the work for names near
+    // 255 bytes, which check_output_path had let through).
+    std::string tmp_name(".");
+    tmp_name += target.filename().string().substr(0, kTempNameStem);
     tmp_name += ".tmp.";
     tmp_name += std::to_string(::getpid());
     tmp_name += '.';
@@ -227,6 +241,18 @@ fs::path write_temp(const fs::path& target, std::string_view bytes) {
     if (fd < 0 && errno != EEXIST) break;
   }
   if (fd < 0) throw Error(name, "cannot create file (" + lower_first(errno_text(errno)) + ")");
+  // A file replaced keeps its permissions (a private 0600 file became 0644 through the rename)
+  // and, where the process may set it, its owner. (Other hard links to it keep the old content:
+  // a rename gives the name a new file, which is what makes the write atomic.)
+  struct stat old {};
+  if (::stat(target.c_str(), &old) == 0 && S_ISREG(old.st_mode)) {
+    if (::fchown(fd, old.st_uid, old.st_gid) != 0) {
+      // Not the owner and not root: the file becomes this user's, as with any new file.
+    }
+    if (::fchmod(fd, old.st_mode & 07777) != 0) {
+      // A file system without permissions (vfat): nothing to keep.
+    }
+  }
   int err = write_all(fd, bytes);
   if (err == 0 && ::fsync(fd) != 0) err = errno;
   if (::close(fd) != 0 && err == 0) err = errno;
@@ -338,6 +364,7 @@ void check_output_path(const fs::path& path) {
   const std::string name = path.string();
   auto fail = [&](const std::string& why) { throw Error(name, "cannot create file (" + why + ")"); };
   if (path.filename().empty()) fail("no file name");
+  if (path.filename().string().size() > NAME_MAX) fail(lower_first(errno_text(ENAMETOOLONG)));
   std::error_code ec;
   if (fs::is_directory(path, ec)) fail("it is a directory");
   const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");

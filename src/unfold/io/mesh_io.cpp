@@ -48,6 +48,11 @@ std::string mesh_extension(const fs::path& path) { return lower(strip_compressio
 
 SurfaceMesh read_surface(const fs::path& path) {
   const std::string name = path.string();
+  if (name.empty()) throw Error("the input file name is empty");
+  if (!path.has_filename()) {  // "dir/": say what is there rather than "no extension"
+    std::error_code ec;
+    throw Error(name, fs::is_directory(path, ec) ? "cannot open file (it is a directory)" : "no file name");
+  }
   const std::string ext = mesh_extension(path);
   SurfaceMesh (*parse)(std::string_view, const std::string&) = nullptr;
   if (ext == ".off") parse = detail::parse_off;
@@ -59,8 +64,14 @@ SurfaceMesh read_surface(const fs::path& path) {
   else
     throw Error(name, "unsupported mesh format '" + ext + "' (expected .off, .obj, .ply, .stl)");
   const std::string bytes = read_file_bytes(path);
-  if (all_whitespace(bytes)) throw Error(name, "file is empty");
-  return parse(bytes, name);
+  std::string_view text = bytes;
+  // A UTF-8 byte-order mark, which Windows editors write, is not part of a text format's first
+  // token: OBJ read "\xEF\xBB\xBFv" as an unknown statement and lost its first vertex, shifting every
+  // face index by one. Binary STL headers are arbitrary bytes and keep theirs.
+  constexpr std::string_view kUtf8Bom = "\xEF\xBB\xBF";
+  if (ext != ".stl" && text.substr(0, kUtf8Bom.size()) == kUtf8Bom) text.remove_prefix(kUtf8Bom.size());
+  if (all_whitespace(text)) throw Error(name, "file is empty");
+  return parse(text, name);
 }
 
 void write_surface(const fs::path& path, const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {

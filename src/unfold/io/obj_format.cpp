@@ -8,8 +8,9 @@
 // any failure it returns a bare false with no reason or line number.
 //
 // Accepted: v x y z [w] (w, or r g b colours after xyz, ignored), f with v, v/vt, v//vn, v/vt/vn
-// index forms, negative (relative) indices, polygons fan-triangulated; vt, vn, vp, g, o, s,
-// usemtl, mtllib, l, p and any other statement ignored; '#' comments.
+// index forms, negative (relative) indices, polygons (triangulated), statements continued on the
+// next line after a backslash that ends a line; vt, vn, vp, g, o, s, usemtl, mtllib, l, p and any
+// other statement ignored; '#' comments; a UTF-8 byte-order mark (read_surface drops it).
 #include <cmath>
 #include <string>
 #include <vector>
@@ -37,7 +38,7 @@ SurfaceMesh parse_obj(std::string_view data, const std::string& name) {
     if (tok == "v") {
       double c[3];
       for (int k = 0; k < 3; ++k) {
-        if (!sc.next_on_line(tok))
+        if (!sc.next_on_continued_line(tok))
           throw fail(sc.line(), "vertex has " + std::to_string(k) + " coordinates (expected 3)");
         if (!parse_double(tok, c[k])) throw fail(sc.line(), "bad vertex coordinate " + quote(tok));
         if (!std::isfinite(c[k])) throw fail(sc.line(), "non-finite vertex coordinate " + quote(tok));
@@ -46,7 +47,7 @@ SurfaceMesh parse_obj(std::string_view data, const std::string& name) {
     } else if (tok == "f") {
       poly.clear();
       const int line = sc.line();
-      while (sc.next_on_line(tok)) {
+      while (sc.next_on_continued_line(tok)) {
         const std::string_view idx = tok.substr(0, tok.find('/'));
         long long v = 0;
         if (!parse_int(idx, v)) throw fail(line, "bad face vertex index " + quote(tok));

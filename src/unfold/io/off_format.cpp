@@ -11,7 +11,7 @@
 // Accepted: [ST][C][N][4]OFF header (counts may follow on the same line), '#' comments and blank
 // lines anywhere, one vertex per line (x y z [w if 4OFF], anything after that - normals, colours,
 // texture coordinates - is ignored, so colour components may be 3 or 4 ints or floats), one face
-// per line (n i1 .. in, optional colour after the indices), polygons fan-triangulated.
+// per line (n i1 .. in, optional colour after the indices), polygons triangulated (concave ones inside).
 // Rejected: binary OFF, nOFF (dimension other than 3).
 #include <cmath>
 #include <string>
@@ -126,6 +126,13 @@ SurfaceMesh parse_off(std::string_view data, const std::string& name) {
     }
     soup.add_polygon(poly.data(), poly.size());
     sc.skip_line();  // face colour
+  }
+  // Data after the declared faces means the header's counts are wrong: it was dropped silently,
+  // and `check` then blamed the missing faces ("open surface").
+  if (!sc.at_end()) {
+    sc.next(tok);
+    throw fail(sc.line(), "more data after the " + std::to_string(nf) +
+                              " faces the header declares (do its counts match the file?)");
   }
   return soup_to_mesh(soup, name);
 }

@@ -10,10 +10,12 @@
 //
 // Binary vs ASCII: a file whose size is exactly 84 + 50 * n (n = the uint32 at byte 80) is
 // binary even if it starts with "solid" (many exporters write "solid" into the binary header);
-// otherwise a file starting with "solid" is ASCII; anything else is binary (and must be at least
-// 84 + 50 * n bytes long). Vertices are merged when their coordinates are exactly equal.
+// otherwise a file starting with "solid" (any case) is ASCII, or binary when it does not parse as
+// ASCII and holds the n records; anything else is binary (and must be at least 84 + 50 * n bytes
+// long). ASCII keywords are read in any case. Vertices are merged when their coordinates are exactly equal.
 #include <array>
 #include <bit>
+#include <cctype>
 #include <Eigen/Geometry>
 #include <cmath>
 #include <cstdint>
@@ -104,6 +106,14 @@ SurfaceMesh parse_binary(std::string_view data, const std::string& name) {
   return soup_to_mesh(soup, name);
 }
 
+// ASCII STL keywords in any case: exporters write "SOLID" and "FACET" too.
+bool keyword(std::string_view tok, std::string_view word) {
+  if (tok.size() != word.size()) return false;
+  for (std::size_t i = 0; i < tok.size(); ++i)
+    if (std::tolower(static_cast<unsigned char>(tok[i])) != word[i]) return false;
+  return true;
+}
+
 SurfaceMesh parse_ascii(std::string_view data, const std::string& name) {
   Scanner sc(data, false);
   auto fail = [&](int line, const std::string& what) -> Error {
@@ -115,7 +125,7 @@ SurfaceMesh parse_ascii(std::string_view data, const std::string& name) {
   std::string_view tok;
   auto expect = [&](std::string_view word) {
     if (!sc.next(tok)) throw truncated();
-    if (tok != word) throw fail(sc.line(), "expected '" + std::string(word) + "', got " + quote(tok));
+    if (!keyword(tok, word)) throw fail(sc.line(), "expected '" + std::string(word) + "', got " + quote(tok));
   };
   Soup soup;
   Merger merger(data.size() / 40);
@@ -124,28 +134,28 @@ SurfaceMesh parse_ascii(std::string_view data, const std::string& name) {
   sc.skip_line();  // solid name
   for (;;) {
     if (!sc.next(tok)) throw truncated();
-    if (tok == "endsolid") {
+    if (keyword(tok, "endsolid")) {
       sc.skip_line();
       if (!sc.next(tok)) break;  // end of file
-      if (tok != "solid") throw fail(sc.line(), "expected 'solid' or the end of the file, got " + quote(tok));
+      if (!keyword(tok, "solid")) throw fail(sc.line(), "expected 'solid' or the end of the file, got " + quote(tok));
       sc.skip_line();
       continue;
     }
-    if (tok != "facet") throw fail(sc.line(), "expected 'facet' or 'endsolid', got " + quote(tok));
+    if (!keyword(tok, "facet")) throw fail(sc.line(), "expected 'facet' or 'endsolid', got " + quote(tok));
     // "normal nx ny nz": not validated (exporters write nan normals for slivers) and not used.
     if (!sc.next(tok)) throw truncated();
-    if (tok == "normal") {
+    if (keyword(tok, "normal")) {
       for (int k = 0; k < 3; ++k)
         if (!sc.next(tok)) throw truncated();
       if (!sc.next(tok)) throw truncated();
     }
-    if (tok != "outer") throw fail(sc.line(), "expected 'outer', got " + quote(tok));
+    if (!keyword(tok, "outer")) throw fail(sc.line(), "expected 'outer', got " + quote(tok));
     expect("loop");
     poly.clear();
     for (;;) {
       if (!sc.next(tok)) throw truncated();
-      if (tok == "endloop") break;
-      if (tok != "vertex") throw fail(sc.line(), "expected 'vertex' or 'endloop', got " + quote(tok));
+      if (keyword(tok, "endloop")) break;
+      if (!keyword(tok, "vertex")) throw fail(sc.line(), "expected 'vertex' or 'endloop', got " + quote(tok));
       double c[3];
       for (int k = 0; k < 3; ++k) {
         if (!sc.next_on_line(tok)) {
@@ -168,7 +178,7 @@ SurfaceMesh parse_ascii(std::string_view data, const std::string& name) {
 bool starts_with_solid(std::string_view data) {
   std::size_t i = 0;
   while (i < data.size() && (data[i] == ' ' || data[i] == '\t' || data[i] == '\r' || data[i] == '\n')) ++i;
-  if (data.substr(i, 5) != "solid") return false;
+  if (!keyword(data.substr(i, 5), "solid")) return false;
   return i + 5 == data.size() || std::isspace(static_cast<unsigned char>(data[i + 5]));
 }
 
@@ -177,8 +187,17 @@ bool starts_with_solid(std::string_view data) {
 SurfaceMesh parse_stl(std::string_view data, const std::string& name) {
   if (data.size() >= 84 && data.size() == 84 + 50 * static_cast<std::uint64_t>(read_u32_le(data.data() + 80)))
     return parse_binary(data, name);
-  if (starts_with_solid(data)) return parse_ascii(data, name);
-  return parse_binary(data, name);
+  if (!starts_with_solid(data)) return parse_binary(data, name);
+  try {
+    return parse_ascii(data, name);
+  } catch (const Error&) {
+    // A binary file whose header starts with "solid" and that has bytes after its last triangle
+    // (padding some exporters add): binary when its records are all there, as CGAL's reader
+    // falls back too; else the ASCII reader's error is the one that explains.
+    if (data.size() >= 84 && data.size() >= 84 + 50 * static_cast<std::uint64_t>(read_u32_le(data.data() + 80)))
+      return parse_binary(data, name);
+    throw;
+  }
 }
 
 std::string format_stl(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {

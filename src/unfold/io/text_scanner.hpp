@@ -57,6 +57,19 @@ class Scanner {
     return true;
   }
 
+  /// next_on_line for formats whose statements continue after a backslash that ends a line (OBJ):
+  /// such a backslash, alone or at the end of a token, is dropped and reading goes on on the next
+  /// line. A backslash elsewhere is part of its token.
+  bool next_on_continued_line(std::string_view& tok) {
+    for (;;) {
+      if (!next_on_line(tok)) return false;
+      if (tok.back() != '\\' || !rest_of_line_is_blank()) return true;
+      tok.remove_suffix(1);
+      skip_line();  // on to the continuation
+      if (!tok.empty()) return true;
+    }
+  }
+
   /// Drops the rest of the current line (including its line end).
   void skip_line() {
     skip_to_eol();
@@ -85,6 +98,14 @@ class Scanner {
 
  private:
   static bool is_blank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
+  // Whether only blanks (or a comment) follow on the current line; moves nothing.
+  bool rest_of_line_is_blank() const {
+    for (const char* q = p_; q != end_ && *q != '\n'; ++q) {
+      if (*q == '#' && comments_) return true;
+      if (!is_blank(*q)) return false;
+    }
+    return true;
+  }
   void skip_to_eol() {
     while (p_ != end_ && *p_ != '\n') ++p_;
   }
