@@ -17,6 +17,14 @@
 
 namespace unfold::cli {
 
+// Exit codes besides 0 (success), 1 (an error, one line on stderr) and 2 (bad command line).
+/// `unfold index`: the run finished but some shapes failed (each recorded with its error).
+constexpr int kExitSomeShapesFailed = 3;
+/// `unfold pose` and `unfold example`: the outputs are written, but the solver stopped without
+/// converging (a warning says why; the report says "converged": false), so the pose is its last
+/// iterate, not a canonical pose. Scripts that want such poses anyway accept 4.
+constexpr int kExitNotConverged = 4;
+
 struct GlobalOptions {
   bool quiet = false;
   int verbose = 0;

@@ -10,6 +10,7 @@
 // A --solvers entry is a solver name (run with --solver NAME) or LABEL=OPTIONS, a labelled
 // configuration run with those `unfold pose` options, e.g. "coarse=--solver newton --coarse-start 2000".
 #include <CLI/CLI.hpp>
+#include <sys/wait.h>
 #include <fmt/format.h>
 
 #include <Eigen/Dense>
@@ -75,7 +76,9 @@ Run run_pose(const std::string& cli, const Mesh& mesh, const SolverConfig& solve
                                         shell_quote(mesh.path.string()), solver.options, pose_options,
                                         shell_quote(pose.string()), shell_quote(report.string()));
     std::fprintf(stderr, "solver_bench: %s\n", cmd.c_str());
-    if (std::system(cmd.c_str()) != 0) {
+    // Exit code 4: the solver did not converge; the report says so and the row shows it.
+    const int status = std::system(cmd.c_str());
+    if (status != 0 && !(WIFEXITED(status) && WEXITSTATUS(status) == 4)) {
       std::fprintf(stderr, "solver_bench: %s with %s failed\n", mesh.name.c_str(), solver.label.c_str());
       return {};
     }

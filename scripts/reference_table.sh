@@ -37,7 +37,7 @@ done
 # The path and the options go in as arguments, never pasted into the shell code.
 printf '%s\n' "${inputs[@]}" | xargs -d '\n' -P "$jobs" -I{} sh -c \
   'p=$1; shift; n=$(basename "$(dirname "$p")")_$(basename "$p" | cut -d. -f1)
-   build/unfold pose -q "$p" -o "$out/$n.off" --report "$out/$n.json" "$@" || echo "$p failed" >&2' _ {} "${extra[@]}"
+   build/unfold pose -q "$p" -o "$out/$n.off" --report "$out/$n.json" "$@" || [ $? -eq 4 ] || echo "$p failed" >&2' _ {} "${extra[@]}"  # 4: not converged (tabled as such)
 reports=()
 for n in "${names[@]}"; do
   [ -f "$out/$n.json" ] && reports+=("$out/$n.json")

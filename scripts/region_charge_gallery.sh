@@ -29,7 +29,7 @@ for m in b62 b96; do
   panels+=("$out/$m.off")
   for w in 0 "$weight"; do
     "$bin" pose -q "$out/$m.off" -o "$out/$m-region$w.off" --solver newton --charge log --alpha "$alpha" --quality 0 \
-      --region-charge "$w" --report "$out/$m-region$w.json"
+      --region-charge "$w" --report "$out/$m-region$w.json" || [ $? -eq 4 ]  # 4: not converged (the report says so)
     panels+=("$out/$m-region$w.off")
     python3 - "$out/$m-region$w.json" "$m" "$w" <<'PY'
 import json, sys

@@ -23,7 +23,8 @@ if [ ${#extra[@]} -gt 0 ]; then
 fi
 mkdir -p "$out"
 for n in "$coarse" "$fine"; do
-  build/unfold example -q -o "$out/v$n" --vertices "$n" --pose "$pose" "${extra[@]}" > /dev/null  # the table below says it
+  build/unfold example -q -o "$out/v$n" --vertices "$n" --pose "$pose" "${extra[@]}" > /dev/null ||
+    [ $? -eq 4 ]  # 4: not converged, which the table below says
 done
 printf '%-10s %10s %8s %12s %10s\n' vertices tets converged stretch_% solve_s
 for n in "$coarse" "$fine"; do

@@ -37,7 +37,7 @@ run_variant() {  # NAME FLAGS...
   for m in $models; do
     rm -f "$out/$m-$name.json"  # an earlier run's report must not stand in for a failed solve
     "$bin" -q pose "$out/$m.off" -o "$out/$m-$name.off" --repair --report "$out/$m-$name.json" "$@" ||
-      echo "$0: $m ($name) failed" >&2
+      [ $? -eq 4 ] || echo "$0: $m ($name) failed" >&2  # 4: not converged (the row says so)
   done
 }
 run_variant projected &

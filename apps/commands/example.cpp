@@ -62,6 +62,10 @@ void add_example_command(CLI::App& app) {
                 (dir / "canonical.off").c_str(), static_cast<long long>(V.rows()), static_cast<long long>(r.T.rows()),
                 r.solve.converged ? "converged" : "NOT converged", r.solve.iterations, r.stretch_percent,
                 r.max_relative_volume_error, total);
+    if (!r.solve.converged) {
+      std::fflush(stdout);  // the result line first (main's flush check is skipped on this path)
+      throw CLI::RuntimeError(kExitNotConverged);
+    }
   });
 }
 

@@ -34,9 +34,6 @@ extern char** environ;
 namespace unfold::cli {
 namespace {
 
-// `unfold index`'s exit code when the run finished but some shapes failed (recorded as such).
-constexpr int kExitSomeShapesFailed = 3;
-
 using retrieval::ShapeDatabase;
 using retrieval::ShapeRecord;
 using Clock = std::chrono::steady_clock;

@@ -308,6 +308,8 @@ void add_pose_command(CLI::App& app) {
     if (args->settings.method == "unfold")
       info(fmt::format("stretch {:.1f} %, max relative volume error {:.2e}, total {:.1f} s", pose.stretch_percent,
                        pose.report["constraints"]["max_relative_volume_error"].get<double>(), seconds_since(start)));
+    // A pose the solver did not converge to is not passed off as a result (run_canonical_pose warned).
+    if (args->settings.method == "unfold" && !pose.converged) throw CLI::RuntimeError(kExitNotConverged);
   });
 }
 

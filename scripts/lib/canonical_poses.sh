@@ -57,5 +57,5 @@ make_canonical_poses() {
   printf '%s\n' "${todo[@]}" | OPENBLAS_NUM_THREADS=1 xargs -d '\n' -P "$jobs" -I{} sh -c '
     f=$1; shift; s=$(basename "$f"); s=${s%.xz}; s=${s%.gz}; s=${s%.*}
     "$UNFOLD_BIN" pose -q --method "$UNFOLD_POSE_METHOD" "$f" -o "$UNFOLD_POSE_OUT/$s.off" \
-      --report "$UNFOLD_POSE_OUT/$s.json" "$@" || echo "$s failed" >&2' _ {} ${POSE_OPTIONS[@]+"${POSE_OPTIONS[@]}"}
+      --report "$UNFOLD_POSE_OUT/$s.json" "$@" || [ $? -eq 4 ] || echo "$s failed" >&2' _ {} ${POSE_OPTIONS[@]+"${POSE_OPTIONS[@]}"}
 }

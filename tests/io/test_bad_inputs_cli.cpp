@@ -529,6 +529,28 @@ TEST_F(BadInputs, HelpWinsOverBadOptions) {
   }
 }
 
+// A solve that stops short is not passed off as a canonical pose: pose and example write their
+// outputs (the last iterate, for a look) and the report says "converged": false, but they exit
+// with 4 instead of 0, so a script cannot take the pose for a result.
+TEST_F(BadInputs, AnUnconvergedSolveExitsWithFour) {
+  const std::string example = (dir_ / "ex").string();
+  int status = 0;
+  const std::string out = unfold::testing::run_command(
+      std::string(UNFOLD_CLI_PATH) + " example -q -o " + example + " --vertices 300 --max-iterations 2", status, false);
+  EXPECT_EQ(status, 4) << out;
+  EXPECT_NE(out.find("NOT converged in 2 iterations"), std::string::npos) << out;  // the result line still prints
+  EXPECT_TRUE(fs::exists(fs::path(example) / "canonical.off"));
+  const std::string input = example + "/input.off", pose = (dir_ / "p.off").string(), report = (dir_ / "r.json").string();
+  std::string err = run("pose " + input + " -o " + pose + " --report " + report + " --max-iterations 2", status);
+  EXPECT_EQ(status, 4) << err;
+  EXPECT_NE(err.find("warning: " + input + ": the solver did not converge"), std::string::npos) << err;
+  EXPECT_TRUE(fs::exists(pose));
+  std::ifstream in(report);
+  EXPECT_FALSE(nlohmann::json::parse(in)["converged"].get<bool>());
+  err = run("pose " + input + " -o " + pose, status);  // converged: 0
+  EXPECT_EQ(status, 0) << err;
+}
+
 // TetGen cannot split a tet whose split point would lie on the surface (it adds none there), and
 // then ignores --max-tet-volume silently: a single tetrahedron stayed one tet at 0.01. Announced.
 TEST_F(BadInputs, AnUnmetTetVolumeBoundIsAnnounced) {
