@@ -16,7 +16,9 @@ void add_simplify_command(CLI::App& app) {
   auto args = std::make_shared<Args>();
   cmd->add_option("input", args->input, "surface mesh (.off .obj .ply .stl, optionally .gz/.xz)")->required();
   cmd->add_option("-o,--output", args->output, "simplified surface (a new mesh: vertex order is not kept)")->required();
-  cmd->add_option("--vertices", args->vertices, "target vertex count")->capture_default_str()->check(count_within(4, 100000000));
+  cmd->add_option("--vertices", args->vertices,
+                  "about this many vertices: edge collapses stop below 3 N edges, which leaves N + 1 on a closed "
+                  "genus-0 surface (N + 1 - 2 g with g handles)")->capture_default_str()->check(count_within(4, 100000000));
   cmd->callback([args] {
     check_surface_output(args->output);
     check_distinct_outputs({args->output}, {args->input});

@@ -18,13 +18,24 @@ TEST(SimplifySurface, SphereKeepsItsShapeAndTopology) {
   const auto stats = simplify_surface(V, F, 500, W, G);
   EXPECT_EQ(stats.input_vertices, 2562);
   EXPECT_EQ(stats.output_vertices, W.rows());
-  // 3 * 500 edges on a closed genus-0 surface: V = E / 3 + 2.
-  EXPECT_NEAR(W.rows(), 502, 2);
+  // The collapses stop below 3 * 500 edges (1497 on a closed genus-0 surface, V = E / 3 + 2):
+  // 501 vertices, the rule simplify's help states.
+  EXPECT_EQ(W.rows(), 501);
   EXPECT_TRUE(unfold::io::check_surface(W, G).clean()) << unfold::io::check_surface(W, G).describe();
   // Vertices stay on the sphere (placements are optimal for the quadrics of its faces).
   const Eigen::VectorXd r = W.rowwise().norm();
   EXPECT_GT(r.minCoeff(), 0.97);
   EXPECT_LT(r.maxCoeff(), 1.01);
+}
+
+// With one handle the same rule leaves N - 1 vertices (V = E / 3 on a torus).
+TEST(SimplifySurface, TorusEndsTwoBelowTheSphere) {
+  Eigen::MatrixXd V, W;
+  Eigen::MatrixXi F, G;
+  unfold::testing::torus(1.0, 0.35, 64, 32, V, F);  // 2048 vertices
+  simplify_surface(V, F, 400, W, G);
+  EXPECT_EQ(W.rows(), 399);
+  EXPECT_TRUE(unfold::io::check_surface(W, G).clean()) << unfold::io::check_surface(W, G).describe();
 }
 
 TEST(SimplifySurface, SmallInputIsReturnedUnchanged) {

@@ -15,7 +15,9 @@ struct SimplifyStatistics {
 };
 
 /// Simplifies the triangle surface (V n x 3, F m x 3) to about `target_vertices` vertices (the
-/// edge count stops at 3 target_vertices, which is that vertex count on a closed surface) by
+/// collapses stop once fewer than 3 target_vertices edges are left: target_vertices + 1 - 2 g
+/// vertices on a closed surface of genus g, so one more than asked on a sphere-like one; the
+/// index's poses are defined by this rule, so it stays) by
 /// Garland-Heckbert edge collapses with placements that do not flip a face normal. Surfaces with at
 /// most target_vertices vertices are returned unchanged. Before simplifying, coincident vertices
 /// are merged and degenerate faces dropped, and non-manifold vertices are split (CGAL polygon soup
