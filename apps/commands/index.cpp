@@ -177,7 +177,12 @@ void add_index_command(CLI::App& app) {
   auto args = std::make_shared<Args>();
   cmd->add_option("inputs", args->inputs, "surface meshes (.off .obj .ply .stl, optionally .gz/.xz)")->required();
   cmd->add_option("--db", args->db, "shape database (SQLite file, created if missing)")->required();
-  cmd->add_option("--labels", args->labels, "class labels: file<TAB>class TSV or PSB .cla (repeatable)");
+  // One file per --labels, so that the inputs after it stay inputs (a vector option takes every
+  // following argument by default: `--labels l.tsv a.off b.off` read the meshes as labels files).
+  cmd->add_option("--labels", args->labels, "class labels: file<TAB>class TSV or PSB .cla (repeat for several)")
+      ->expected(1)
+      ->allow_extra_args(false)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   cmd->add_option("-j,--jobs", args->jobs, "shapes indexed in parallel (0 = one per core)")
       ->capture_default_str()
       ->check(non_negative());
@@ -268,6 +273,7 @@ void add_index_command(CLI::App& app) {
     std::vector<std::string> stored_failed;  // skipped, but stored as failed by an earlier run
     std::vector<std::string> relabelled;     // skipped, stored with another class than --labels gives
     std::vector<std::pair<std::string, std::string>> new_labels;  // theirs, set in one transaction below
+    std::vector<std::string> replaced;       // stored shapes an input of the same name replaces
     for (std::size_t i = 0; i < inputs.size(); ++i) {
       const std::string& in = inputs[i];
       Todo t{in, retrieval::shape_name(in), hashes[i], retrieval::label_of(labels, retrieval::shape_name(in))};
@@ -290,8 +296,15 @@ void add_index_command(CLI::App& app) {
         refresh.push_back(std::move(t));
         continue;
       }
+      // Shapes are keyed by file name: another file of that name replaces the stored shape. A
+      // run refuses two such inputs and merge warns of them; a later run did it silently.
+      if (stored && stored->content_hash != t.hash)
+        replaced.push_back(fmt::format("{} (stored from {})", t.name, stored->source_path));
       todo.push_back(std::move(t));
     }
+    if (!replaced.empty())
+      warn(fmt::format("{}: {} stored shape{} replaced by an input of the same name with other content: {}", args->db,
+                       replaced.size(), replaced.size() == 1 ? " is" : "s are", fmt::join(replaced, ", ")));
     db.set_labels(new_labels);
     info(fmt::format("{} shapes to index, {} to describe again, {} already in {}", todo.size(), refresh.size(),
                      skipped, args->db));

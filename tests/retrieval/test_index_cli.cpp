@@ -485,6 +485,39 @@ TEST(IndexCli, NewLabelsReachShapesAlreadyIndexed) {
   fs::remove_all(c.dir);
 }
 
+// --labels takes one file each time: given before the inputs it took them all as labels files
+// ("line 1: expected 'file<TAB>class'" about a mesh). And an input that replaces a stored shape
+// of the same name but other content is announced (it was silent; merge warns of the same).
+TEST(IndexCli, LabelsBeforeTheInputsAndReplacedShapes) {
+  const Collection c = make_collection("labels-first");
+  const fs::path db = c.dir / "db.db", humans = c.dir / "humans.tsv", pebbles = c.dir / "pebbles.tsv";
+  std::ofstream(humans) << "human1.off\thuman\nhuman2.off\thuman\nhuman3.off\thuman\n";
+  std::ofstream(pebbles) << "pebble1.off\tpebble\npebble2.off\tpebble\npebble3.off\tpebble\n";
+  std::string cmd = cli + " --threads 1 index --db " + db.string() + " --method input --words 12 -j 1 --labels " +
+                    humans.string() + " --labels " + pebbles.string();
+  for (const auto& f : c.files) cmd += " " + f;
+  int status = 0;
+  std::string out = run_command(cmd, status);
+  ASSERT_EQ(status, 0) << out;
+  {
+    const ShapeDatabase d = ShapeDatabase::open(db, ShapeDatabase::Mode::read_only);
+    EXPECT_EQ(d.shape("human2.off", Columns::summary)->label, "human");
+    EXPECT_EQ(d.shape("pebble3.off", Columns::summary)->label, "pebble");
+  }
+  const fs::path other = c.dir / "other";
+  fs::create_directories(other);
+  fs::copy_file(c.files[3], other / "human1.off");  // a pebble under a human's name
+  out = run_command(cli + " --threads 1 index --db " + db.string() + " --method input --words 12 -j 1 " +
+                        (other / "human1.off").string(),
+                    status);
+  ASSERT_EQ(status, 0) << out;
+  EXPECT_NE(out.find("warning: " + db.string() + ": 1 stored shape is replaced by an input of the same name with " +
+                     "other content: human1.off (stored from " + c.files[0] + ")"),
+            std::string::npos)
+      << out;
+  fs::remove_all(c.dir);
+}
+
 // --method input, the baseline without a canonical form: the stored pose is the input itself
 // (vertex for vertex), the settings say so, and a query against it finds itself first.
 TEST(IndexCli, InputMethodStoresTheInputPose) {

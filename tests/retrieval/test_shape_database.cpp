@@ -256,6 +256,52 @@ TEST_F(ShapeDatabaseTest, ReadersLeaveNoWalFilesBehind) {
   EXPECT_FALSE(fs::exists(p.string() + "-shm"));
 }
 
+namespace {
+// Header bytes 18 and 19 of an SQLite file: 2 in WAL mode, 1 with the rollback journal.
+int journal_format(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  char header[20] = {};
+  in.read(header, sizeof header);
+  return header[18] == header[19] ? header[18] : -1;
+}
+}  // namespace
+
+// A database at rest is in rollback-journal mode, so that a reader needs no -shm file: in WAL
+// mode one in a folder the reader could not write was unreadable ("attempt to write a readonly
+// database"), and readers of a read-only file left -wal and -shm files behind. A WAL database
+// left by an older build is read as immutable by such a reader. The reader here is `nobody`
+// (the tests run as root, which may write anywhere).
+TEST_F(ShapeDatabaseTest, DatabasesAtRestCanBeReadWithoutWritingTheirFolder) {
+  const fs::path ro = dir_ / "ro", rollback = ro / "rollback.db", wal = ro / "wal.db";
+  fs::create_directories(ro);
+  { ShapeDatabase::open(rollback, Mode::read_write_create).put(make_record("b1.obj", 1)); }
+  EXPECT_EQ(journal_format(rollback), 1);
+  {
+    ShapeDatabase::open(wal, Mode::read_write_create).put(make_record("b2.obj", 2));
+    raw_sql(wal, "PRAGMA journal_mode = WAL");  // as builds before this one left every database
+  }
+  ASSERT_EQ(journal_format(wal), 2);
+  ASSERT_FALSE(fs::exists(wal.string() + "-wal"));
+  if (::geteuid() != 0 || !fs::exists("/usr/bin/setpriv")) GTEST_SKIP() << "needs root and setpriv to read as nobody";
+  fs::permissions(dir_, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
+                            fs::perms::others_read | fs::perms::others_exec);
+  fs::permissions(ro, fs::perms::owner_read | fs::perms::owner_exec | fs::perms::group_read | fs::perms::group_exec |
+                          fs::perms::others_read | fs::perms::others_exec);  // 0555: nobody may not write it
+  for (const fs::path& db : {rollback, wal}) {
+    int status = 0;
+    const std::string out = unfold::testing::run_command(
+        "/usr/bin/setpriv --reuid=65534 --regid=65534 --clear-groups " + std::string(UNFOLD_CLI_PATH) + " list --db " +
+            db.string(),
+        status);
+    EXPECT_EQ(status, 0) << db << ": " << out;
+    EXPECT_NE(out.find(db == rollback ? "b1.obj" : "b2.obj"), std::string::npos) << out;
+  }
+  int entries = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(ro)) ++entries;
+  EXPECT_EQ(entries, 2);  // no -wal, -shm or -journal files
+  fs::permissions(ro, fs::perms::owner_all);
+}
+
 TEST_F(ShapeDatabaseTest, HistogramsAndMeta) {
   ShapeDatabase db = ShapeDatabase::open(dir_ / "s.db", Mode::read_write_create);
   const std::int64_t a = db.put(make_record("a.obj", 1)), b = db.put(make_record("b.obj", 2));

@@ -324,7 +324,17 @@ struct ShapeDatabase::Impl {
   sqlite3* db = nullptr;
 
   ~Impl() {
-    if (db) sqlite3_close_v2(db);
+    if (!db) return;
+    // A database at rest is left in rollback-journal mode: a WAL database needs its -shm file even
+    // to be read, so one in a folder the reader may not write could not be listed or queried at
+    // all, and readers of a read-only file left -wal and -shm files behind. Writers work in WAL
+    // mode (open) so that queries run beside an indexer; the switch back needs the database to
+    // itself and is skipped, without waiting, while another connection is open.
+    if (!read_only) {
+      sqlite3_busy_timeout(db, 0);
+      sqlite3_exec(db, "PRAGMA journal_mode = DELETE", nullptr, nullptr, nullptr);
+    }
+    sqlite3_close_v2(db);
   }
 
   /// Fills `r` from a row selected with kAllColumns (or its summary prefix).
@@ -453,6 +463,38 @@ ShapeDatabase::~ShapeDatabase() = default;
 const fs::path& ShapeDatabase::path() const { return impl_->path; }
 bool ShapeDatabase::read_only() const { return impl_->read_only; }
 
+namespace {
+
+// Whether the SQLite file at path is in WAL mode: header bytes 18 and 19 (read and write format
+// versions) are 2 for WAL, 1 for the rollback journal.
+bool in_wal_mode(const fs::path& path) {
+  std::FILE* file = std::fopen(path.c_str(), "rb");
+  if (!file) return false;
+  unsigned char header[20] = {};
+  const bool read = std::fread(header, 1, sizeof header, file) == sizeof header;
+  std::fclose(file);
+  return read && header[18] == 2 && header[19] == 2;
+}
+
+// An absolute path as the path part of an SQLite file: URI (every byte but unreserved characters
+// and '/' percent-encoded).
+std::string uri_path(const fs::path& absolute) {
+  static const char* hex = "0123456789ABCDEF";
+  std::string out;
+  for (const unsigned char c : absolute.string()) {
+    if (std::isalnum(c) || c == '/' || c == '-' || c == '_' || c == '.' || c == '~') {
+      out += static_cast<char>(c);
+    } else {
+      out += '%';
+      out += hex[c >> 4];
+      out += hex[c & 15];
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
 ShapeDatabase ShapeDatabase::open(const fs::path& path, Mode mode) {
   auto impl = std::make_unique<Impl>();
   impl->path = path;
@@ -474,10 +516,24 @@ ShapeDatabase ShapeDatabase::open(const fs::path& path, Mode mode) {
   const bool writable =
       impl->read_only && ::access(path.c_str(), R_OK | W_OK) == 0 &&
       ::access((path.has_parent_path() ? path.parent_path() : fs::path(".")).c_str(), W_OK | X_OK) == 0;
-  const int flags = !impl->read_only ? (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE)
-                    : writable        ? SQLITE_OPEN_READWRITE
-                                      : SQLITE_OPEN_READONLY;
-  if (sqlite3_open_v2(path.c_str(), &impl->db, flags, nullptr) != SQLITE_OK) {
+  int flags = !impl->read_only ? (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE)
+              : writable        ? SQLITE_OPEN_READWRITE
+                                : SQLITE_OPEN_READONLY;
+  std::string name = path.string();
+  // A WAL database (one written by a build before rollback mode at rest, or left by a killed
+  // writer) that this process may not write: SQLite would have to create its -shm file to read
+  // it, which fails in a read-only folder ("attempt to write a readonly database") and leaves
+  // files behind elsewhere. Without a write-ahead log to replay, its main file is the whole
+  // database and is opened as immutable, which needs no -shm.
+  if (impl->read_only && !writable && in_wal_mode(path)) {
+    const fs::path wal = path.string() + "-wal";
+    if (fs::exists(wal, ec) && fs::file_size(wal, ec) > 0 && !ec)
+      throw Error(ctx, "cannot read it here: it has an unfinished write-ahead log (" + wal.string() +
+                           ") that only a process allowed to write the database and its folder can replay");
+    name = "file:" + uri_path(fs::absolute(path, ec)) + "?immutable=1";
+    flags |= SQLITE_OPEN_URI;
+  }
+  if (sqlite3_open_v2(name.c_str(), &impl->db, flags, nullptr) != SQLITE_OK) {
     const std::string message = impl->db ? sqlite3_errmsg(impl->db) : "out of memory";
     throw Error(ctx, "cannot open the database: " + message);
   }
