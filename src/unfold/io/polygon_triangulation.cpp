@@ -3,6 +3,9 @@
 #include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
 #include <CGAL/utility.h>
 
+#include <algorithm>
+#include <vector>
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
@@ -31,7 +34,12 @@ void triangulate_polygon(const std::vector<double>& xyz, const int* corners, std
     const Eigen::Vector3d a = point((i + n - 1) % n), b = point(i), c = point((i + 1) % n);
     convex = (b - a).cross(c - b).dot(normal) >= 0;
   }
-  if (convex || !(normal.squaredNorm() > 0)) {
+  // A polygon that visits a vertex twice is degenerate whatever its split (check reports it);
+  // CGAL's search is not for such polygons and was slow on them.
+  std::vector<int> sorted(corners, corners + n);
+  std::sort(sorted.begin(), sorted.end());
+  const bool repeats = std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end();
+  if (convex || repeats || !(normal.squaredNorm() > 0)) {
     fan(corners, n, tri);
     return;
   }
@@ -45,8 +53,11 @@ void triangulate_polygon(const std::vector<double>& xyz, const int* corners, std
     points.emplace_back(p.x(), p.y(), p.z());
   }
   std::vector<CGAL::Triple<int, int, int>> triangles;
+  // Never the cubic fallback (all triangulations of a far-from-planar polygon): O(n^3) turned a
+  // file with one polygon of a few thousand corners into minutes of reading.
   CGAL::Polygon_mesh_processing::triangulate_hole_polyline(
-      points, std::back_inserter(triangles), CGAL::parameters::use_2d_constrained_delaunay_triangulation(true));
+      points, std::back_inserter(triangles),
+      CGAL::parameters::use_2d_constrained_delaunay_triangulation(true).do_not_use_cubic_algorithm(true));
   if (triangles.size() != n - 2) {  // nothing found (a polygon that crosses itself): keep the file's own split
     fan(corners, n, tri);
     return;
