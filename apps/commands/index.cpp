@@ -380,14 +380,39 @@ void add_index_command(CLI::App& app) {
         throw Error(exe, fmt::format("cannot start a worker: {}", std::strerror(rc)));
       running[pid] = {task, part};
     };
+    auto remove_part = [](const std::filesystem::path& part) {
+      std::error_code ec;
+      for (const char* suffix : {"", "-wal", "-shm", "-journal"}) std::filesystem::remove(part.string() + suffix, ec);
+    };
+    // When the run stops on an error (the database locked or unwritable, a worker that cannot
+    // start), the workers still running are stopped and every worker's one-shape database is
+    // removed: they were left in the temp folder.
+    struct StopWorkers {
+      std::map<pid_t, Running>& running;
+      decltype(remove_part)& remove;
+      ~StopWorkers() {
+        for (const auto& [pid, job] : running) ::kill(pid, SIGTERM);
+        for (const auto& [pid, job] : running) {
+          int status = 0;
+          while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+          }
+          remove(job.db);
+        }
+      }
+    } stop_workers{running, remove_part};
     auto finish = [&](const Running& job, int status) {
       const Todo& t = todo[job.task];
       bool merged = false;
       if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && std::filesystem::exists(job.db)) {
-        db.merge_from(job.db);
+        try {
+          db.merge_from(job.db);
+        } catch (...) {
+          remove_part(job.db);
+          throw;
+        }
         merged = true;
       }
-      for (const char* suffix : {"", "-wal", "-shm", "-journal"}) std::filesystem::remove(job.db.string() + suffix);
+      remove_part(job.db);
       ShapeRecord r;
       if (merged) {
         r = db.shape(t.name, retrieval::Columns::summary | retrieval::Columns::pose_report).value_or(ShapeRecord{});
@@ -456,8 +481,12 @@ void add_index_command(CLI::App& app) {
         // With every shape failed the run's outcome is their count and exit code 3, which the
         // vocabulary's "no indexed shape" would hide; otherwise the vocabulary's error is the run's.
         const auto stored = db.shapes(retrieval::Columns::summary);
+        // The shapes are committed one by one (so that a killed run loses none); what the run
+        // could not do is say how to finish the database, which no query can use until then.
         if (failures.empty() || std::any_of(stored.begin(), stored.end(), [](const ShapeRecord& r) { return r.ok; }))
-          throw;
+          throw Error(fmt::format("{}; the shapes of this run are stored, but queries need the vocabulary: run the "
+                                  "same `unfold index` again once the cause is fixed (e.g. with fewer --words)",
+                                  e.what()));
         warn(fmt::format("no vocabulary: {}", e.what()));
         report["vocabulary"] = {{"error", e.what()}};
       }
@@ -563,6 +592,10 @@ void add_index_command(CLI::App& app) {
     ShapeDatabase& db = *opened;
     keep_stored_word_count(db, merge_words, margs->vocabulary.words);
     try {
+      // All or nothing: an input found corrupt, locked or of other settings after earlier ones
+      // were merged, or a vocabulary that cannot be trained, left an existing database with
+      // shapes that had no histograms (no query could use it) until a later run succeeded.
+      ShapeDatabase::Batch batch(db);
       for (std::size_t i = 0; i < margs->inputs.size(); ++i) {
         const std::string& in = margs->inputs[i];
         if (input_settings[i]) check_index_settings(db, *input_settings[i], in);
@@ -577,10 +610,10 @@ void add_index_command(CLI::App& app) {
       const auto u = retrieval::update_vocabulary(db, margs->vocabulary);
       print_vocabulary_update(u, margs->vocabulary.words);
       update_neighbour_lists_with_progress(db);
+      batch.commit();
     } catch (...) {
-      // An input of other settings, found after earlier ones were merged, or a vocabulary that
-      // cannot be trained: a database this run created is removed again (an existing one keeps
-      // what each committed merge added).
+      // The batch is rolled back: an existing database is as it was; one this run created is
+      // removed again.
       if (created) {
         opened.reset();
         for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(margs->db + suffix, ec);

@@ -379,6 +379,15 @@ TEST(IndexCli, RefusedMergeLeavesTheOutputAsItWas) {
   EXPECT_EQ(shapes_in(a), 3u);
   EXPECT_EQ(vocabulary(a), before);
 
+  // What fails only while merging leaves the output as it was too (merge is one transaction):
+  // here a vocabulary that cannot be trained, which left a with b's shapes and no histograms for
+  // them, so that no query could use it (the same path as an input found corrupt or locked
+  // after others were merged).
+  out = run_command(cli + " -q merge " + b.string() + " --db " + a.string() + " --words 100000", status);
+  EXPECT_EQ(status, 1) << out;
+  EXPECT_EQ(shapes_in(a), 3u);
+  EXPECT_EQ(vocabulary(a), before);
+
   // Into a new output the inputs are checked against each other, and nothing is created.
   out = run_command(cli + " -q merge " + b.string() + " " + other.string() + " --db " + fresh.string(), status);
   EXPECT_EQ(status, 1) << out;

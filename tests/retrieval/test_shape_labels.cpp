@@ -46,6 +46,28 @@ TEST(ShapeLabels, BomAndSpacesAreNotPartOfNamesOrClasses) {
   EXPECT_EQ(label_of(labels, "b2.obj"), "crabs");
 }
 
+// Lists made with `find` name paths, and compressed files by their .xz/.gz names: such keys
+// label the shape of that file name (they matched nothing). An indented comment is a comment,
+// and a .cla file is found by its extension before .gz and in any case.
+TEST(ShapeLabels, PathsAndCompressedNamesLabelTheirShapes) {
+  const fs::path p = write_temp("paths.tsv", "../data/mcgill/b0.obj.xz\tants\n/abs/b1.obj\tants\n  # note\n./b2.obj\tcrabs\n"
+                                             "b3.off.gz\tcrabs\n");
+  const auto labels = read_shape_labels(p);
+  fs::remove(p);
+  EXPECT_EQ(labels.size(), 4u);
+  EXPECT_EQ(label_of(labels, "b0.obj"), "ants");
+  EXPECT_EQ(label_of(labels, "b1.obj"), "ants");
+  EXPECT_EQ(label_of(labels, "b2.obj"), "crabs");
+  EXPECT_EQ(label_of(labels, "b3.off"), "crabs");
+  const fs::path upper = write_temp("A.CLA", "PSB 1\n1 1\nants 0 1\n0\n");
+  EXPECT_EQ(label_of(read_shape_labels(upper), "b0.obj"), "ants");
+  fs::remove(upper);
+  // Two paths to one file name with different classes are the conflict they are.
+  const fs::path clash = write_temp("clash.tsv", "a/b0.obj\tants\nb/b0.obj\tcrabs\n");
+  EXPECT_THROW(read_shape_labels(clash), unfold::Error);
+  fs::remove(clash);
+}
+
 // Two label files that give one shape two classes are an error (the later one won, silently).
 TEST(ShapeLabels, FilesThatDisagreeAreAnError) {
   const fs::path a = write_temp("one.tsv", "b0.obj\tants\nb1.obj\tants\n");

@@ -255,24 +255,29 @@ std::int64_t pragma_int(sqlite3* db, const std::string& context, const char* sql
 }
 
 /// BEGIN IMMEDIATE ... COMMIT, rolled back unless commit() was reached.
+// Inside a ShapeDatabase::Batch (a transaction is open) it is a savepoint instead: its commit
+// then becomes part of the batch's, and its rollback undoes only its own changes.
 class Transaction {
  public:
-  Transaction(sqlite3* db, const std::string& context) : db_(db), context_(context) {
-    exec(db_, context_, "BEGIN IMMEDIATE");
+  Transaction(sqlite3* db, const std::string& context)
+      : db_(db), context_(context), outermost_(sqlite3_get_autocommit(db) != 0) {
+    exec(db_, context_, outermost_ ? "BEGIN IMMEDIATE" : "SAVEPOINT unfold_tx");
   }
   ~Transaction() {
-    if (!done_) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+    if (!done_)
+      sqlite3_exec(db_, outermost_ ? "ROLLBACK" : "ROLLBACK TO unfold_tx; RELEASE unfold_tx", nullptr, nullptr, nullptr);
   }
   Transaction(const Transaction&) = delete;
   Transaction& operator=(const Transaction&) = delete;
   void commit() {
-    exec(db_, context_, "COMMIT");
+    exec(db_, context_, outermost_ ? "COMMIT" : "RELEASE unfold_tx");
     done_ = true;
   }
 
  private:
   sqlite3* db_;
   std::string context_;
+  bool outermost_;
   bool done_ = false;
 };
 
@@ -631,6 +636,8 @@ std::size_t ShapeDatabase::size() const {
 }
 
 ShapeDatabase::ReadSnapshot::ReadSnapshot(const ShapeDatabase& db) : db_(db) {
+  owns_ = sqlite3_get_autocommit(db_.impl_->db) != 0;
+  if (!owns_) return;
   exec(db_.impl_->db, db_.impl_->context, "BEGIN");
   // A deferred transaction takes its snapshot at its first read: take it now.
   try {
@@ -642,7 +649,22 @@ ShapeDatabase::ReadSnapshot::ReadSnapshot(const ShapeDatabase& db) : db_(db) {
 }
 
 ShapeDatabase::ReadSnapshot::~ReadSnapshot() {
-  sqlite3_exec(db_.impl_->db, "COMMIT", nullptr, nullptr, nullptr);  // a read: nothing to lose
+  if (owns_) sqlite3_exec(db_.impl_->db, "COMMIT", nullptr, nullptr, nullptr);  // a read: nothing to lose
+}
+
+ShapeDatabase::Batch::Batch(ShapeDatabase& db) : db_(db) {
+  db_.impl_->require_writable("batch");
+  if (sqlite3_get_autocommit(db_.impl_->db) == 0) throw Error(db_.impl_->context, "a batch is already open");
+  exec(db_.impl_->db, db_.impl_->context, "BEGIN IMMEDIATE");
+}
+
+ShapeDatabase::Batch::~Batch() {
+  if (!done_) sqlite3_exec(db_.impl_->db, "ROLLBACK", nullptr, nullptr, nullptr);
+}
+
+void ShapeDatabase::Batch::commit() {
+  exec(db_.impl_->db, db_.impl_->context, "COMMIT");
+  done_ = true;
 }
 
 void ShapeDatabase::set_histograms(std::int64_t id, std::string blob) {

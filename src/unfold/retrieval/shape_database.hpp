@@ -195,6 +195,25 @@ class ShapeDatabase {
 
    private:
     const ShapeDatabase& db_;
+    bool owns_ = false;  // false inside a Batch, whose transaction already gives one view
+  };
+
+  /// Makes every change of this connection until commit() one transaction: when the Batch ends
+  /// without commit() (an exception), the database is as it was before it began. For commands
+  /// that must not leave a database half-changed (merge: an input found corrupt after others were
+  /// merged, or a vocabulary that cannot be trained, left shapes without histograms, which no
+  /// query could use). The write lock is held from the start to the commit.
+  class Batch {
+   public:
+    explicit Batch(ShapeDatabase& db);
+    ~Batch();
+    Batch(const Batch&) = delete;
+    Batch& operator=(const Batch&) = delete;
+    void commit();
+
+   private:
+    ShapeDatabase& db_;
+    bool done_ = false;
   };
 
  private:

@@ -8,6 +8,7 @@
 
 #include "unfold/common/error.hpp"
 #include "unfold/io/mesh_io.hpp"
+#include "unfold/retrieval/shape_database.hpp"
 
 namespace unfold::retrieval {
 namespace {
@@ -57,13 +58,17 @@ ShapeLabels read_tsv(const std::string& path, const std::string& text) {
   std::string line;
   for (int number = 1; std::getline(in, line); ++number) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (trimmed(line).empty() || line[0] == '#') continue;
+    const auto first = line.find_first_not_of(" \t");
+    if (first == std::string::npos || line[first] == '#') continue;
     const auto tab = line.find('\t');
     const std::string file = tab == std::string::npos ? "" : trimmed(std::string_view(line).substr(0, tab));
     const std::string label = tab == std::string::npos ? "" : trimmed(std::string_view(line).substr(tab + 1));
     if (file.empty() || label.empty() || line.find('\t', tab + 1) != std::string::npos)
       throw Error(path, fmt::format("line {}: expected 'file<TAB>class'", number));
-    add_label(labels, file, label, path);
+    // Shapes are keyed by file name: a path (a list made with `find`) or a compressed file's name
+    // labels the shape it names ("meshes/b3.obj.xz" is b3.obj); such lines matched nothing.
+    const bool path_like = file.find('/') != std::string::npos || shape_name(file) != file;
+    add_label(labels, path_like ? shape_name(file) : file, label, path);
   }
   return labels;
 }
@@ -72,8 +77,8 @@ ShapeLabels read_tsv(const std::string& path, const std::string& text) {
 
 ShapeLabels read_shape_labels(const std::filesystem::path& path) {
   const std::string text = io::read_file_bytes(path);
-  const std::string ext = path.extension().string();
-  return ext == ".cla" ? read_cla(path.string(), text) : read_tsv(path.string(), text);
+  // By the extension before any .gz/.xz, in any case: "labels.cla.gz" and "X.CLA" are .cla files.
+  return io::mesh_extension(path) == ".cla" ? read_cla(path.string(), text) : read_tsv(path.string(), text);
 }
 
 void add_shape_labels(ShapeLabels& labels, const std::filesystem::path& path) {

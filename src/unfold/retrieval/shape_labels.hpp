@@ -7,9 +7,10 @@
 
 namespace unfold::retrieval {
 
-/// Key -> class. TSV keys are file names (as shape_name gives them: "b0.obj"); .cla keys are the
-/// file's model ids ("0"). Lines starting with '#' and blank lines are skipped in a TSV, a UTF-8
-/// byte order mark and spaces around a field are dropped.
+/// Key -> class. TSV keys are file names (as shape_name gives them: "b0.obj"; a path or a .gz/.xz
+/// name in the file is keyed by its shape_name); .cla keys are the file's model ids ("0"). Lines
+/// starting with '#' (after blanks) and blank lines are skipped in a TSV, a UTF-8 byte order mark
+/// and spaces around a field are dropped.
 using ShapeLabels = std::map<std::string, std::string>;
 
 /// Reads PATH (.cla: PSB format "PSB 1", "numClasses numModels", then per class "name parent count"
