@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <filesystem>
+#include <set>
 
 #include "cli_common.hpp"
 #include "unfold/retrieval/benchmark_report.hpp"
@@ -45,6 +46,13 @@ void add_benchmark_command(CLI::App& app) {
     for (const auto& l : shapes.labels) unlabelled += l.empty();
     if (unlabelled == n) throw Error(args->db, "no shape has a class label (index with --labels)");
     if (unlabelled > 0) warn(fmt::format("{}: {} shapes have no class label (never relevant, not queries)", args->db, unlabelled));
+    // With one class every other labelled shape is relevant to every query: each metric is 100
+    // whatever the matcher does, which the table does not show.
+    std::set<std::string> classes(shapes.labels.begin(), shapes.labels.end());
+    classes.erase("");
+    if (classes.size() == 1)
+      warn(fmt::format("{}: all labelled shapes are of one class ('{}'): every metric is 100 by definition", args->db,
+                       *classes.begin()));
     const bool rerank = args->shared.neighbours > 0;
     if (rerank) retrieval::check_options(args->shared);
     retrieval::RetrievalOptions options;

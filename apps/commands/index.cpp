@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <charconv>
 #include <csignal>
 #include <cstring>
 #include <map>
@@ -40,9 +41,18 @@ using Clock = std::chrono::steady_clock;
 
 /// "K/N" with 1 <= K <= N, or nothing.
 std::optional<std::pair<int, int>> parse_shard(const std::string& s) {
+  // Digits only on both sides, in range: sscanf("%d") took " 1/2" and "+1/2", and wrapped
+  // 4294967297/4294967298 around to 1/2.
+  const auto slash = s.find('/');
+  if (slash == std::string::npos) return std::nullopt;
   int k = 0, n = 0;
-  char slash = 0, extra = 0;
-  if (std::sscanf(s.c_str(), "%d%c%d%c", &k, &slash, &n, &extra) != 3 || slash != '/' || n < 1 || k < 1 || k > n)
+  auto whole_number = [](std::string_view t, int& v) {
+    if (t.empty() || t.front() == '+' || t.front() == '-') return false;
+    const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+    return ec == std::errc() && end == t.data() + t.size();
+  };
+  if (!whole_number(std::string_view(s).substr(0, slash), k) || !whole_number(std::string_view(s).substr(slash + 1), n) ||
+      n < 1 || k < 1 || k > n)
     return std::nullopt;
   return std::pair{k, n};
 }
@@ -495,7 +505,7 @@ void add_index_command(CLI::App& app) {
     if (!args->report.empty()) write_json(args->report, report);
     if (!global_options().quiet)
       std::fprintf(stderr,
-                   "indexed %d shapes (%zu not converged), described %d again (%zu failed), %d already present, %zu "
+                   "indexed %d shapes (%zu not converged), described %d again, %zu failed, %d already present, %zu "
                    "in %s, %.1f s\n",
                    done - failed, not_converged.size(), refreshed, failures.size(), skipped, db.size(),
                    args->db.c_str(), seconds_since(start));

@@ -527,6 +527,42 @@ TEST(IndexCli, LabelsBeforeTheInputsAndReplacedShapes) {
   fs::remove_all(c.dir);
 }
 
+// A database whose every shape failed has no vocabulary because there was nothing to train on;
+// a query said to run the index "to completion", which it had.
+TEST(IndexCli, QueryOnFailedShapesOnlySaysSo) {
+  const Collection c = make_collection("all-failed");
+  const fs::path broken = c.dir / "broken.off", db = c.dir / "db.db";
+  std::ofstream(broken) << "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";  // one open triangle
+  int status = 0;
+  std::string out = run_command(cli + " -q --threads 1 index " + broken.string() + " --db " + db.string() + " -j 1", status);
+  ASSERT_EQ(status, 3) << out;
+  out = run_command(cli + " query " + c.files[0] + " --db " + db.string(), status);
+  EXPECT_EQ(status, 1) << out;
+  EXPECT_NE(out.find("unfold: error: " + db.string() + ": no CM-BOF vocabulary: all 1 stored shapes failed to index"),
+            std::string::npos)
+      << out;
+  fs::remove_all(c.dir);
+}
+
+// A benchmark of one class scores 100 whatever the matcher does: it says so.
+TEST(IndexCli, OneClassBenchmarkIsAnnounced) {
+  const Collection c = make_collection("one-class");
+  const fs::path db = c.dir / "db.db", humans = c.dir / "humans.tsv", out_dir = c.dir / "bench";
+  std::ofstream(humans) << "human1.off\thuman\nhuman2.off\thuman\nhuman3.off\thuman\n";
+  int status = 0;
+  std::string out = run_command(cli + " -q --threads 1 index " + c.files[0] + " " + c.files[1] + " " + c.files[2] +
+                                    " --db " + db.string() + " --labels " + humans.string() + " --method input --words 12 -j 1",
+                                status);
+  ASSERT_EQ(status, 0) << out;
+  out = run_command(cli + " benchmark --db " + db.string() + " --out " + out_dir.string() + " --json", status);
+  EXPECT_EQ(status, 0) << out;
+  EXPECT_NE(out.find("warning: " + db.string() + ": all labelled shapes are of one class ('human'): every metric is 100 "
+                     "by definition"),
+            std::string::npos)
+      << out;
+  fs::remove_all(c.dir);
+}
+
 // --method input, the baseline without a canonical form: the stored pose is the input itself
 // (vertex for vertex), the settings say so, and a query against it finds itself first.
 TEST(IndexCli, InputMethodStoresTheInputPose) {
@@ -678,6 +714,13 @@ TEST(IndexCli, BadUsesFailWithOneLine) {
   out = run_command(index_command(c, c.dir / "c.db", "--shard 3/2"), status);
   EXPECT_NE(status, 0);
   EXPECT_NE(out.find("--shard"), std::string::npos) << out;
+  // Only digits: these were read as 1/2 (sign, blank, and a 32-bit wrap-around).
+  for (const std::string bad : {"+1/2", "' 1/2'", "1/+2", "4294967297/4294967298", "1/2x", "1.0/2"}) {
+    out = run_command(index_command(c, c.dir / "c.db", "--shard " + bad), status);
+    EXPECT_EQ(status, 2) << bad << ": " << out;
+    EXPECT_NE(out.find("is not K/N"), std::string::npos) << bad << ": " << out;
+  }
+  EXPECT_FALSE(fs::exists(c.dir / "c.db"));
   fs::remove_all(c.dir);
 }
 

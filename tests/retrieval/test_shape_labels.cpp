@@ -94,6 +94,9 @@ TEST(ShapeLabels, MalformedFilesNameTheProblem) {
   EXPECT_NE(error("d.cla", "PSB 1\n1 3\nants 0 2\n0\n1\n").find("the header says 3 models"), std::string::npos);
   EXPECT_NE(error("e.cla", "PSB 1\n1 2\nants 0 2\n0\n").find("file ends"), std::string::npos);
   EXPECT_NE(error("f.cla", "hello\n").find("not a PSB classification file"), std::string::npos);
+  // A class beyond the declared count was dropped silently.
+  EXPECT_NE(error("g.cla", "PSB 1\n1 1\nants 0 1\n0\ncrabs 0 1\n1\n").find("more data after the 1 classes the header declares ('crabs')"),
+            std::string::npos);
   EXPECT_THROW(read_shape_labels("/nonexistent/labels.tsv"), unfold::Error);
 }
 

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <chrono>
 
 #include "unfold/common/error.hpp"
@@ -80,8 +81,16 @@ VocabularyUpdate update_vocabulary(ShapeDatabase& db, const VocabularyOptions& o
 
 descriptor::VisualVocabulary stored_vocabulary(const ShapeDatabase& db) {
   const auto bytes = db.meta(kVocabularyMetaKey);
-  if (!bytes || bytes->empty())
+  if (!bytes || bytes->empty()) {
+    // A database of failed shapes only has nothing to train on: that, not an unfinished run, is
+    // what its user needs to hear.
+    const auto stored = db.shapes(Columns::summary);
+    if (!stored.empty() && std::none_of(stored.begin(), stored.end(), [](const ShapeRecord& r) { return r.ok; }))
+      throw Error(db.path().string(), fmt::format("no CM-BOF vocabulary: all {} stored shapes failed to index (`unfold "
+                                                  "list --failed` shows why)",
+                                                  stored.size()));
     throw Error(db.path().string(), "no CM-BOF vocabulary (run `unfold index` to completion or `unfold merge` on it)");
+  }
   try {
     return descriptor::visual_vocabulary_from_bytes(*bytes);
   } catch (const Error& e) {

@@ -40,6 +40,10 @@ ShapeLabels read_cla(const std::string& path, const std::string& text) {
     listed += count;
   }
   if (listed != models) throw Error(path, fmt::format("the header says {} models, the classes list {}", models, listed));
+  // More after the declared classes means the header's class count is wrong: the rest was
+  // dropped silently (a second class of a file declaring one).
+  if (std::string extra; in >> extra)
+    throw Error(path, fmt::format("more data after the {} classes the header declares ('{}')", classes, extra));
   return labels;
 }
 
