@@ -10,6 +10,7 @@
 #include <csignal>
 #include <cstring>
 #include <map>
+#include <set>
 #include <optional>
 
 #include <algorithm>
@@ -561,7 +562,8 @@ void add_index_command(CLI::App& app) {
   merge->add_option("inputs", margs->inputs, "shape databases to merge into --db")->required();
   merge->add_option("--db", margs->db, "the combined database (created if missing)")->required();
   auto* merge_words = merge->add_option("--words", margs->vocabulary.words,
-                                        "CM-BOF visual vocabulary size (default: --db's, else 1500)")
+                                        "CM-BOF visual vocabulary size (default: --db's, else the inputs' when they "
+                                        "agree, else 1500)")
                           ->capture_default_str()
                           ->check(count_within(2, 100000));
   merge->add_option("--seed", margs->vocabulary.seed, "seed of the vocabulary's k-means")->capture_default_str();
@@ -601,6 +603,17 @@ void add_index_command(CLI::App& app) {
     std::optional<ShapeDatabase> opened(ShapeDatabase::open(margs->db, ShapeDatabase::Mode::read_write_create));
     ShapeDatabase& db = *opened;
     keep_stored_word_count(db, merge_words, margs->vocabulary.words);
+    // A new output takes the inputs' vocabulary size when they agree (shards have none): 1500
+    // words for a few shapes' descriptors was a vocabulary no run had asked for.
+    if (merge_words->count() == 0 && !db.meta(retrieval::kVocabularyMetaKey)) {
+      std::set<int> sizes;
+      for (const auto& in : margs->inputs) {
+        int words = 0;
+        keep_stored_word_count(ShapeDatabase::open(in, ShapeDatabase::Mode::read_only), merge_words, words);
+        if (words > 0) sizes.insert(words);
+      }
+      if (sizes.size() == 1) margs->vocabulary.words = *sizes.begin();
+    }
     try {
       // All or nothing: an input found corrupt, locked or of other settings after earlier ones
       // were merged, or a vocabulary that cannot be trained, left an existing database with

@@ -407,6 +407,11 @@ TEST(IndexCli, RefusedMergeLeavesTheOutputAsItWas) {
   ASSERT_EQ(status, 0) << out;
   EXPECT_EQ(shapes_in(a), 6u);
   EXPECT_EQ(unfold::retrieval::stored_vocabulary(ShapeDatabase::open(a, ShapeDatabase::Mode::read_only)).size(), 12);
+  // A new output takes the inputs' size when they agree (it trained 1500 words).
+  const fs::path fresh2 = c.dir / "fresh2.db";
+  out = run_command(cli + " -q merge " + b.string() + " --db " + fresh2.string(), status);
+  ASSERT_EQ(status, 0) << out;
+  EXPECT_EQ(unfold::retrieval::stored_vocabulary(ShapeDatabase::open(fresh2, ShapeDatabase::Mode::read_only)).size(), 12);
   fs::remove_all(c.dir);
 }
 
