@@ -272,6 +272,10 @@ TEST_F(MeshIoOff, ConcavePolygonsAreTriangulatedInside) {
     }
     EXPECT_NEAR(area, 3.0, 1e-12);
   }
+  // A dart (concave quad) is split along the diagonal from its reflex corner (1 here; the fan
+  // from 0 took the diagonal 0-2, which lies outside, and its first triangle came out flipped).
+  const SurfaceMesh dart = read_surface(put("d.off", "OFF\n4 1 0\n2 0 0\n0.5 0.5 0\n0 2 0\n0 0 0\n4 0 1 2 3\n"));
+  EXPECT_EQ(dart.F, irows({{1, 2, 3}, {1, 3, 0}}));
   // A convex polygon keeps the fan from its first corner (a quad's 0-2 diagonal, as files expect).
   const SurfaceMesh q = read_surface(put("q.off", "OFF\n4 1 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n"));
   EXPECT_EQ(q.F, irows({{0, 1, 2}, {0, 2, 3}}));

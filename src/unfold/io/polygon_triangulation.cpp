@@ -29,11 +29,15 @@ void triangulate_polygon(const std::vector<double>& xyz, const int* corners, std
   for (std::size_t i = 0; i < n; ++i) normal += point(i).cross(point((i + 1) % n));
   // A polygon that turns the same way at every corner (seen along its normal) is convex: the fan
   // from its first corner is a valid triangulation, and the one files expect (a quad's 0-2 split).
-  bool convex = true;
-  for (std::size_t i = 0; i < n && convex; ++i) {
+  std::size_t reflex = n, reflex_corners = 0;
+  for (std::size_t i = 0; i < n; ++i) {
     const Eigen::Vector3d a = point((i + n - 1) % n), b = point(i), c = point((i + 1) % n);
-    convex = (b - a).cross(c - b).dot(normal) >= 0;
+    if ((b - a).cross(c - b).dot(normal) < 0) {
+      reflex = i;
+      ++reflex_corners;
+    }
   }
+  const bool convex = reflex_corners == 0;
   // A polygon that visits a vertex twice is degenerate whatever its split (check reports it);
   // CGAL's search is not for such polygons and was slow on them.
   std::vector<int> sorted(corners, corners + n);
@@ -41,6 +45,12 @@ void triangulate_polygon(const std::vector<double>& xyz, const int* corners, std
   const bool repeats = std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end();
   if (convex || repeats || !(normal.squaredNorm() > 0)) {
     fan(corners, n, tri);
+    return;
+  }
+  // A concave quad (a dart): the diagonal from its one reflex corner lies inside it.
+  if (n == 4 && reflex_corners == 1) {
+    const int rotated[4] = {corners[reflex], corners[(reflex + 1) % 4], corners[(reflex + 2) % 4], corners[(reflex + 3) % 4]};
+    fan(rotated, 4, tri);
     return;
   }
   // A concave polygon: the fan may leave it and cross itself (an L-shaped face split from a corner
