@@ -41,6 +41,12 @@ using retrieval::ShapeRecord;
 using Clock = std::chrono::steady_clock;
 
 /// "K/N" with 1 <= K <= N, or nothing.
+/// Removes an SQLite database and the journal files SQLite may have left beside it.
+void remove_database_files(const std::filesystem::path& db) {
+  std::error_code ec;
+  for (const char* suffix : {"", "-wal", "-shm", "-journal"}) std::filesystem::remove(db.string() + suffix, ec);
+}
+
 std::optional<std::pair<int, int>> parse_shard(const std::string& s) {
   // Digits only on both sides, in range: sscanf("%d") took " 1/2" and "+1/2", and wrapped
   // 4294967297/4294967298 around to 1/2.
@@ -308,8 +314,9 @@ void add_index_command(CLI::App& app) {
         continue;
       }
       // Shapes are keyed by file name: another file of that name replaces the stored shape. A
-      // run refuses two such inputs and merge warns of them; a later run did it silently.
-      if (stored && stored->content_hash != t.hash)
+      // run refuses two such inputs and merge warns of them; a later run did it silently. (The
+      // same file, edited, replaces its shape as expected.)
+      if (stored && stored->content_hash != t.hash && stored->source_path != t.path)
         replaced.push_back(fmt::format("{} (stored from {})", t.name, stored->source_path));
       todo.push_back(std::move(t));
     }
@@ -391,26 +398,23 @@ void add_index_command(CLI::App& app) {
         throw Error(exe, fmt::format("cannot start a worker: {}", std::strerror(rc)));
       running[pid] = {task, part};
     };
-    auto remove_part = [](const std::filesystem::path& part) {
-      std::error_code ec;
-      for (const char* suffix : {"", "-wal", "-shm", "-journal"}) std::filesystem::remove(part.string() + suffix, ec);
-    };
     // When the run stops on an error (the database locked or unwritable, a worker that cannot
     // start), the workers still running are stopped and every worker's one-shape database is
     // removed: they were left in the temp folder.
+    // SIGKILL: their work is thrown away anyway, and a SIGTERM the spawning shell ignores would
+    // be ignored by them too, leaving this wait on every running shape.
     struct StopWorkers {
       std::map<pid_t, Running>& running;
-      decltype(remove_part)& remove;
       ~StopWorkers() {
-        for (const auto& [pid, job] : running) ::kill(pid, SIGTERM);
+        for (const auto& [pid, job] : running) ::kill(pid, SIGKILL);
         for (const auto& [pid, job] : running) {
           int status = 0;
           while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
           }
-          remove(job.db);
+          remove_database_files(job.db);
         }
       }
-    } stop_workers{running, remove_part};
+    } stop_workers{running};
     auto finish = [&](const Running& job, int status) {
       const Todo& t = todo[job.task];
       bool merged = false;
@@ -418,12 +422,12 @@ void add_index_command(CLI::App& app) {
         try {
           db.merge_from(job.db);
         } catch (...) {
-          remove_part(job.db);
+          remove_database_files(job.db);
           throw;
         }
         merged = true;
       }
-      remove_part(job.db);
+      remove_database_files(job.db);
       ShapeRecord r;
       if (merged) {
         r = db.shape(t.name, retrieval::Columns::summary | retrieval::Columns::pose_report).value_or(ShapeRecord{});
@@ -639,7 +643,7 @@ void add_index_command(CLI::App& app) {
       // removed again.
       if (created) {
         opened.reset();
-        for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(margs->db + suffix, ec);
+        remove_database_files(margs->db);
       }
       throw;
     }

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <bit>
 #include <chrono>
 #include <cmath>
@@ -14,6 +15,8 @@
 #include <fstream>
 #include <functional>
 #include <limits>
+#include <map>
+#include <random>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -272,6 +275,38 @@ TEST_F(MeshIoOff, ConcavePolygonsAreTriangulatedInside) {
     }
     EXPECT_NEAR(area, 3.0, 1e-12);
   }
+  // Warped concave polygons (random star-shaped ones, corners up to 0.6 off their plane): the triangles
+  // must be oriented as one patch, each boundary edge once in the polygon's direction and each
+  // inner edge once each way (a steep triangle came out alone reversed).
+  std::mt19937 random(7);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int seed = 0; seed < 200; ++seed) {
+    SCOPED_TRACE(seed);
+    const int n = 5 + seed % 5;
+    // Star-shaped about the origin (sorted angles), so simple; radii and heights at random.
+    std::vector<double> angles(n);
+    for (double& a : angles) a = 2 * M_PI * unit(random);
+    std::sort(angles.begin(), angles.end());
+    std::string obj;
+    for (int i = 0; i < n; ++i) {
+      const double r = 0.2 + 0.8 * unit(random), z = 0.6 * (2 * unit(random) - 1);
+      obj += "v " + std::to_string(r * std::cos(angles[i])) + " " + std::to_string(r * std::sin(angles[i])) + " " +
+             std::to_string(z) + "\n";
+    }
+    obj += "f";
+    for (int i = 1; i <= n; ++i) obj += " " + std::to_string(i);
+    const SurfaceMesh w = read_surface(put("w.obj", obj + "\n"));
+    ASSERT_EQ(w.F.rows(), n - 2);
+    std::map<std::pair<int, int>, int> directed;
+    for (Eigen::Index f = 0; f < w.F.rows(); ++f)
+      for (int k = 0; k < 3; ++k) ++directed[{w.F(f, k), w.F(f, (k + 1) % 3)}];
+    for (const auto& [edge, count] : directed) {
+      const bool boundary = (edge.first + 1) % n == edge.second;
+      EXPECT_EQ(count, 1) << edge.first << "->" << edge.second;
+      if (!boundary) EXPECT_EQ(directed.count({edge.second, edge.first}), 1u) << edge.first << "->" << edge.second;
+      EXPECT_NE((edge.second + 1) % n, edge.first) << "boundary edge reversed: " << edge.first << "->" << edge.second;
+    }
+  }
   // A dart (concave quad) is split along the diagonal from its reflex corner (1 here; the fan
   // from 0 took the diagonal 0-2, which lies outside, and its first triangle came out flipped).
   const SurfaceMesh dart = read_surface(put("d.off", "OFF\n4 1 0\n2 0 0\n0.5 0.5 0\n0 2 0\n0 0 0\n4 0 1 2 3\n"));
@@ -298,6 +333,11 @@ TEST_F(MeshIoOff, Errors) {
   expect_read_error(put("mf.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n3 0 2 1\n"),
                     "line 7: more data after the 1 faces the header declares (do its counts match the file?)");
   EXPECT_EQ(read_surface(put("tc.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2 255 0 0\n\n# end\n  \n")).F.rows(), 1);
+  // NUL padding and a DOS end-of-file mark are not data.
+  EXPECT_EQ(read_surface(put("pad.off", std::string("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n") + std::string(7, '\0') +
+                                            "\x1a"))
+                .F.rows(),
+            1);
   expect_read_error(put("tf2.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1"),
                     "line 6: file ends after 0 of the 1 declared faces");
   expect_read_error(put("tv2.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1"),
@@ -369,6 +409,10 @@ TEST_F(MeshIoObj, Utf8ByteOrderMarkIsSkipped) {
                                                         "property list uchar int vertex_indices\nend_header\n"
                                                         "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"));
   EXPECT_EQ(p.F, irows({{0, 1, 2}}));
+  // An ASCII STL saved as UTF-8 was taken for binary ("declares 1818521189 triangles").
+  const SurfaceMesh s = read_surface(put("b.stl", bom + "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\n"
+                                                        "vertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid x\n"));
+  EXPECT_EQ(s.F, irows({{0, 1, 2}}));
 }
 
 TEST_F(MeshIoObj, FacesMayPrecedeTheirVertices) {

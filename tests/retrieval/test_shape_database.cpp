@@ -266,20 +266,20 @@ int journal_format(const fs::path& p) {
 }
 }  // namespace
 
-// A database at rest is in rollback-journal mode, so that a reader needs no -shm file: in WAL
-// mode one in a folder the reader could not write was unreadable ("attempt to write a readonly
-// database"), and readers of a read-only file left -wal and -shm files behind. A WAL database
-// left by an older build is read as immutable by such a reader. The reader here is `nobody`
-// (the tests run as root, which may write anywhere).
+// A database at rest (WAL mode, no -wal or -shm file) is read by a process that may not write it
+// or its folder without either: SQLite's own read-only open needs the -shm file, so one in such a
+// folder was unreadable ("attempt to write a readonly database"), and readers of a read-only
+// file left -wal and -shm files behind. A database in rollback mode (made elsewhere) reads as
+// before. The reader here is `nobody` (the tests run as root, which may write anywhere).
 TEST_F(ShapeDatabaseTest, DatabasesAtRestCanBeReadWithoutWritingTheirFolder) {
   const fs::path ro = dir_ / "ro", rollback = ro / "rollback.db", wal = ro / "wal.db";
   fs::create_directories(ro);
-  { ShapeDatabase::open(rollback, Mode::read_write_create).put(make_record("b1.obj", 1)); }
-  EXPECT_EQ(journal_format(rollback), 1);
   {
-    ShapeDatabase::open(wal, Mode::read_write_create).put(make_record("b2.obj", 2));
-    raw_sql(wal, "PRAGMA journal_mode = WAL");  // as builds before this one left every database
+    ShapeDatabase::open(rollback, Mode::read_write_create).put(make_record("b1.obj", 1));
+    raw_sql(rollback, "PRAGMA journal_mode = DELETE");
   }
+  ASSERT_EQ(journal_format(rollback), 1);
+  { ShapeDatabase::open(wal, Mode::read_write_create).put(make_record("b2.obj", 2)); }
   ASSERT_EQ(journal_format(wal), 2);
   ASSERT_FALSE(fs::exists(wal.string() + "-wal"));
   if (::geteuid() != 0 || !fs::exists("/usr/bin/setpriv")) GTEST_SKIP() << "needs root and setpriv to read as nobody";

@@ -230,8 +230,15 @@ fs::path write_temp(const fs::path& target, std::string_view bytes) {
     // Hidden: ".NAME.tmp.PID.N", NAME cut to kTempNameStem bytes so that the temp name fits the
     // file system's limit whenever the target's does (it failed after the work for names near
     // 255 bytes, which check_output_path had let through).
+    std::string stem = target.filename().string();
+    if (stem.size() > kTempNameStem) {
+      stem.resize(kTempNameStem);
+      // Not inside a UTF-8 character (file systems that check names refuse a broken one).
+      while (!stem.empty() && (static_cast<unsigned char>(stem.back()) & 0xC0) == 0x80) stem.pop_back();
+      if (!stem.empty() && (static_cast<unsigned char>(stem.back()) & 0x80) != 0) stem.pop_back();
+    }
     std::string tmp_name(".");
-    tmp_name += target.filename().string().substr(0, kTempNameStem);
+    tmp_name += stem;
     tmp_name += ".tmp.";
     tmp_name += std::to_string(::getpid());
     tmp_name += '.';
@@ -246,11 +253,12 @@ fs::path write_temp(const fs::path& target, std::string_view bytes) {
   // a rename gives the name a new file, which is what makes the write atomic.)
   struct stat old {};
   if (::stat(target.c_str(), &old) == 0 && S_ISREG(old.st_mode)) {
-    if (::fchown(fd, old.st_uid, old.st_gid) != 0) {
-      // Not the owner and not root: the file becomes this user's, as with any new file.
-    }
-    if (::fchmod(fd, old.st_mode & 07777) != 0) {
-      // A file system without permissions (vfat): nothing to keep.
+    // Its mode only with its owner and group: another user's group bits would apply to this
+    // user's group. Where the owner cannot be kept, the file is this user's, as any new file.
+    if (::fchown(fd, old.st_uid, old.st_gid) == 0) {
+      if (::fchmod(fd, old.st_mode & 07777) != 0) {
+        // A file system without permissions (vfat): nothing to keep.
+      }
     }
   }
   int err = write_all(fd, bytes);

@@ -84,6 +84,7 @@ struct Soup {
     polygon_corners.insert(polygon_corners.end(), idx, idx + n);
     polygon_start.push_back(polygon_corners.size());
   }
+  /// Whether any face (triangle or polygon) was added.
   bool has_faces() const { return !tri.empty() || !polygon_slot.empty(); }
 };
 

@@ -67,9 +67,12 @@ SurfaceMesh read_surface(const fs::path& path) {
   std::string_view text = bytes;
   // A UTF-8 byte-order mark, which Windows editors write, is not part of a text format's first
   // token: OBJ read "\xEF\xBB\xBFv" as an unknown statement and lost its first vertex, shifting every
-  // face index by one. Binary STL headers are arbitrary bytes and keep theirs.
+  // face index by one. Binary STL headers are arbitrary bytes: an STL file loses the mark only
+  // when "solid" follows it (an ASCII file saved as UTF-8).
   constexpr std::string_view kUtf8Bom = "\xEF\xBB\xBF";
-  if (ext != ".stl" && text.substr(0, kUtf8Bom.size()) == kUtf8Bom) text.remove_prefix(kUtf8Bom.size());
+  const bool ascii_stl_with_bom = ext == ".stl" && text.substr(0, 8) == "\xEF\xBB\xBFsolid";
+  if ((ext != ".stl" || ascii_stl_with_bom) && text.substr(0, kUtf8Bom.size()) == kUtf8Bom)
+    text.remove_prefix(kUtf8Bom.size());
   if (all_whitespace(text)) throw Error(name, "file is empty");
   return parse(text, name);
 }

@@ -16,6 +16,7 @@ namespace {
 
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 
+// Appends the fan (0, 1, 2), (0, 2, 3), ... of the polygon corners[0..n) to tri.
 void fan(const int* corners, std::size_t n, std::vector<int>& tri) {
   for (std::size_t i = 1; i + 1 < n; ++i) tri.insert(tri.end(), {corners[0], corners[i], corners[i + 1]});
 }
@@ -72,12 +73,10 @@ void triangulate_polygon(const std::vector<double>& xyz, const int* corners, std
     fan(corners, n, tri);
     return;
   }
-  for (const auto& t : triangles) {
-    int a = t.first, b = t.second, c = t.third;
-    // The polygon's orientation, whatever order CGAL returned the corners in.
-    if ((point(b) - point(a)).cross(point(c) - point(a)).dot(normal) < 0) std::swap(b, c);
-    tri.insert(tri.end(), {corners[a], corners[b], corners[c]});
-  }
+  // CGAL returns each triangle as (i < m < k), which follows the polygon's corner order, so the
+  // triangles are consistently oriented with it. (Flipping any whose normal disagreed with the
+  // Newell normal broke that on warped polygons: a steep triangle came out alone reversed.)
+  for (const auto& t : triangles) tri.insert(tri.end(), {corners[t.first], corners[t.second], corners[t.third]});
 }
 
 }  // namespace unfold::io::detail

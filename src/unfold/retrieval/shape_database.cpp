@@ -255,12 +255,16 @@ std::int64_t pragma_int(sqlite3* db, const std::string& context, const char* sql
 }
 
 /// BEGIN IMMEDIATE ... COMMIT, rolled back unless commit() was reached.
-// Inside a ShapeDatabase::Batch (a transaction is open) it is a savepoint instead: its commit
-// then becomes part of the batch's, and its rollback undoes only its own changes.
+// Inside a ShapeDatabase::Batch (in_batch) it is a savepoint instead: its commit then becomes
+// part of the batch's, and its rollback undoes only its own changes.
 class Transaction {
  public:
-  Transaction(sqlite3* db, const std::string& context)
-      : db_(db), context_(context), outermost_(sqlite3_get_autocommit(db) != 0) {
+  Transaction(sqlite3* db, const std::string& context, bool in_batch)
+      : db_(db), context_(context), outermost_(!in_batch) {
+    // SQLite ends a transaction itself on some errors (a full disk): what follows must not
+    // commit on its own as if the batch were still open.
+    if (in_batch && sqlite3_get_autocommit(db_) != 0)
+      throw Error(context_, "the batch's transaction was ended by an earlier error");
     exec(db_, context_, outermost_ ? "BEGIN IMMEDIATE" : "SAVEPOINT unfold_tx");
   }
   ~Transaction() {
@@ -326,20 +330,11 @@ struct ShapeDatabase::Impl {
   fs::path path;
   std::string context;  // path as text, the context of every error
   bool read_only = false;
+  bool in_batch = false;  // a ShapeDatabase::Batch is open: writes are its savepoints
   sqlite3* db = nullptr;
 
   ~Impl() {
-    if (!db) return;
-    // A database at rest is left in rollback-journal mode: a WAL database needs its -shm file even
-    // to be read, so one in a folder the reader may not write could not be listed or queried at
-    // all, and readers of a read-only file left -wal and -shm files behind. Writers work in WAL
-    // mode (open) so that queries run beside an indexer; the switch back needs the database to
-    // itself and is skipped, without waiting, while another connection is open.
-    if (!read_only) {
-      sqlite3_busy_timeout(db, 0);
-      sqlite3_exec(db, "PRAGMA journal_mode = DELETE", nullptr, nullptr, nullptr);
-    }
-    sqlite3_close_v2(db);
+    if (db) sqlite3_close_v2(db);
   }
 
   /// Fills `r` from a row selected with kAllColumns (or its summary prefix).
@@ -525,18 +520,21 @@ ShapeDatabase ShapeDatabase::open(const fs::path& path, Mode mode) {
               : writable        ? SQLITE_OPEN_READWRITE
                                 : SQLITE_OPEN_READONLY;
   std::string name = path.string();
-  // A WAL database (one written by a build before rollback mode at rest, or left by a killed
-  // writer) that this process may not write: SQLite would have to create its -shm file to read
-  // it, which fails in a read-only folder ("attempt to write a readonly database") and leaves
-  // files behind elsewhere. Without a write-ahead log to replay, its main file is the whole
-  // database and is opened as immutable, which needs no -shm.
+  // A WAL database (every one at rest) that this process may not write, or whose folder it may
+  // not write: SQLite would create its -shm file to read it, which failed in a read-only folder
+  // ("attempt to write a readonly database": a shared database could not be listed or queried)
+  // and left -wal and -shm files behind a read-only file. With no writer at work (no -wal or -shm
+  // file: the last connection removes both) the main file is the whole database, and it is
+  // opened as immutable, which needs neither file nor any lock.
   if (impl->read_only && !writable && in_wal_mode(path)) {
-    const fs::path wal = path.string() + "-wal";
-    if (fs::exists(wal, ec) && fs::file_size(wal, ec) > 0 && !ec)
-      throw Error(ctx, "cannot read it here: it has an unfinished write-ahead log (" + wal.string() +
-                           ") that only a process allowed to write the database and its folder can replay");
-    name = "file:" + uri_path(fs::absolute(path, ec)) + "?immutable=1";
-    flags |= SQLITE_OPEN_URI;
+    if (fs::exists(path.string() + "-wal", ec) || fs::exists(path.string() + "-shm", ec)) {
+      if (::access((path.has_parent_path() ? path.parent_path() : fs::path(".")).c_str(), W_OK | X_OK) != 0)
+        throw Error(ctx, "cannot read it now: another process is writing it (its -wal and -shm files exist) and this "
+                         "process may not write its folder; read it once that process has finished");
+    } else {
+      name = "file:" + uri_path(fs::absolute(path, ec)) + "?immutable=1";
+      flags |= SQLITE_OPEN_URI;
+    }
   }
   if (sqlite3_open_v2(name.c_str(), &impl->db, flags, nullptr) != SQLITE_OK) {
     const std::string message = impl->db ? sqlite3_errmsg(impl->db) : "out of memory";
@@ -574,7 +572,7 @@ ShapeDatabase ShapeDatabase::open(const fs::path& path, Mode mode) {
     }
     exec(impl->db, ctx, "PRAGMA synchronous = FULL");
     if (fresh) {
-      Transaction tx(impl->db, ctx);
+      Transaction tx(impl->db, ctx, impl->in_batch);
       // Another process may have created the schema since the check above.
       if (pragma_int(impl->db, ctx, "SELECT count(*) FROM sqlite_master") == 0) {
         exec(impl->db, ctx, kSchema);
@@ -604,7 +602,7 @@ bool ShapeDatabase::contains(std::string_view name, std::string_view content_has
 std::int64_t ShapeDatabase::put(const ShapeRecord& record) {
   impl_->require_writable("put");
   impl_->validate(record);
-  Transaction tx(impl_->db, impl_->context);
+  Transaction tx(impl_->db, impl_->context, impl_->in_batch);
   const std::int64_t id = impl_->write(record);
   tx.commit();
   return id;
@@ -636,7 +634,7 @@ std::size_t ShapeDatabase::size() const {
 }
 
 ShapeDatabase::ReadSnapshot::ReadSnapshot(const ShapeDatabase& db) : db_(db) {
-  owns_ = sqlite3_get_autocommit(db_.impl_->db) != 0;
+  owns_ = !db_.impl_->in_batch;
   if (!owns_) return;
   exec(db_.impl_->db, db_.impl_->context, "BEGIN");
   // A deferred transaction takes its snapshot at its first read: take it now.
@@ -654,22 +652,25 @@ ShapeDatabase::ReadSnapshot::~ReadSnapshot() {
 
 ShapeDatabase::Batch::Batch(ShapeDatabase& db) : db_(db) {
   db_.impl_->require_writable("batch");
-  if (sqlite3_get_autocommit(db_.impl_->db) == 0) throw Error(db_.impl_->context, "a batch is already open");
+  if (db_.impl_->in_batch) throw Error(db_.impl_->context, "a batch is already open");
   exec(db_.impl_->db, db_.impl_->context, "BEGIN IMMEDIATE");
+  db_.impl_->in_batch = true;
 }
 
 ShapeDatabase::Batch::~Batch() {
   if (!done_) sqlite3_exec(db_.impl_->db, "ROLLBACK", nullptr, nullptr, nullptr);
+  db_.impl_->in_batch = false;
 }
 
 void ShapeDatabase::Batch::commit() {
   exec(db_.impl_->db, db_.impl_->context, "COMMIT");
   done_ = true;
+  db_.impl_->in_batch = false;
 }
 
 void ShapeDatabase::set_histograms(std::int64_t id, std::string blob) {
   impl_->require_writable("set_histograms");
-  Transaction tx(impl_->db, impl_->context);
+  Transaction tx(impl_->db, impl_->context, impl_->in_batch);
   impl_->write_histograms(id, blob);
   tx.commit();
 }
@@ -677,7 +678,7 @@ void ShapeDatabase::set_histograms(std::int64_t id, std::string blob) {
 void ShapeDatabase::set_histograms(const std::vector<std::pair<std::int64_t, std::string>>& blobs,
                                    const std::vector<std::pair<std::string, std::string>>& meta) {
   impl_->require_writable("set_histograms");
-  Transaction tx(impl_->db, impl_->context);
+  Transaction tx(impl_->db, impl_->context, impl_->in_batch);
   for (const auto& [id, blob] : blobs) impl_->write_histograms(id, blob);
   for (const auto& [key, value] : meta) impl_->write_meta(key, value);
   tx.commit();
@@ -690,7 +691,7 @@ void ShapeDatabase::set_label(std::string_view name, std::string_view label) {
 void ShapeDatabase::set_labels(const std::vector<std::pair<std::string, std::string>>& name_labels) {
   impl_->require_writable("set_label");
   if (name_labels.empty()) return;
-  Transaction tx(impl_->db, impl_->context);  // one commit (one fsync) for all of them
+  Transaction tx(impl_->db, impl_->context, impl_->in_batch);  // one commit (one fsync) for all of them
   Statement s(impl_->db, impl_->context, "UPDATE shapes SET label = ?1 WHERE name = ?2");
   for (const auto& [name, label] : name_labels) {
     s.reset();
@@ -729,7 +730,7 @@ MergeSummary ShapeDatabase::merge_from(const fs::path& other_path) {
   ShapeDatabase other = open(other_path, Mode::read_only);
   MergeSummary summary;
 
-  Transaction tx(impl_->db, impl_->context);
+  Transaction tx(impl_->db, impl_->context, impl_->in_batch);
   Statement rows(other.impl_->db, other.impl_->context,
                  (std::string("SELECT ") + kAllColumns + " FROM shapes ORDER BY id").c_str());
   Statement existing(impl_->db, impl_->context, "SELECT ok, content_hash, settings FROM shapes WHERE name = ?1");

@@ -209,6 +209,7 @@ class ShapeDatabase {
     ~Batch();
     Batch(const Batch&) = delete;
     Batch& operator=(const Batch&) = delete;
+    /// Commits every change since the Batch began; later writes are their own transactions again.
     void commit();
 
    private:

@@ -15,6 +15,8 @@ Triangle rotated_to_smallest(Triangle t) {
   return t;
 }
 
+// F's triangles, each rotated to start at its smallest corner, sorted: equal for the same
+// oriented triangles in any order.
 std::vector<Triangle> sorted_rotations(const Eigen::MatrixXi& F) {
   std::vector<Triangle> out(static_cast<size_t>(F.rows()));
   for (Eigen::Index f = 0; f < F.rows(); ++f) out[f] = rotated_to_smallest({F(f, 0), F(f, 1), F(f, 2)});
