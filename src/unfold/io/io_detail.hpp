@@ -54,8 +54,10 @@ void append_int(std::string& out, long long x);
 
 /// Appends to tri (3 per triangle) a triangulation of the polygon of n >= 4 corners (indices into
 /// xyz, 3 doubles per vertex), with the polygon's orientation: the fan (0,1,2), (0,2,3), ... when
-/// the polygon is convex, else a constrained Delaunay triangulation in its best-fit plane (CGAL),
-/// which stays inside a concave polygon where the fan may cross itself.
+/// the polygon is convex (or degenerate: a corner repeated, no area), the fan from the reflex
+/// corner of a concave quad, else CGAL's constrained Delaunay triangulation in its best-fit plane
+/// (3D search for far-from-planar ones), which stays inside a concave polygon where the fan may
+/// cross itself; the fan again when CGAL finds none.
 void triangulate_polygon(const std::vector<double>& xyz, const int* corners, std::size_t n, std::vector<int>& tri);
 
 /// Collects vertices and faces while parsing; turns into a SurfaceMesh at the end. Polygons are

@@ -70,8 +70,7 @@ SurfaceMesh read_surface(const fs::path& path) {
   // face index by one. Binary STL headers are arbitrary bytes: an STL file loses the mark only
   // when "solid" follows it (an ASCII file saved as UTF-8).
   constexpr std::string_view kUtf8Bom = "\xEF\xBB\xBF";
-  const bool ascii_stl_with_bom = ext == ".stl" && text.substr(0, 8) == "\xEF\xBB\xBFsolid";
-  if ((ext != ".stl" || ascii_stl_with_bom) && text.substr(0, kUtf8Bom.size()) == kUtf8Bom)
+  if (text.starts_with(kUtf8Bom) && (ext != ".stl" || text.substr(kUtf8Bom.size()).starts_with("solid")))
     text.remove_prefix(kUtf8Bom.size());
   if (all_whitespace(text)) throw Error(name, "file is empty");
   return parse(text, name);
