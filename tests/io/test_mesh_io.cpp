@@ -433,6 +433,10 @@ TEST_F(MeshIoObj, Errors) {
   expect_read_error(put("bad.obj", "v 0 0 0\nv 1 zero 0\nv 0 1 0\nf 1 2 3\n"), "line 2: bad vertex coordinate 'zero'");
   expect_read_error(put("short.obj", "v 0 0 0\nv 1 0\nv 0 1 0\nf 1 2 3\n"), "line 2: vertex has 2 coordinates");
   expect_read_error(put("bi.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 a/1\n"), "line 4: bad face vertex index 'a/1'");
+  // Texture and normal indices must be indices too (only the vertex index was checked).
+  for (const std::string corner : {"3/x/y", "3/", "3//", "3/1/", "3/1/2/4", "3//x"})
+    expect_read_error(put("vt.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 " + corner + "\n"),
+                      "line 4: bad face vertex '" + corner + "' (expected v, v/vt, v//vn or v/vt/vn)");
   expect_read_error(put("nof.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n"), "the file has no faces");
   expect_read_error(put("nov.obj", "# nothing\ng x\n"), "the file has no vertices");
   // Truncated in the middle of a face line.

@@ -51,6 +51,18 @@ SurfaceMesh parse_obj(std::string_view data, const std::string& name) {
         const std::string_view idx = tok.substr(0, tok.find('/'));
         long long v = 0;
         if (!parse_int(idx, v)) throw fail(line, "bad face vertex index " + quote(tok));
+        // v/vt, v//vn, v/vt/vn: the texture and normal indices are not used, but a corner that is
+        // not one of those forms is a broken file ("1/x/y" was read as vertex 1).
+        if (idx.size() < tok.size()) {
+          std::string_view rest = tok.substr(idx.size() + 1);
+          const std::size_t slash = rest.find('/');
+          const std::string_view vt = rest.substr(0, slash);
+          const std::string_view vn = slash == std::string_view::npos ? std::string_view() : rest.substr(slash + 1);
+          long long unused = 0;
+          const bool vt_ok = vt.empty() ? slash != std::string_view::npos : parse_int(vt, unused);
+          const bool vn_ok = slash == std::string_view::npos || parse_int(vn, unused);
+          if (!vt_ok || !vn_ok) throw fail(line, "bad face vertex " + quote(tok) + " (expected v, v/vt, v//vn or v/vt/vn)");
+        }
         if (v == 0) throw fail(line, "face vertex index 0 is invalid (OBJ indices start at 1)");
         if (v < 0) {
           const long long abs_index = soup.num_vertices() + v;
