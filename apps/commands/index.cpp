@@ -41,6 +41,37 @@ using retrieval::ShapeRecord;
 using Clock = std::chrono::steady_clock;
 
 /// "K/N" with 1 <= K <= N, or nothing.
+// The signal that asked a running `unfold index` to stop (SIGTERM from a batch scheduler's time
+// limit, SIGINT from a terminal), 0 while none has.
+volatile std::sig_atomic_t g_stop_signal = 0;
+extern "C" void note_stop_signal(int signal) { g_stop_signal = signal; }
+
+/// While it lives, SIGTERM and SIGINT are noted in g_stop_signal instead of ending the process,
+/// and they interrupt a waitpid (no SA_RESTART), so the indexer can stop its workers, remove
+/// their temp databases and leave the committed shapes as they are; the old handlers come back
+/// after it.
+class StopSignals {
+ public:
+  StopSignals() {
+    g_stop_signal = 0;
+    struct sigaction action {};
+    action.sa_handler = note_stop_signal;
+    sigemptyset(&action.sa_mask);
+    action.sa_flags = 0;
+    ::sigaction(SIGTERM, &action, &old_term_);
+    ::sigaction(SIGINT, &action, &old_int_);
+  }
+  ~StopSignals() {
+    ::sigaction(SIGTERM, &old_term_, nullptr);
+    ::sigaction(SIGINT, &old_int_, nullptr);
+  }
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
+
+ private:
+  struct sigaction old_term_ {}, old_int_ {};
+};
+
 /// Removes an SQLite database and the journal files SQLite may have left beside it.
 void remove_database_files(const std::filesystem::path& db) {
   std::error_code ec;
@@ -417,6 +448,12 @@ void add_index_command(CLI::App& app) {
     } stop_workers{running};
     auto finish = [&](const Running& job, int status) {
       const Todo& t = todo[job.task];
+      // A worker the same stop request ended (Ctrl-C reaches the whole process group) did not
+      // fail: its shape stays to do, not stored as failed (which a re-run would skip).
+      if (g_stop_signal != 0 && WIFSIGNALED(status)) {
+        remove_database_files(job.db);
+        return;
+      }
       bool merged = false;
       if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && std::filesystem::exists(job.db)) {
         try {
@@ -458,19 +495,34 @@ void add_index_command(CLI::App& app) {
       }
       progress.update(done, failed, t.name);
     };
-    while (next < todo.size() || !running.empty()) {
-      while (running.size() < static_cast<std::size_t>(jobs) && next < todo.size()) spawn(next++);
-      int status = 0;
-      const pid_t pid = waitpid(-1, &status, 0);
-      if (pid < 0) {
-        if (errno == EINTR) continue;
-        throw Error(args->db, fmt::format("waiting for workers: {}", std::strerror(errno)));
+    auto stop_if_asked = [&] {
+      if (g_stop_signal == 0) return;
+      const int signal = g_stop_signal;
+      end_progress();
+      std::fprintf(stderr, "unfold: error: %s: stopped by SIG%s after %d of %zu shapes (each one indexed is committed; "
+                   "the same command finishes the rest)\n", args->db.c_str(), sigabbrev_np(signal), done, todo.size());
+      throw CLI::RuntimeError(128 + signal);  // the workers are stopped by stop_workers on the way out
+    };
+    {
+      // Only while shapes are posed: later steps (the vocabulary) are single transactions, which
+      // SIGTERM's default action cannot leave half done.
+      const StopSignals stop_signals;
+      while (next < todo.size() || !running.empty()) {
+        stop_if_asked();
+        while (running.size() < static_cast<std::size_t>(jobs) && next < todo.size()) spawn(next++);
+        int status = 0;
+        const pid_t pid = waitpid(-1, &status, 0);
+        if (pid < 0) {
+          if (errno == EINTR) continue;
+          throw Error(args->db, fmt::format("waiting for workers: {}", std::strerror(errno)));
+        }
+        const auto it = running.find(pid);
+        if (it == running.end()) continue;
+        const Running job = it->second;
+        running.erase(it);
+        finish(job, status);
       }
-      const auto it = running.find(pid);
-      if (it == running.end()) continue;
-      const Running job = it->second;
-      running.erase(it);
-      finish(job, status);
+      stop_if_asked();  // a request that came with the last shape
     }
 
     nlohmann::json report = {{"db", args->db},

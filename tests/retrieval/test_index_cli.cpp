@@ -499,6 +499,45 @@ TEST(IndexCli, NewLabelsReachShapesAlreadyIndexed) {
   fs::remove_all(c.dir);
 }
 
+// SIGTERM (a batch scheduler's time limit) or Ctrl-C stops an index run cleanly: the workers are
+// stopped, their temp databases removed (they were left in the temp folder), the shapes indexed
+// so far stay committed, none is stored as failed, the exit code is 128 + 15, and the same command
+// finishes the rest.
+TEST(IndexCli, SigtermStopsCleanlyAndTheRunResumes) {
+  const Collection c = make_collection("sigterm");
+  const fs::path db = c.dir / "db.db", err = c.dir / "stderr.txt";
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", ("exec " + index_command(c, db) + " 2> " + err.string()).c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (shapes_in(db) < 1 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  kill(pid, SIGTERM);
+  int wstatus = 0;
+  waitpid(pid, &wstatus, 0);
+  ASSERT_TRUE(WIFEXITED(wstatus)) << "killed instead of stopping";
+  const std::size_t committed = shapes_in(db);
+  if (committed == c.files.size()) GTEST_SKIP() << "the run finished before the signal";
+  EXPECT_EQ(WEXITSTATUS(wstatus), 128 + SIGTERM);
+  std::ifstream in(err);
+  const std::string text((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_NE(text.find("unfold: error: " + db.string() + ": stopped by SIGTERM after "), std::string::npos) << text;
+  const std::string prefix = "unfold-index-" + std::to_string(pid) + "-";
+  for (const auto& e : fs::directory_iterator(fs::temp_directory_path()))
+    EXPECT_NE(e.path().filename().string().rfind(prefix, 0), 0u) << "left behind: " << e.path();
+  EXPECT_GE(committed, 1u);
+  for (const auto& r : ShapeDatabase::open(db, ShapeDatabase::Mode::read_only).shapes(Columns::summary))
+    EXPECT_TRUE(r.ok) << r.name << ": " << r.error;
+  int status = 0;
+  const std::string out = run_command(index_command(c, db), status);
+  ASSERT_EQ(status, 0) << out;
+  EXPECT_EQ(shapes_in(db), c.files.size());
+  fs::remove_all(c.dir);
+}
+
 // --labels takes one file each time: given before the inputs it took them all as labels files
 // ("line 1: expected 'file<TAB>class'" about a mesh). And an input that replaces a stored shape
 // of the same name but other content is announced (it was silent; merge warns of the same).
