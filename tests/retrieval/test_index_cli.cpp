@@ -114,6 +114,29 @@ std::size_t shapes_in(const fs::path& db) {
   }
 }
 
+struct InterruptedRun {
+  pid_t pid = 0;    // the indexer's (the shell execs it)
+  int status = 0;   // its wait status
+};
+
+/// Runs the shell command `index` (an `unfold index` into db), sends it `signal` once `shapes`
+/// shapes are committed (or after 120 s), and waits for it.
+InterruptedRun interrupt_index_run(const std::string& index, const fs::path& db, std::size_t shapes, int signal) {
+  InterruptedRun run;
+  run.pid = fork();
+  if (run.pid == 0) {
+    execl("/bin/sh", "sh", "-c", ("exec " + index).c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  if (run.pid < 0) return run;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (shapes_in(db) < shapes && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  kill(run.pid, signal);
+  waitpid(run.pid, &run.status, 0);
+  return run;
+}
+
 TEST(IndexCli, KilledAndResumedRunEqualsACleanRun) {
   const Collection c = make_collection("kill");
   const fs::path clean = c.dir / "clean.db", killed = c.dir / "killed.db";
@@ -122,19 +145,9 @@ TEST(IndexCli, KilledAndResumedRunEqualsACleanRun) {
   ASSERT_EQ(status, 0) << out;
 
   // Start the same run, SIGKILL it once two shapes are committed, then run it again.
-  const pid_t pid = fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    execl("/bin/sh", "sh", "-c", ("exec " + index_command(c, killed)).c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-  while (shapes_in(killed) < 2 && std::chrono::steady_clock::now() < deadline)
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  kill(pid, SIGKILL);
-  int wstatus = 0;
-  waitpid(pid, &wstatus, 0);
-  ASSERT_TRUE(WIFSIGNALED(wstatus)) << "the indexer finished before it could be killed";
+  const InterruptedRun run = interrupt_index_run(index_command(c, killed), killed, 2, SIGKILL);
+  ASSERT_GT(run.pid, 0);
+  ASSERT_TRUE(WIFSIGNALED(run.status)) << "the indexer finished before it could be killed";
   const std::size_t before = shapes_in(killed);
   EXPECT_GE(before, 2u);
   EXPECT_LT(before, c.files.size());
@@ -506,26 +519,16 @@ TEST(IndexCli, NewLabelsReachShapesAlreadyIndexed) {
 TEST(IndexCli, SigtermStopsCleanlyAndTheRunResumes) {
   const Collection c = make_collection("sigterm");
   const fs::path db = c.dir / "db.db", err = c.dir / "stderr.txt";
-  const pid_t pid = fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    execl("/bin/sh", "sh", "-c", ("exec " + index_command(c, db) + " 2> " + err.string()).c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-  while (shapes_in(db) < 1 && std::chrono::steady_clock::now() < deadline)
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  kill(pid, SIGTERM);
-  int wstatus = 0;
-  waitpid(pid, &wstatus, 0);
-  ASSERT_TRUE(WIFEXITED(wstatus)) << "killed instead of stopping";
+  const InterruptedRun run = interrupt_index_run(index_command(c, db) + " 2> " + err.string(), db, 1, SIGTERM);
+  ASSERT_GT(run.pid, 0);
+  ASSERT_TRUE(WIFEXITED(run.status)) << "killed instead of stopping";
   const std::size_t committed = shapes_in(db);
   if (committed == c.files.size()) GTEST_SKIP() << "the run finished before the signal";
-  EXPECT_EQ(WEXITSTATUS(wstatus), 128 + SIGTERM);
+  EXPECT_EQ(WEXITSTATUS(run.status), 128 + SIGTERM);
   std::ifstream in(err);
   const std::string text((std::istreambuf_iterator<char>(in)), {});
   EXPECT_NE(text.find("unfold: error: " + db.string() + ": stopped by SIGTERM after "), std::string::npos) << text;
-  const std::string prefix = "unfold-index-" + std::to_string(pid) + "-";
+  const std::string prefix = "unfold-index-" + std::to_string(run.pid) + "-";
   for (const auto& e : fs::directory_iterator(fs::temp_directory_path()))
     EXPECT_NE(e.path().filename().string().rfind(prefix, 0), 0u) << "left behind: " << e.path();
   EXPECT_GE(committed, 1u);
