@@ -316,6 +316,32 @@ TEST_F(MeshIoOff, ConcavePolygonsAreTriangulatedInside) {
   EXPECT_EQ(q.F, irows({{0, 1, 2}, {0, 2, 3}}));
 }
 
+// A convex polygon with a corner on one of its edges (a T-junction's vertex) is fanned from a
+// corner whose neighbours both turn: the fan from its first corner held a zero-area triangle,
+// which check then reported and the tetrahedralization had to repair. With a vertex on every edge
+// of a triangle, no fan avoids one, and the split must still have none.
+TEST_F(MeshIoOff, CornersOnAnEdgeGiveNoZeroAreaTriangles) {
+  auto expect_tiled = [](const SurfaceMesh& m, int triangles, double area) {
+    ASSERT_EQ(m.F.rows(), triangles);
+    double sum = 0;
+    for (Eigen::Index f = 0; f < m.F.rows(); ++f) {
+      const Eigen::Vector3d a = m.V.row(m.F(f, 0)), b = m.V.row(m.F(f, 1)), c = m.V.row(m.F(f, 2));
+      const double z = (b - a).cross(c - a).z() / 2;
+      EXPECT_GT(z, 1e-6) << "face " << f << ": " << m.F.row(f);
+      sum += z;
+    }
+    EXPECT_NEAR(sum, area, 1e-12);
+  };
+  // The unit square with (1, 0.5) on its right edge, the flat corner 2: the fan from 0 is fine, but
+  // starting at 1 it was (1, 2, 3), on one line.
+  expect_tiled(read_surface(put("t1.off", "OFF\n5 1 0\n0 0 0\n1 0 0\n1 0.5 0\n1 1 0\n0 1 0\n5 1 2 3 4 0\n")), 3, 1.0);
+  // A triangle with its first corner's neighbour on an edge.
+  expect_tiled(read_surface(put("t2.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 0 2 0\nf 1 2 3 4\n")), 2, 2.0);
+  // A vertex on every edge: every corner that turns has a flat neighbour.
+  expect_tiled(read_surface(put("t3.off", "OFF\n6 1 0\n0 0 0\n1 0 0\n2 0 0\n1 1 0\n0 2 0\n0 1 0\n6 0 1 2 3 4 5\n")),
+               4, 2.0);
+}
+
 TEST_F(MeshIoOff, Errors) {
   expect_read_error(put("h.off", "OFFX\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"), "line 1: bad header 'OFFX'");
   expect_read_error(put("n.off", "3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"), "bad header '3'");

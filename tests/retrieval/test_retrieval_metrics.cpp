@@ -14,6 +14,7 @@
 #include <fstream>
 #include <iterator>
 #include <map>
+#include <sstream>
 #include <limits>
 #include <string>
 #include <vector>
@@ -252,6 +253,30 @@ TEST(RetrievalMetrics, BenchmarkReportIsCheckedBeforeTheMatching) {
   for (const auto& e : fs::directory_iterator(dir)) left.push_back(e.path().filename().string());
   std::sort(left.begin(), left.end());
   EXPECT_EQ(left, (std::vector<std::string>{"file", "taken"}));
+  fs::remove_all(dir);
+}
+
+// File names may hold tabs and line breaks; the TSV files escape them, so each model stays one
+// row of three columns.
+TEST(RetrievalMetrics, BenchmarkReportEscapesTabsAndLineBreaksInNames) {
+  const fs::path dir = fs::temp_directory_path() / ("unfold_benchmark_tsv_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const std::vector<std::vector<int>> lists = {{1, 2, 3}, {0, 2, 3}, {3, 0, 1}, {2, 0, 1}};
+  const Eigen::MatrixXf D = matrix_from_lists(lists).cast<float>();
+  const std::vector<std::string> names = {"a\t0.off", "a\n1.off", "b\\0.off", "b1\r.off"}, labels = {"a", "a", "b\tx", "b\tx"};
+  unfold::retrieval::write_benchmark_report(dir, D, names, labels, "test", {});
+  std::ifstream in(dir / "models.tsv");
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_EQ(text.str(), "index\tfile\tclass\n0\ta\\t0.off\ta\n1\ta\\n1.off\ta\n2\tb\\\\0.off\tb\\tx\n3\tb1\\r.off\tb\\tx\n");
+  std::ifstream ranks(dir / "ranks.tsv");
+  std::string line;
+  int rows = 0;
+  while (std::getline(ranks, line)) {
+    ++rows;
+    EXPECT_EQ(std::count(line.begin(), line.end(), '\t'), 3) << line;
+  }
+  EXPECT_EQ(rows, 5);
   fs::remove_all(dir);
 }
 

@@ -25,7 +25,9 @@ struct TetMesh {
 
 /// Reads a surface mesh: OFF (COFF/NOFF, comments, polygons), OBJ (v/vt/vn, negative indices,
 /// polygons), PLY (ASCII, binary little/big endian), STL (ASCII, binary; duplicate vertices merged).
-/// Polygons are fan-triangulated. A trailing .gz or .xz is decompressed transparently.
+/// Polygons are triangulated inside themselves: a convex one by the fan from its first corner
+/// (from another corner when that would give a zero-area triangle), a concave one by a constrained
+/// Delaunay triangulation in its plane (io/polygon_triangulation.cpp). A trailing .gz or .xz is decompressed transparently.
 /// Throws unfold::Error("PATH: what is wrong") on any malformed input.
 /// (STL: exactly equal coordinates become one vertex, numbered in first-seen order; every other
 /// format keeps the file's vertices, unreferenced ones included, in file order.)

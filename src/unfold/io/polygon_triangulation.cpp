@@ -31,22 +31,43 @@ void triangulate_polygon(const std::vector<double>& xyz, const int* corners, std
   // A polygon that turns the same way at every corner (seen along its normal) is convex: the fan
   // from its first corner is a valid triangulation, and the one files expect (a quad's 0-2 split).
   std::size_t reflex = n, reflex_corners = 0;
+  std::vector<char> flat(n, 0);  // a corner on the segment between its neighbours
   for (std::size_t i = 0; i < n; ++i) {
     const Eigen::Vector3d a = point((i + n - 1) % n), b = point(i), c = point((i + 1) % n);
-    if ((b - a).cross(c - b).dot(normal) < 0) {
+    const Eigen::Vector3d turn = (b - a).cross(c - b);
+    flat[i] = turn.norm() <= 1e-12 * (b - a).norm() * (c - b).norm() && (b - a).dot(c - b) > 0;
+    if (!flat[i] && turn.dot(normal) < 0) {
       reflex = i;
       ++reflex_corners;
     }
   }
   const bool convex = reflex_corners == 0;
+  const std::size_t flat_corners = std::count(flat.begin(), flat.end(), 1);
   // A polygon that visits a vertex twice is degenerate whatever its split (check reports it);
   // CGAL's search is not for such polygons and was slow on them.
   std::vector<int> sorted(corners, corners + n);
   std::sort(sorted.begin(), sorted.end());
   const bool repeats = std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end();
-  if (convex || repeats || !(normal.squaredNorm() > 0)) {
+  if (repeats || !(normal.squaredNorm() > 0)) {
     fan(corners, n, tri);
     return;
+  }
+  if (convex && flat_corners == 0) {
+    fan(corners, n, tri);
+    return;
+  }
+  // A convex polygon with corners on its edges (a T-junction's extra vertex): the fan from a
+  // corner next to such a flat corner would hold a zero-area triangle. A fan from a corner whose
+  // two neighbours both turn has none; when every corner has a flat neighbour (a triangle with a
+  // vertex on each edge), CGAL's triangulation below finds a split without zero-area triangles.
+  if (convex) {
+    for (std::size_t s = 0; s < n; ++s)
+      if (!flat[s] && !flat[(s + 1) % n] && !flat[(s + n - 1) % n]) {
+        std::vector<int> rotated(n);
+        for (std::size_t i = 0; i < n; ++i) rotated[i] = corners[(s + i) % n];
+        fan(rotated.data(), n, tri);
+        return;
+      }
   }
   // A concave quad (a dart): the diagonal from its one reflex corner lies inside it.
   if (n == 4 && reflex_corners == 1) {

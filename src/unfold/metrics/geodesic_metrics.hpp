@@ -25,8 +25,9 @@ double stretch_percent_heat(const Eigen::MatrixXd& V_original, const Eigen::Matr
 double stretch_percent_heat(const geodesic::HeatGeodesics& heat_original, const Eigen::MatrixXd& V_canonical,
                             const Eigen::MatrixXi& F, int sweeps = 4);
 
-/// Eq. 8 on given k x k matrices: || E/||E||_F - G/||G||_F ||_F, in [0, 2]. A matrix with zero
-/// norm counts as the zero matrix (no division). Throws unfold::Error on a size mismatch.
+/// Eq. 8 on given k x k matrices: || E/||E||_F - G/||G||_F ||_F, in [0, 2] (at most sqrt(2)
+/// for the non-negative distance matrices of Eq. 8). A matrix with zero norm counts as the zero matrix (no
+/// division). Throws unfold::Error on a size mismatch.
 double normalized_matrix_difference(const Eigen::MatrixXd& E, const Eigen::MatrixXd& G);
 
 /// Pairwise Euclidean distances (k x k, V's units) between the k rows `vertices` of V (n x 3).

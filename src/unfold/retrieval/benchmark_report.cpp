@@ -19,6 +19,21 @@ Error nothing_to_measure(const std::filesystem::path& out, const RetrievalOption
   return Error(out.string(), fmt::format("nothing to measure: no class has {} or more labelled shapes, so there is no query",
                                          options.min_class_size));
 }
+// A name or label as one TSV field: a tab or line break in a file name would shift the columns or
+// start a new row, so they are written as \t, \n, \r, and a backslash as \\ (the escapes of
+// the "linear TSV" convention; any other name is written as it is).
+std::string tsv_field(const std::string& s) {
+  std::string out;
+  out.reserve(s.size());
+  for (char c : s) switch (c) {
+      case '\\': out += "\\\\"; break;
+      case '\t': out += "\\t"; break;
+      case '\n': out += "\\n"; break;
+      case '\r': out += "\\r"; break;
+      default: out += c;
+    }
+  return out;
+}
 }  // namespace
 
 void check_benchmark_report(const std::filesystem::path& out, const std::vector<std::string>& labels,
@@ -49,8 +64,8 @@ BenchmarkReport write_benchmark_report(const std::filesystem::path& out, const E
   files.emplace_back(out / "distances.matrix", distance_matrix_bytes(D, (out / "distances.matrix").string()));
   std::string models = "index\tfile\tclass\n", ranks = "query\tfile\tclass\tranked_indices\n";
   for (int i = 0; i < n; ++i) {
-    models += fmt::format("{}\t{}\t{}\n", i, names[i], labels[i]);
-    ranks += fmt::format("{}\t{}\t{}\t{}\n", i, names[i], labels[i], fmt::join(e.ranks[i], " "));
+    models += fmt::format("{}\t{}\t{}\n", i, tsv_field(names[i]), tsv_field(labels[i]));
+    ranks += fmt::format("{}\t{}\t{}\t{}\n", i, tsv_field(names[i]), tsv_field(labels[i]), fmt::join(e.ranks[i], " "));
   }
   files.emplace_back(out / "models.tsv", std::move(models));
   files.emplace_back(out / "ranks.tsv", std::move(ranks));

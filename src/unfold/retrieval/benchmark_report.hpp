@@ -29,7 +29,8 @@ void check_benchmark_report(const std::filesystem::path& out_dir, const std::vec
                             const RetrievalOptions& options = {});
 
 /// Evaluates D (N x N) against labels (N, with names N) and writes into out_dir (created):
-/// distances.matrix, models.tsv (index, file, class), ranks.tsv, precision_recall.csv,
+/// distances.matrix, models.tsv (index, file, class; a tab, line break or backslash in a name or
+/// label written as \t, \n, \r, \\), ranks.tsv (the same escapes), precision_recall.csv,
 /// precision_recall.png (one curve named curve_name; not written, and an old one removed, when no
 /// recall level has a query) and metrics.json = {"NN", "FT", "ST", "E",
 /// "DCG" (percent), "models", "queries"} plus the entries of `extra`. Returns the evaluation and

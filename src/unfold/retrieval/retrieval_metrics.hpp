@@ -48,8 +48,9 @@ struct RetrievalEvaluation {
   /// queries or not).
   std::vector<std::vector<int>> ranks;
   /// The average precision-recall curve: recall = 0.05, 0.10, ..., 1.00 (20 values) and the mean
-  /// precision (0..1) at each. As psbPlot: query q has precision p_k = k / (rank of its k-th
-  /// relevant model) at recall k/R; at recall r its precision is interpolated linearly between the
+  /// precision (0..1) at each. psbPlot's interpolation, with the query left out as everywhere here
+  /// (psbPlot's USE_QUERY setting can count it as its own first match): query q has precision
+  /// p_k = k / (rank of its k-th relevant model) at recall k/R; at recall r its precision is interpolated linearly between the
   /// neighbouring p_k (x = r R - 1, p = p_floor(x) (1 - frac x) + p_floor(x)+1 frac x, indices clamped
   /// to 0..R-1); a query only enters the mean at recall levels r >= 1/R, where its curve is
   /// defined (so low recalls average over the larger classes only). A level no query reaches is 0.
