@@ -2,8 +2,11 @@
 // (Eq. 7, along edges and with heat-method geodesics), geodesic error A (Eq. 8) and extents.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
+#include <unordered_set>
 
 #include "cli_common.hpp"
 #include "unfold/common/error.hpp"
@@ -22,6 +25,25 @@ nlohmann::json extent_json(const metrics::Extent& e) {
           {"max", {e.max[0], e.max[1], e.max[2]}},
           {"size", {e.size()[0], e.size()[1], e.size()[2]}},
           {"diagonal", e.diagonal()}};
+}
+
+// The share of the canonical surface's edges that are also edges of the original (undirected).
+// A canonical pose written with the original's vertex order shares all of them, or most when a
+// polygon was split the other way; a file whose vertices were renumbered (an STL round trip merges
+// and renumbers them) shares almost none, and every measure below would compare unrelated vertices.
+double shared_edge_fraction(const Eigen::MatrixXi& F_original, const Eigen::MatrixXi& F_canonical) {
+  auto key = [](int a, int b) { return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | static_cast<std::uint32_t>(std::max(a, b)); };
+  std::unordered_set<std::uint64_t> original;
+  original.reserve(3 * F_original.rows());
+  for (Eigen::Index f = 0; f < F_original.rows(); ++f)
+    for (int k = 0; k < 3; ++k) original.insert(key(F_original(f, k), F_original(f, (k + 1) % 3)));
+  std::size_t shared = 0, total = 0;
+  for (Eigen::Index f = 0; f < F_canonical.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      ++total;
+      shared += original.count(key(F_canonical(f, k), F_canonical(f, (k + 1) % 3)));
+    }
+  return total == 0 ? 0.0 : static_cast<double>(shared) / static_cast<double>(total);
 }
 
 }  // namespace
@@ -57,9 +79,21 @@ void add_evaluate_command(CLI::App& app) {
                                                "the original's vertices in the original's order",
                                                canonical.V.rows(), args->original, original.V.rows()));
     if (original.F.rows() == 0) throw Error(args->original, "has no triangles");
-    if (canonical.F != original.F)
-      warn(fmt::format("{}: its faces differ from the original's; evaluating with the original's faces",
-                       args->canonical));
+    // Geodesics on a 1e-100 surface failed with "no usable triangle", on valid triangles.
+    check_surface_extent(args->original, original.V, original.F);
+    check_surface_extent(args->canonical, canonical.V, canonical.F.rows() > 0 ? canonical.F : original.F);
+    if (canonical.F != original.F) {
+      const double shared = shared_edge_fraction(original.F, canonical.F);
+      if (shared < 0.9)
+        throw Error(args->canonical,
+                    fmt::format("only {:.0f} % of its edges are edges of the original {}: its vertices are not in the "
+                                "original's order (an .stl file merges and renumbers them; write the pose as .off, .obj "
+                                "or .ply)",
+                                100 * shared, args->original));
+      warn(fmt::format("{}: its faces differ from the original's ({:.1f} % of its edges shared); evaluating with the "
+                       "original's faces",
+                       args->canonical, 100 * shared));
+    }
     const Eigen::MatrixXi& F = original.F;
 
     // Eq. 7 along edges.

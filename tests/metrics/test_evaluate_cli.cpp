@@ -65,6 +65,28 @@ TEST(GeodesicMetricsCli, EvaluatePrintsJsonWritesReportAndChecksVertexCounts) {
   EXPECT_EQ(bad.rfind("unfold: error: " + small + ": has 16 vertices but the original " + original + " has 169", 0), 0u)
       << bad;
   EXPECT_EQ(std::count(bad.begin(), bad.end(), '\n'), 1) << bad;
+
+  // The same pose with its vertices renumbered (as an .stl round trip does): the vertex counts
+  // agree, but the measures would compare unrelated vertices (S came out 404 % for a 14 % pose).
+  Eigen::MatrixXd R(V.rows(), 3);
+  Eigen::MatrixXi RF(F.rows(), 3);
+  for (Eigen::Index i = 0; i < V.rows(); ++i) R.row((i * 7) % V.rows()) = 1.1 * V.row(i);  // 7 is prime to 169
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) RF(f, k) = static_cast<int>((F(f, k) * 7) % V.rows());
+  const std::string renumbered = (dir / "renumbered.off").string();
+  unfold::io::write_surface(renumbered, R, RF);
+  const std::string refused = run_command(cli + " evaluate " + original + " " + renumbered, status);
+  EXPECT_NE(status, 0);
+  EXPECT_EQ(refused.rfind("unfold: error: " + renumbered + ": only ", 0), 0u) << refused;
+  EXPECT_NE(refused.find("not in the original's order"), std::string::npos) << refused;
+  EXPECT_EQ(std::count(refused.begin(), refused.end(), '\n'), 1) << refused;
+  // Faces listed in another order, or split the other way, keep the vertices: measured, with a warning.
+  Eigen::MatrixXi reversed = F.colwise().reverse();
+  const std::string reordered = (dir / "reordered.off").string();
+  unfold::io::write_surface(reordered, 1.1 * V, reversed);
+  const std::string warned = run_command(cli + " evaluate " + original + " " + reordered + " --samples 40 --json", status);
+  EXPECT_EQ(status, 0) << warned;
+  EXPECT_NE(warned.find("its faces differ from the original's (100.0 % of its edges shared)"), std::string::npos) << warned;
   fs::remove_all(dir);
 }
 
