@@ -42,6 +42,12 @@ double peak_rss_mb() {
   return std::max(self.ru_maxrss, children.ru_maxrss) / 1024.0;  // Linux reports KiB
 }
 
+void check_surface_extent(const std::string& path, const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
+  const io::SurfaceDefects d = io::check_surface(V, F);
+  if (d.faces > 0 && d.out_of_range_faces == 0 && !extent_is_supported(d.bbox_diagonal))
+    throw Error(path, unsupported_extent_message(d.bbox_diagonal));
+}
+
 void check_input_surface(const std::string& path, const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, bool repair) {
   const io::SurfaceDefects d = io::check_surface(V, F);
   if (d.clean()) return;
@@ -62,8 +68,8 @@ void check_input_surface(const std::string& path, const Eigen::MatrixXd& V, cons
   tolerated.duplicate_vertices = d.duplicate_vertices;
   tolerated.unreferenced_vertices = d.unreferenced_vertices;
   if (!tolerated.clean())
-    warn(fmt::format("{}: {} (tolerated: the tet mesh is built from the faces; unused vertices stay in place)", path,
-                     tolerated.describe()));
+    warn(fmt::format("{}: {} (tolerated: the tet mesh is built from the faces{})", path, tolerated.describe(),
+                     tolerated.unreferenced_vertices > 0 ? "; unused vertices stay in place" : ""));
   if (blocking.clean()) return;
   if (!repair)
     throw Error(path, blocking.describe() +

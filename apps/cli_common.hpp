@@ -68,6 +68,13 @@ std::unique_ptr<tbb::global_control> apply_thread_limit();
 /// orientation, duplicate or unused vertices) are named in a warning.
 void check_input_surface(const std::string& path, const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, bool repair);
 
+/// Throws Error(path, "the bounding-box diagonal is D, outside the supported ...: rescale the
+/// surface") when the surface's size (of its finite vertices, F m x 3 non-empty) lies outside
+/// [kMinSupportedExtent, kMaxSupportedExtent] (common/coordinate_range.hpp). Commands that
+/// measure, align, draw or simplify call it after reading: geodesics, principal axes and
+/// projections leave doubles' range there, and came out as garbage or an error naming no file.
+void check_surface_extent(const std::string& path, const Eigen::MatrixXd& V, const Eigen::MatrixXi& F);
+
 /// Option checks with one short message each ("--quality: must be >= 0, got -1"). CLI11's own
 /// print the whole range of a double in 300 digits and let "nan" through.
 /// non_negative: a number >= 0; positive: a number > 0; within: a number in [lo, hi];

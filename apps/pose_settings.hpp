@@ -29,9 +29,13 @@ struct PoseSettings {
 /// --virtual-edges, --noise-seed.
 void add_pose_options(CLI::App& cmd, PoseSettings& settings);
 
-/// Usage errors for options the chosen method would silently ignore (--samples outside the MDS
-/// methods): throws CLI::ValidationError naming the option.
-void check_pose_settings(const PoseSettings& settings);
+/// Usage errors, checked before any output is touched: an option the chosen method or solver
+/// would ignore (--samples outside the MDS methods, an unfolding option with --method cmds, a
+/// newton-only option with --solver ipopt), an option given without the one it refines
+/// (--coarse-barrier without --coarse-start, --noise-seed without --virtual-edges), and options
+/// that exclude each other. `cmd` is the command the options were added to (what was given is
+/// what it counts). Throws CLI::ValidationError naming the option (exit code 2).
+void check_pose_settings(const CLI::App& cmd, const PoseSettings& settings);
 
 /// Runs the pipeline with progress display; warns, naming `input` (the surface's file), when the
 /// solver did not converge. The one such warning per shape: callers do not add their own.

@@ -37,6 +37,13 @@ int main(int argc, char** argv) {
   add_benchmark_command(app);
   add_list_command(app);
   add_export_command(app);
+  // An empty option value (`--report ""` from an unset shell variable) is an error: for an
+  // optional output it read as "not given", and the report was silently not written.
+  for (CLI::App* command : app.get_subcommands({}))
+    for (CLI::Option* option : command->get_options())
+      if (!option->get_positional() && option->get_items_expected_max() > 0)
+        option->check(CLI::Validator([](std::string& value) { return value.empty() ? std::string("the value is empty") : std::string(); },
+                                     "", "non-empty"));
   // The first word that is not a global option names the command; CLI11 would only say "A
   // subcommand is required" for a misspelt one.
   int command_index = 0;

@@ -19,6 +19,8 @@ namespace unfold::cli {
 
 void add_check_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("check", "check surfaces for defects that stop or spoil an unfolding");
+  cmd->footer("Exit code 0 when every file is clean, 1 when some file has a defect (named on its line; pose "
+              "tolerates some of them with a warning) or cannot be read.");
   struct Args {
     std::vector<std::string> inputs;
     bool json = false;

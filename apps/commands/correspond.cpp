@@ -156,6 +156,8 @@ void add_correspond_command(CLI::App& app) {
     for (const auto& [path, mesh] : {std::pair{&args->source, &A}, std::pair{&args->target, &B}})
       if (!((mesh->V.colwise().maxCoeff() - mesh->V.colwise().minCoeff()).maxCoeff() > 0))
         throw Error(*path, "all vertices lie at one point: the surface has no extent to align");
+    check_surface_extent(args->source, A.V, A.F);  // ICP failed on a 1e200 surface naming no file
+    check_surface_extent(args->target, B.V, B.F);
     Eigen::VectorXi ground_truth;
     if (!args->ground_truth.empty())
       ground_truth = read_ground_truth(args->ground_truth, A.V.rows(), B.V.rows(), args->target);

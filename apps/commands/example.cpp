@@ -33,7 +33,14 @@ void add_example_command(CLI::App& app) {
                 "write input.off and stop (a previous run's canonical.off, before_after.png and report.json are "
                 "removed, by every run: they would describe another input)");
   add_pose_options(*cmd, args->settings);
-  cmd->callback([args] {
+  cmd->callback([cmd, args] {
+    // Every option is checked before a previous run's outputs are replaced or removed.
+    check_pose_settings(*cmd, args->settings);
+    if (args->generate_only)
+      for (const CLI::Option* option : cmd->get_options())
+        if (option->count() > 0 && option->get_name() != "--generate-only" && option->get_name() != "--vertices" &&
+            option->get_name() != "--pose" && option->get_name() != "--bend" && option->get_name() != "--out-dir")
+          throw CLI::ValidationError(option->get_name(), "is an unfolding option, and --generate-only does not unfold");
     const auto start = std::chrono::steady_clock::now();
     const auto limit = apply_thread_limit();
     Eigen::MatrixXd V;
@@ -52,17 +59,20 @@ void add_example_command(CLI::App& app) {
       if (ec) throw Error((dir / file).string(), "cannot remove a previous run's output: " + ec.message());
     }
     if (args->generate_only) return;
-    const solve::CanonicalPoseResult r = run_canonical_pose((dir / "input.off").string(), V, F, args->settings);
-    io::write_surface(dir / "canonical.off", r.V, F);
-    render::write_before_after_png((dir / "before_after.png").string(), V, r.V, F);
+    // The same path as `unfold pose` (surface check, virtual edges, report).
+    const std::string input = (dir / "input.off").string();
+    PoseOutput pose = compute_pose(input, io::SurfaceMesh{V, F}, args->settings);
+    io::write_surface(dir / "canonical.off", pose.V, F);
+    render::write_before_after_png((dir / "before_after.png").string(), V, pose.V, F);
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    write_json((dir / "report.json").string(), pose_report((dir / "input.off").string(), args->settings, F, r, total));
+    pose.report["seconds"]["total"] = total;
+    write_json((dir / "report.json").string(), pose.report);
     // The result line is data (stdout), which -q does not silence.
     std::printf("%s: %lld vertices, %lld tets, %s in %d iterations, stretch %.1f %%, max volume error %.1e, %.1f s\n",
-                (dir / "canonical.off").c_str(), static_cast<long long>(V.rows()), static_cast<long long>(r.T.rows()),
-                r.solve.converged ? "converged" : "NOT converged", r.solve.iterations, r.stretch_percent,
-                r.max_relative_volume_error, total);
-    if (!r.solve.converged) {
+                (dir / "canonical.off").c_str(), static_cast<long long>(V.rows()), static_cast<long long>(pose.T.rows()),
+                pose.converged ? "converged" : "NOT converged", pose.report["iterations"].get<int>(),
+                pose.stretch_percent, pose.report["constraints"]["max_relative_volume_error"].get<double>(), total);
+    if (!pose.converged) {
       std::fflush(stdout);  // the result line first (main's flush check is skipped on this path)
       throw CLI::RuntimeError(kExitNotConverged);
     }

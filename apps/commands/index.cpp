@@ -253,8 +253,8 @@ void add_index_command(CLI::App& app) {
                 "without it a re-run skips them");
   cmd->add_option("--report", args->report, "write a JSON report of this run");
   add_index_settings_options(*cmd, args->settings);
-  cmd->callback([args, words] {
-    check_pose_settings(args->settings.pose);
+  cmd->callback([cmd, args, words] {
+    check_pose_settings(*cmd, args->settings.pose);
     const auto start = Clock::now();
     const auto limit = apply_thread_limit();
     auto& s = args->settings;

@@ -3,6 +3,7 @@
 
 #include <chrono>
 #include <optional>
+#include <utility>
 
 #include "cli_common.hpp"
 #include "pose_settings.hpp"
@@ -10,6 +11,7 @@
 #include "unfold/energy/unfolding_problem.hpp"
 #include "unfold/geodesic/virtual_edges.hpp"
 #include "unfold/mesh/simplify_surface.hpp"
+#include "unfold/tet/boundary_faces.hpp"
 #include "unfold/io/mesh_io.hpp"
 #include "unfold/mds/mds_canonical_form.hpp"
 #include "unfold/metrics/surface_measures.hpp"
@@ -28,9 +30,44 @@ std::optional<mds::MdsMethod> mds_method_of(const std::string& method) {
 
 }  // namespace
 
-void check_pose_settings(const PoseSettings& s) {
+void check_pose_settings(const CLI::App& cmd, const PoseSettings& s) {
+  auto given = [&cmd](const char* name) { return cmd.count(name) > 0; };
   if (s.mds_samples > 0 && !mds_method_of(s.method))
     throw CLI::ValidationError("--samples", "applies to the MDS methods only (--method cmds, lsmds or lmds), not to --method " + s.method);
+  // Options of the unfolding alone: an MDS form or the input pose would silently ignore them.
+  if (s.method != "unfold") {
+    for (const char* name : {"--alpha", "--charge", "--region-charge", "--regions", "--region-width", "--solver",
+                             "--guide", "--guide-keep", "--coarse-start", "--coarse-barrier", "--convex-first-stage",
+                             "--no-projected-fallback", "--max-iterations", "--tolerance", "--quality",
+                             "--max-tet-volume", "--repair", "--no-repair"})
+      if (given(name)) throw CLI::ValidationError(name, "applies to --method unfold only, not to --method " + s.method);
+    if (s.method == "input" && (given("--virtual-edges") || given("--noise-seed")))
+      throw CLI::ValidationError(given("--virtual-edges") ? "--virtual-edges" : "--noise-seed",
+                                 "--method input computes no canonical form, so there is no topological noise to add");
+  }
+  const solve::CanonicalPoseOptions& o = s.options;
+  // The newton solver's own options (canonical_pose checks the same for library callers; here they
+  // are usage errors, reported before any output is touched).
+  if (o.solver != "newton") {
+    const std::pair<bool, const char*> newton_only[] = {{o.region.weight > 0, "--region-charge"},
+                                                        {o.guide > 0, "--guide"},
+                                                        {o.coarse_start > 0, "--coarse-start"},
+                                                        {o.solve.convex_first_stage, "--convex-first-stage"},
+                                                        {!o.solve.projected_fallback, "--no-projected-fallback"}};
+    for (const auto& [used, name] : newton_only)
+      if (used) throw CLI::ValidationError(name, "needs --solver newton, not --solver " + o.solver);
+  }
+  if (o.guide_keep && !(o.guide > 0)) throw CLI::ValidationError("--guide-keep", "needs --guide W with W > 0");
+  if (o.coarse_start > 0 && o.guide > 0)
+    throw CLI::ValidationError("--coarse-start", "and --guide are two different starts: pick one");
+  // Options that only refine another one.
+  if (given("--coarse-barrier") && !(o.coarse_start > 0))
+    throw CLI::ValidationError("--coarse-barrier", "applies only with --coarse-start N (N > 0)");
+  if (given("--noise-seed") && s.virtual_edges == 0)
+    throw CLI::ValidationError("--noise-seed", "applies only with --virtual-edges K (K > 0)");
+  for (const char* name : {"--regions", "--region-width"})
+    if (given(name) && !(o.region.weight > 0))
+      throw CLI::ValidationError(name, "applies only with --region-charge W (W > 0)");
 }
 
 void add_pose_options(CLI::App& cmd, PoseSettings& s) {
@@ -245,6 +282,9 @@ PoseOutput compute_pose(const std::string& input, const io::SurfaceMesh& mesh, P
   // the same shape as unfold's where the numbers exist. No surface check: MDS needs no tet mesh,
   // and mds_canonical_form handles open surfaces, several components (they ride along rigidly)
   // and degenerate faces itself.
+  // The extent is still checked: geodesics on a 1e-100 or 1e200 surface failed, and the form came
+  // out as the input pose, rigidly moved, without a word.
+  check_surface_extent(input, mesh.V, mesh.F);
   mds::MdsOptions options;
   const mds::MdsMethod method = mds_method_of(s.method).value_or(mds::MdsMethod::Landmark);
   options.samples = s.mds_samples > 0 ? s.mds_samples : (method == mds::MdsMethod::Landmark ? 100 : 1000);
@@ -286,8 +326,8 @@ void add_pose_command(CLI::App& app) {
                   "(default 1000; lmds: 100 landmarks)")
       ->check(count_within(4, 100000));
   add_pose_options(*cmd, args->settings);
-  cmd->callback([args] {
-    check_pose_settings(args->settings);
+  cmd->callback([cmd, args] {
+    check_pose_settings(*cmd, args->settings);
     const auto start = std::chrono::steady_clock::now();
     const auto limit = apply_thread_limit();
     // Fail on a bad output name before spending minutes on the solve.
@@ -302,7 +342,13 @@ void add_pose_command(CLI::App& app) {
     const io::SurfaceMesh mesh = io::read_surface(args->input);
     PoseOutput pose = compute_pose(args->input, mesh, args->settings);
     io::write_surface(args->output, pose.V, mesh.F);
-    if (!args->tets_out.empty()) io::write_tet_mesh(args->tets_out, {pose.V_tets, pose.T, {}});
+    // With its boundary triangles, as `unfold tetrahedralize` writes them (the input's faces when
+    // they are the boundary, so a viewer shows the surface as given).
+    if (!args->tets_out.empty()) {
+      const Eigen::MatrixXi boundary = tet::boundary_faces(pose.T);
+      io::write_tet_mesh(args->tets_out,
+                         {pose.V_tets, pose.T, tet::same_oriented_triangles(boundary, mesh.F) ? mesh.F : boundary});
+    }
     pose.report["seconds"]["total"] = seconds_since(start);
     if (!args->report.empty()) write_json(args->report, pose.report);
     if (args->settings.method == "unfold")

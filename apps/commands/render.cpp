@@ -85,6 +85,7 @@ void add_render_command(CLI::App& app) {
     for (const std::string& in : args->inputs) {
       io::SurfaceMesh m = io::read_surface(in);
       render::validate_mesh(m.V, m.F, in);
+      check_surface_extent(in, m.V, m.F);  // a 1e300 surface drew a blank picture
       meshes.emplace_back(std::move(m.V), std::move(m.F));
     }
     const render::Image img = render::render_meshes(meshes, args->options);

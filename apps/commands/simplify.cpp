@@ -23,9 +23,14 @@ void add_simplify_command(CLI::App& app) {
     check_surface_output(args->output);
     check_distinct_outputs({args->output}, {args->input});
     const io::SurfaceMesh mesh = io::read_surface(args->input);
+    check_surface_extent(args->input, mesh.V, mesh.F);  // a 1e200 surface collapsed nothing, silently
     io::SurfaceMesh out;
     const auto stats = with_file_context(
         args->input, [&] { return mesh::simplify_surface(mesh.V, mesh.F, args->vertices, out.V, out.F); });
+    if (out.F.rows() == 0)
+      throw Error(args->input, fmt::format("the simplification left no faces ({} vertices before): the surface is "
+                                           "degenerate (`unfold check` names its defects)",
+                                           mesh.V.rows()));
     io::write_surface(args->output, out.V, out.F);
     info(fmt::format("{}: {} -> {} vertices ({} edges collapsed)", args->input, stats.input_vertices,
                      stats.output_vertices, stats.collapsed_edges));

@@ -189,7 +189,19 @@ TEST_F(BadInputs, SurfacesOfUnsupportedSizeAreRefused) {
     const std::string tiny = off("scaled.off", 4, 4, v.str(), kTetrahedronFaces);
     expect_rejected("pose", tiny, "outside the supported 1e-40 to 1e+40", "out.off");
     expect_rejected("tetrahedralize", tiny, "rescale the surface");
+    // The commands that measure, align, draw or simplify refuse it too: MDS returned the input
+    // pose without a word, render drew a blank picture, simplify collapsed nothing, correspond
+    // failed in ICP naming no file, evaluate blamed the (valid) triangles.
+    expect_rejected("pose --method cmds", tiny, "rescale the surface", "out.off");
+    expect_rejected("simplify --vertices 4", tiny, "rescale the surface", "out.off");
+    expect_rejected("render", tiny, "rescale the surface", "out.png");
+    expect_rejected("correspond " + tiny, tiny, "rescale the surface", "out.map");
     int status = 0;
+    const std::string evaluated = run("evaluate " + tiny + " " + tiny + " --report " + (dir_ / "r.json").string(), status);
+    EXPECT_EQ(status, 1);
+    EXPECT_EQ(evaluated.rfind("unfold: error: " + tiny + ": the bounding-box diagonal is", 0), 0u) << evaluated;
+    EXPECT_EQ(std::count(evaluated.begin(), evaluated.end(), '\n'), 1) << evaluated;
+    EXPECT_FALSE(fs::exists(dir_ / "r.json"));
     const std::string out =
         unfold::testing::run_command(std::string(UNFOLD_CLI_PATH) + " check " + tiny, status, false);
     EXPECT_EQ(status, 1);
@@ -273,6 +285,12 @@ TEST_F(BadInputs, TetrahedralizedSurfaceIsTheTetMeshBoundary) {
     EXPECT_EQ(m.F.rows(), F.rows()) << name;  // the closed icosphere's faces, each once
     if (name == "clean") EXPECT_EQ(m.F, F);
   }
+  // pose --tets-out writes the unfolded tet mesh with the same Triangles (it wrote none).
+  const std::string in = (dir_ / "clean.off").string(), tets = (dir_ / "posed.mesh").string();
+  const std::string err = run("pose " + in + " -o " + (dir_ / "posed.off").string() + " --quality 0 --tets-out " + tets, status);
+  ASSERT_EQ(status, 0) << err;
+  const unfold::io::TetMesh posed = unfold::io::read_tet_mesh(tets);
+  EXPECT_EQ(posed.F, F);
 }
 
 // STL cannot keep a pose's vertex order (evaluate then measured 600 % stretch on a pose of 10 %):
@@ -350,10 +368,11 @@ TEST_F(BadInputs, EveryOutputIsCheckedBeforeTheWork) {
   std::string err = run("example --generate-only -o " + file, status);
   EXPECT_EQ(status, 1);
   EXPECT_EQ(err, "unfold: error: " + file + ": cannot create folder (a file of that name is in the way)\n");
-  // An empty name (a script's unset variable) is named as such ("unsupported output format ''").
+  // An empty name (a script's unset variable) is named as such ("unsupported output format ''"):
+  // a usage error for an option's value, the reader's error for an input.
   err = run("pose " + good + " -o ''", status);
-  EXPECT_EQ(status, 1);
-  EXPECT_EQ(err, "unfold: error: the output file name is empty\n");
+  EXPECT_EQ(status, 2);
+  EXPECT_EQ(err, "unfold: error: --output: the value is empty\n");
   err = run("check ''", status);
   EXPECT_EQ(status, 1);
   EXPECT_EQ(err, "unfold: error: the input file name is empty\n");
@@ -504,6 +523,9 @@ TEST_F(BadInputs, BadOptionValuesAndCommands) {
   expect_usage_error("index " + good + " --db " + out + " --shard ''", "--shard: '' is not K/N with 1 <= K <= N");
   // Options that would otherwise be ignored or read as something else.
   expect_usage_error("-q -v pose " + good + " -o " + out, "--quiet excludes --verbose");
+  // An empty value (an unset shell variable) read as "not given" for an optional output.
+  expect_usage_error("pose " + good + " -o " + out + " --report ''", "--report: the value is empty");
+  expect_usage_error("correspond " + good + " " + good + " -o ''", "--output: the value is empty");
   expect_usage_error("pose " + good + " -o " + out + " --samples 50",
                      "--samples: applies to the MDS methods only (--method cmds, lsmds or lmds), not to --method unfold");
   expect_usage_error("index " + good + " --db " + out + " --method input --samples 50",
@@ -713,11 +735,73 @@ TEST_F(BadInputs, EveryReadingCommandRejectsUnreadableInputs) {
     }
 }
 
-// Start options that only the Newton solver has, or that exclude each other, are one-line errors.
-TEST_F(BadInputs, StartOptionsThatDoNotFitTheSolver) {
+// Options that only the Newton solver has, that only the unfolding has, that only refine another
+// option, or that exclude each other, are usage errors (exit code 2, one line naming the option),
+// reported before any output is touched: `example` replaced its input.off and removed the
+// previous run's canonical.off before the solver's own check refused the line.
+TEST_F(BadInputs, OptionsThatDoNotFitTheMethodOrSolver) {
   const std::string good = off("good.off", 4, 4, kTetrahedron, kTetrahedronFaces);
-  expect_rejected("pose --solver ipopt --coarse-start 100", good, "the coarse start needs --solver newton", "p.off");
-  expect_rejected("pose --solver ipopt --convex-first-stage", good, "needs --solver newton", "p.off");
-  expect_rejected("pose --solver ipopt --no-projected-fallback", good, "needs --solver newton", "p.off");
-  expect_rejected("pose --coarse-start 100 --guide 1", good, "pick one", "p.off");
+  const std::string out = (dir_ / "p.off").string();
+  auto expect_usage_error = [&](const std::string& args, const std::string& message) {
+    int status = 0;
+    const std::string err = run(args, status);
+    EXPECT_EQ(status, 2) << args;
+    EXPECT_EQ(err, "unfold: error: " + message + "\n") << args;
+    EXPECT_FALSE(fs::exists(out)) << args;
+  };
+  const std::string pose = "pose " + good + " -o " + out;
+  expect_usage_error(pose + " --solver ipopt --coarse-start 100", "--coarse-start: needs --solver newton, not --solver ipopt");
+  expect_usage_error(pose + " --solver ipopt --convex-first-stage", "--convex-first-stage: needs --solver newton, not --solver ipopt");
+  expect_usage_error(pose + " --solver ipopt --no-projected-fallback",
+                     "--no-projected-fallback: needs --solver newton, not --solver ipopt");
+  expect_usage_error(pose + " --solver ipopt --guide 1", "--guide: needs --solver newton, not --solver ipopt");
+  expect_usage_error(pose + " --solver ipopt --region-charge 1", "--region-charge: needs --solver newton, not --solver ipopt");
+  expect_usage_error(pose + " --coarse-start 100 --guide 1", "--coarse-start: and --guide are two different starts: pick one");
+  expect_usage_error(pose + " --guide-keep", "--guide-keep: needs --guide W with W > 0");
+  expect_usage_error(pose + " --coarse-barrier 0.01", "--coarse-barrier: applies only with --coarse-start N (N > 0)");
+  expect_usage_error(pose + " --noise-seed 3", "--noise-seed: applies only with --virtual-edges K (K > 0)");
+  expect_usage_error(pose + " --regions 4", "--regions: applies only with --region-charge W (W > 0)");
+  expect_usage_error(pose + " --region-width 0.2", "--region-width: applies only with --region-charge W (W > 0)");
+  for (const std::string option : {"--alpha 10", "--solver ipopt", "--quality 2", "--max-iterations 5", "--repair", "--charge log"})
+    expect_usage_error(pose + " --method lsmds " + option,
+                       option.substr(0, option.find(' ')) + ": applies to --method unfold only, not to --method lsmds");
+  expect_usage_error("index " + good + " --db " + (dir_ / "s.db").string() + " --method input --virtual-edges 5",
+                     "--virtual-edges: --method input computes no canonical form, so there is no topological noise to add");
+  EXPECT_FALSE(fs::exists(dir_ / "s.db"));
+  // The options that fit are taken: the MDS baselines take topological noise.
+  int status = 0;
+  run(pose + " --method cmds --virtual-edges 1 --noise-seed 2", status);
+  EXPECT_EQ(status, 0);
+
+  // example leaves a previous run's folder as it was.
+  const fs::path ex = dir_ / "ex";
+  fs::create_directories(ex);
+  for (const char* f : {"input.off", "canonical.off", "report.json", "before_after.png"}) std::ofstream(ex / f) << "previous run";
+  for (const std::string bad : {" --solver ipopt --coarse-start 100", " --generate-only --alpha 3"}) {
+    const std::string err = run("example -o " + ex.string() + bad, status);
+    EXPECT_EQ(status, 2) << bad << ": " << err;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+    for (const char* f : {"input.off", "canonical.off", "report.json", "before_after.png"}) {
+      std::ifstream in(ex / f);
+      std::string text;
+      std::getline(in, text);
+      EXPECT_EQ(text, "previous run") << bad << ": " << f;
+    }
+  }
+}
+
+// `example` takes the pose options as `pose` does: the virtual edges (topological noise) used to
+// be accepted and ignored.
+TEST_F(BadInputs, ExampleTakesVirtualEdges) {
+  int status = 0;
+  const fs::path a = dir_ / "a", b = dir_ / "b";
+  run("example -o " + a.string() + " --vertices 200 --quality 0", status);
+  ASSERT_EQ(status, 0);
+  run("example -o " + b.string() + " --vertices 200 --quality 0 --virtual-edges 30 --noise-seed 3", status);
+  ASSERT_EQ(status, 0);
+  std::ifstream in(b / "report.json");
+  const nlohmann::json report = nlohmann::json::parse(in);
+  EXPECT_EQ(report.at("virtual_edges").at("count").get<int>(), 30);
+  EXPECT_EQ(report.at("virtual_edges").at("seed").get<int>(), 3);
+  EXPECT_NE(unfold::io::read_surface(a / "canonical.off").V, unfold::io::read_surface(b / "canonical.off").V);
 }
