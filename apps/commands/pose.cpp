@@ -167,6 +167,10 @@ solve::CanonicalPoseResult run_canonical_pose(const std::string& input, const Ei
     info(fmt::format("guided stage: {} after {} iterations, {:.2f} s (MDS {:.2f} s)",
                      r.guide.converged ? "converged" : "not converged", r.guide.iterations, r.guide.seconds_solve,
                      r.guide.seconds_mds));
+  if (s.options.coarse_start > 0 && !r.coarse.used)
+    warn(fmt::format("{}: --coarse-start {} not used: the surface has {} vertices, at most twice as many, so it was "
+                     "solved directly",
+                     input, s.options.coarse_start, V.rows()));
   if (r.coarse.used)
     info(fmt::format("coarse start: {} vertices, {} tets, {} after {} iterations, {:.2f} s; {} tets thin when "
                      "carried over, {} after smoothing: {}",
@@ -334,8 +338,9 @@ void add_pose_command(CLI::App& app) {
     check_surface_output(args->output);
     warn_if_vertex_order_is_lost(args->output);
     if (!args->tets_out.empty()) {
+      if (args->settings.method != "unfold")
+        throw CLI::ValidationError("--tets-out", "needs --method unfold (MDS uses no tets)");
       check_volume_output(args->tets_out);
-      if (args->settings.method != "unfold") throw Error(args->tets_out, "--tets-out needs --method unfold (MDS uses no tets)");
     }
     check_output(args->report);
     check_distinct_outputs({args->output, args->tets_out, args->report}, {args->input});

@@ -772,6 +772,11 @@ TEST_F(BadInputs, OptionsThatDoNotFitTheMethodOrSolver) {
   int status = 0;
   run(pose + " --method cmds --virtual-edges 1 --noise-seed 2", status);
   EXPECT_EQ(status, 0);
+  // A coarse start on a surface too small for one is skipped, and the warning says so (it was silent).
+  const std::string skipped = run(pose + " --coarse-start 4", status);
+  EXPECT_EQ(status, 0) << skipped;
+  EXPECT_NE(skipped.find("warning: " + good + ": --coarse-start 4 not used: the surface has 4 vertices"), std::string::npos)
+      << skipped;
 
   // example leaves a previous run's folder as it was.
   const fs::path ex = dir_ / "ex";

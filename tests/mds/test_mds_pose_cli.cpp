@@ -51,8 +51,8 @@ TEST(MdsPoseCli, BaselinesKeepVerticesInOrderAndReport) {
       cli + " pose --method cmds " + input + " -o " + (dir / "x.off").string() + " --tets-out " +
           (dir / "x.mesh").string(),
       status);
-  EXPECT_NE(status, 0);
-  EXPECT_NE(bad.find("--tets-out needs --method unfold"), std::string::npos) << bad;
+  EXPECT_EQ(status, 2);  // a usage error
+  EXPECT_EQ(bad, "unfold: error: --tets-out: needs --method unfold (MDS uses no tets)\n");
   EXPECT_FALSE(fs::exists(dir / "x.off"));
   EXPECT_NE(unfold::testing::run_command(cli + " pose --method spectral " + input + " -o " + (dir / "y.off").string(),
                                          status)
