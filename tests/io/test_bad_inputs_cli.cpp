@@ -75,6 +75,16 @@ class BadInputs : public ::testing::Test {
       EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos) << entry.path();
   }
 
+  // `unfold ARGS` must fail as a usage error: exit code 2, exactly the line "unfold: error:
+  // MESSAGE", and no file at `output`.
+  void expect_usage_error_without(const std::string& args, const std::string& message, const std::string& output) {
+    int status = 0;
+    const std::string err = run(args, status);
+    EXPECT_EQ(status, 2) << args;
+    EXPECT_EQ(err, "unfold: error: " + message + "\n") << args;
+    EXPECT_FALSE(fs::exists(output)) << args;
+  }
+
   fs::path dir_;
 };
 
@@ -501,11 +511,7 @@ TEST_F(BadInputs, BadOptionValuesAndCommands) {
   const std::string good = off("good.off", 4, 4, kTetrahedron, kTetrahedronFaces);
   const std::string out = (dir_ / "t.mesh").string();
   auto expect_usage_error = [&](const std::string& args, const std::string& message) {
-    int status = 0;
-    const std::string err = run(args, status);
-    EXPECT_EQ(status, 2) << args;
-    EXPECT_EQ(err, "unfold: error: " + message + "\n") << args;
-    EXPECT_FALSE(fs::exists(out)) << args;
+    expect_usage_error_without(args, message, out);
   };
   expect_usage_error("tetrahedralize " + good + " -o " + out + " --quality -1", "--quality: must be 0 or >= 1, got -1");
   // Below a radius-edge bound of 1 TetGen refines for ever (0.9 ran for minutes on 1,500 vertices).
@@ -743,11 +749,7 @@ TEST_F(BadInputs, OptionsThatDoNotFitTheMethodOrSolver) {
   const std::string good = off("good.off", 4, 4, kTetrahedron, kTetrahedronFaces);
   const std::string out = (dir_ / "p.off").string();
   auto expect_usage_error = [&](const std::string& args, const std::string& message) {
-    int status = 0;
-    const std::string err = run(args, status);
-    EXPECT_EQ(status, 2) << args;
-    EXPECT_EQ(err, "unfold: error: " + message + "\n") << args;
-    EXPECT_FALSE(fs::exists(out)) << args;
+    expect_usage_error_without(args, message, out);
   };
   const std::string pose = "pose " + good + " -o " + out;
   expect_usage_error(pose + " --solver ipopt --coarse-start 100", "--coarse-start: needs --solver newton, not --solver ipopt");
