@@ -20,6 +20,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <iterator>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -68,10 +70,25 @@ Run run_pose(const std::string& cli, const Mesh& mesh, const SolverConfig& solve
              const fs::path& out, bool cached) {
   const fs::path report = out / fmt::format("{}-{}.json", mesh.name, solver.label);
   const fs::path pose = out / fmt::format("{}-{}.off", mesh.name, solver.label);
-  if (!cached || !fs::exists(report)) {
+  // What the report was made from: the options and the input's content (the binary may differ, as
+  // when one solver's reports are copied in and only the other runs). --cached reuses a report
+  // only when this key, stored beside it, is the same: a report of other options or of another
+  // version of a generated mesh used to stand in silently.
+  const fs::path key_file = out / fmt::format("{}-{}.key", mesh.name, solver.label);
+  const std::string key =
+      fmt::format("pose {} {}\ninput {} {:016x}\n", solver.options, pose_options, mesh.path.string(),
+                  std::hash<std::string>{}(unfold::io::read_file_bytes(mesh.path)));
+  auto stored_key = [&] {
+    std::ifstream in(key_file);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  if (cached && fs::exists(report) && stored_key() != key)
+    std::fprintf(stderr, "solver_bench: %s made with other options or input: running again\n", report.string().c_str());
+  if (!cached || !fs::exists(report) || stored_key() != key) {
     // An earlier run's files must not stand in for a run that fails now.
     fs::remove(report);
     fs::remove(pose);
+    fs::remove(key_file);
     const std::string cmd = fmt::format("{} -q pose {} {} {} -o {} --report {}", shell_quote(cli),
                                         shell_quote(mesh.path.string()), solver.options, pose_options,
                                         shell_quote(pose.string()), shell_quote(report.string()));
@@ -82,6 +99,7 @@ Run run_pose(const std::string& cli, const Mesh& mesh, const SolverConfig& solve
       std::fprintf(stderr, "solver_bench: %s with %s failed\n", mesh.name.c_str(), solver.label.c_str());
       return {};
     }
+    unfold::io::write_file_atomic(key_file, key);
   }
   Run r;
   std::ifstream in(report);
@@ -177,14 +195,17 @@ int main(int argc, char** argv) {
   for (const auto& [label, vertices] : generated) {
     if (!is_wanted(label)) continue;
     Mesh m{label, fs::path(out) / (label + ".off"), true};
-    if (!fs::exists(m.path)) {
-      Eigen::MatrixXd V;
-      Eigen::MatrixXi F;
-      unfold::example::ArticulatedShapeOptions o;
-      o.target_vertices = vertices;
-      unfold::example::articulated_shape(o, V, F);
-      unfold::io::write_surface(m.path, V, F);
-    }
+    // Generated every run (well under a second): a file from an older generator must not stand in.
+    // It is rewritten only when it changed, and the reports' keys hold its content.
+    Eigen::MatrixXd V;
+    Eigen::MatrixXi F;
+    unfold::example::ArticulatedShapeOptions o;
+    o.target_vertices = vertices;
+    unfold::example::articulated_shape(o, V, F);
+    const fs::path fresh = fs::path(out) / (label + ".new.off");
+    unfold::io::write_surface(fresh, V, F);
+    if (fs::exists(m.path) && unfold::io::read_file_bytes(m.path) == unfold::io::read_file_bytes(fresh)) fs::remove(fresh);
+    else fs::rename(fresh, m.path);
     meshes.push_back(m);
   }
   if (!generated_only) {
