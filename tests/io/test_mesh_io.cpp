@@ -30,6 +30,7 @@ namespace fs = std::filesystem;
 using unfold::io::check_distinct_outputs;
 using unfold::io::check_output_path;
 using unfold::io::mesh_extension;
+using unfold::io::write_files_atomic;
 using unfold::io::read_file_bytes;
 using unfold::io::read_surface;
 using unfold::io::read_tet_mesh;
@@ -922,6 +923,28 @@ TEST_F(MeshIoAtomic, FailureLeavesNoPartialOutput) {
   fs::create_directory(dir_ / "pair.ele");
   EXPECT_THROW(write_tet_mesh(dir_ / "pair.node", t), unfold::Error);
   EXPECT_EQ(entries(), (std::vector<std::string>{"d.off", "keep.off", "pair.ele"}));
+}
+
+// Several files at once: when a later one fails (here the write into /dev/full, a special file
+// written last), the files already renamed into place get their old content back and new ones
+// are removed. Before, a replaced file kept its new content beside the others' old ones.
+TEST_F(MeshIoAtomic, SeveralFilesAreAllWrittenOrAllKeptAsTheyWere) {
+  if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full on this machine";
+  const fs::path a = put("a.txt", "old a"), b = put("b.txt.gz", "");
+  write_file_atomic(b, "old b");
+  fs::create_hard_link(a, dir_ / "a-link.txt");  // another name of a's old file
+  EXPECT_THROW(write_files_atomic({{a, "new a"}, {b, "new b"}, {dir_ / "c.txt", "new c"}, {"/dev/full", "x"}}),
+               unfold::Error);
+  EXPECT_EQ(read_file_bytes(a), "old a");
+  EXPECT_EQ(read_file_bytes(b), "old b");
+  EXPECT_EQ(read_file_bytes(dir_ / "a-link.txt"), "old a");
+  EXPECT_EQ(entries(), (std::vector<std::string>{"a-link.txt", "a.txt", "b.txt.gz"}));  // no c, no temp or kept links
+  // Without a failure all are replaced, and nothing else is left.
+  write_files_atomic({{a, "new a"}, {b, "new b"}, {dir_ / "c.txt", "new c"}});
+  EXPECT_EQ(read_file_bytes(a), "new a");
+  EXPECT_EQ(read_file_bytes(b), "new b");
+  EXPECT_EQ(read_file_bytes(dir_ / "c.txt"), "new c");
+  EXPECT_EQ(entries(), (std::vector<std::string>{"a-link.txt", "a.txt", "b.txt.gz", "c.txt"}));
 }
 
 TEST_F(MeshIoAtomic, SymlinksAndSpecialFilesAreWrittenThroughNotReplaced) {

@@ -220,30 +220,28 @@ constexpr std::size_t kTempNameStem = 200;
 
 /// Writes bytes to a fresh temp file next to target; returns its path. Throws (leaving nothing
 /// behind) on failure.
-fs::path write_temp(const fs::path& target, std::string_view bytes) {
+// A fresh name beside `target` for a file of its own: hidden, ".NAME.KIND.PID.N", NAME cut to
+// kTempNameStem bytes so that the name fits the file system's limit whenever the target's does
+// (it failed after the work for names near 255 bytes, which check_output_path had let through).
+fs::path sibling_name(const fs::path& target, const char* kind) {
   static std::atomic<unsigned> counter{0};
-  const std::string name = target.string();
   const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  std::string stem = target.filename().string();
+  if (stem.size() > kTempNameStem) {
+    stem.resize(kTempNameStem);
+    // Not inside a UTF-8 character (file systems that check names refuse a broken one).
+    while (!stem.empty() && (static_cast<unsigned char>(stem.back()) & 0xC0) == 0x80) stem.pop_back();
+    if (!stem.empty() && (static_cast<unsigned char>(stem.back()) & 0x80) != 0) stem.pop_back();
+  }
+  return dir / ("." + stem + "." + kind + "." + std::to_string(::getpid()) + "." + std::to_string(counter.fetch_add(1)));
+}
+
+fs::path write_temp(const fs::path& target, std::string_view bytes) {
+  const std::string name = target.string();
   fs::path tmp;
   int fd = -1;
   for (int attempt = 0; attempt < 100 && fd < 0; ++attempt) {
-    // Hidden: ".NAME.tmp.PID.N", NAME cut to kTempNameStem bytes so that the temp name fits the
-    // file system's limit whenever the target's does (it failed after the work for names near
-    // 255 bytes, which check_output_path had let through).
-    std::string stem = target.filename().string();
-    if (stem.size() > kTempNameStem) {
-      stem.resize(kTempNameStem);
-      // Not inside a UTF-8 character (file systems that check names refuse a broken one).
-      while (!stem.empty() && (static_cast<unsigned char>(stem.back()) & 0xC0) == 0x80) stem.pop_back();
-      if (!stem.empty() && (static_cast<unsigned char>(stem.back()) & 0x80) != 0) stem.pop_back();
-    }
-    std::string tmp_name(".");
-    tmp_name += stem;
-    tmp_name += ".tmp.";
-    tmp_name += std::to_string(::getpid());
-    tmp_name += '.';
-    tmp_name += std::to_string(counter.fetch_add(1));
-    tmp = dir / tmp_name;
+    tmp = sibling_name(target, "tmp");
     fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
     if (fd < 0 && errno != EEXIST) break;
   }
@@ -323,10 +321,11 @@ std::string read_file_bytes(const fs::path& path) {
   return raw;
 }
 
-void detail::write_files_atomic(const std::vector<std::pair<fs::path, std::string>>& files) {
+void write_files_atomic(const std::vector<std::pair<fs::path, std::string>>& files) {
   std::vector<fs::path> temps;
   std::vector<fs::path> created;  // renamed into place where no file was before
   std::vector<fs::path> targets;  // the regular files renamed onto (symlinks resolved); empty = special
+  std::vector<std::pair<fs::path, fs::path>> kept;  // (hard link to a replaced file's old content, its name)
   try {
     std::vector<fs::path> paths;
     for (const auto& file : files) {
@@ -339,13 +338,28 @@ void detail::write_files_atomic(const std::vector<std::pair<fs::path, std::strin
       targets.push_back(special ? fs::path() : final_target(path));
       temps.push_back(special ? fs::path() : write_temp(targets.back(), maybe_compress(path, bytes)));
     }
-    // Each rename is atomic; with several files a failing later rename undoes the earlier ones
-    // as far as possible (files that did not exist before are removed again). Special files
-    // (a device, a FIFO) are written last, straight through: they cannot be taken back.
+    // Each rename is atomic. With several files, a file about to be replaced first gets a hard
+    // link to its old content, so that a later failure (a rename, or the write into a special
+    // file) can put every earlier file back: files that did not exist are removed again, replaced
+    // ones get their old content. Special files (a device, a FIFO) are written last, straight
+    // through: what went into them cannot be taken back.
+    const bool several = files.size() > 1;
     for (std::size_t i = 0; i < files.size(); ++i) {
       if (targets[i].empty()) continue;
       std::error_code ec;
       const bool existed = fs::exists(targets[i], ec);
+      if (existed && several) {
+        fs::path link;
+        int err = EEXIST;
+        for (int attempt = 0; attempt < 100 && err == EEXIST; ++attempt) {
+          link = sibling_name(targets[i], "old");
+          err = ::link(targets[i].c_str(), link.c_str()) == 0 ? 0 : errno;
+        }
+        // Where no hard link can be made (a file system without them, another user's file under
+        // protected_hardlinks) the file is replaced as a single write would: only its own rename
+        // is atomic.
+        if (err == 0) kept.emplace_back(link, targets[i]);
+      }
       if (::rename(temps[i].c_str(), targets[i].c_str()) != 0)
         throw Error(files[i].first.string(), "cannot create file (" + lower_first(errno_text(errno)) + ")");
       temps[i].clear();
@@ -353,20 +367,17 @@ void detail::write_files_atomic(const std::vector<std::pair<fs::path, std::strin
     }
     for (std::size_t i = 0; i < files.size(); ++i)
       if (targets[i].empty()) write_through(files[i].first, maybe_compress(files[i].first, files[i].second));
+    for (const auto& [link, target] : kept) ::unlink(link.c_str());
   } catch (...) {
     for (const fs::path& t : temps)
       if (!t.empty()) ::unlink(t.c_str());
-    if (created.size() < files.size())
-      for (const fs::path& c : created) ::unlink(c.c_str());
+    for (const fs::path& c : created) ::unlink(c.c_str());
+    for (const auto& [link, target] : kept) ::rename(link.c_str(), target.c_str());
     throw;
   }
 }
 
-void write_file_atomic(const fs::path& path, std::string_view bytes) {
-  detail::write_files_atomic({{path, std::string(bytes)}});
-}
-
-void write_files_atomic(const std::vector<std::pair<fs::path, std::string>>& files) { detail::write_files_atomic(files); }
+void write_file_atomic(const fs::path& path, std::string_view bytes) { write_files_atomic({{path, std::string(bytes)}}); }
 
 void check_output_path(const fs::path& path) {
   const std::string name = path.string();

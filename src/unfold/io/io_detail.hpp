@@ -39,9 +39,6 @@ std::string format_tetgen_ele(const Eigen::MatrixXi& T);
 /// input and output go through it max_chunk bytes at a time (the default; tests pass small ones).
 std::string gzip(std::string_view in, const std::string& name, std::size_t max_chunk = std::size_t{1} << 30);
 std::string gunzip(std::string_view in, const std::string& name, std::size_t max_chunk = std::size_t{1} << 30);
-/// Writes several files so that either all of them get their new content or (on error) none is
-/// touched: every content goes to a temp file in the target's folder first, then all are renamed.
-void write_files_atomic(const std::vector<std::pair<std::filesystem::path, std::string>>& files);
 
 /// ".gz", ".xz" (lower case) when the file name ends in one of them, else "".
 std::string compression_suffix(const std::filesystem::path& path);

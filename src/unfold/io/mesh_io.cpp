@@ -139,7 +139,7 @@ void write_tet_mesh(const fs::path& path, const TetMesh& mesh) {
   fs::path node = strip_compression(path);
   node.replace_extension();
   node += ".node" + comp;
-  detail::write_files_atomic(
+  write_files_atomic(
       {{node, detail::format_tetgen_node(mesh.V)}, {tetgen_ele_path(node), detail::format_tetgen_ele(mesh.T)}});
 }
 

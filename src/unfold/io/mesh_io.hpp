@@ -61,7 +61,10 @@ std::string read_file_bytes(const std::filesystem::path& path);
 void write_file_atomic(const std::filesystem::path& path, std::string_view bytes);
 
 /// The same for several files (path, bytes) at once: all get their new content or, on an error,
-/// none is touched (every content goes to a temp file first, then all are renamed).
+/// every regular file keeps (or gets back) its old content and a new one is removed again (every
+/// content goes to a temp file first; a file to be replaced keeps a hard link to its old content
+/// until all are renamed, where the file system allows one). Bytes already written into a special file cannot be taken back, so
+/// special files are written last. Throws Error(path, ...) naming the file that failed.
 void write_files_atomic(const std::vector<std::pair<std::filesystem::path, std::string>>& files);
 
 /// Throws the Error write_file_atomic would give for `path` when it cannot be written at all:

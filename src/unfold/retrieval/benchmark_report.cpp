@@ -80,19 +80,14 @@ BenchmarkReport write_benchmark_report(const std::filesystem::path& out, const E
     }
   }
   files.emplace_back(out / "precision_recall.csv", std::move(pr));
-  if (!curve.recall.empty()) files.emplace_back(out / "precision_recall.png", render::encode_png(render::render_precision_recall_plot({curve})));
+  // Every query reaches recall 1, so the curve has points (there is a query: checked above).
+  files.emplace_back(out / "precision_recall.png", render::encode_png(render::render_precision_recall_plot({curve})));
   const auto& a = e.average;
   report.metrics = {{"NN", a.nn},    {"FT", a.first_tier}, {"ST", a.second_tier},         {"E", a.e_measure},
                     {"DCG", a.dcg}, {"models", n},        {"queries", e.queries.size()}};
   for (const auto& [key, value] : extra.items()) report.metrics[key] = value;
   files.emplace_back(out / "metrics.json", json_text(report.metrics, 2) + "\n");
   io::write_files_atomic(files);
-  // An earlier run's plot would not match the files.
-  if (curve.recall.empty()) {
-    std::error_code ec;
-    std::filesystem::remove(out / "precision_recall.png", ec);
-    if (ec) throw Error((out / "precision_recall.png").string(), "cannot remove an earlier run's plot (" + ec.message() + ")");
-  }
   return report;
 }
 

@@ -31,12 +31,11 @@ void check_benchmark_report(const std::filesystem::path& out_dir, const std::vec
 /// Evaluates D (N x N) against labels (N, with names N) and writes into out_dir (created):
 /// distances.matrix, models.tsv (index, file, class; a tab, line break or backslash in a name or
 /// label written as \t, \n, \r, \\), ranks.tsv (the same escapes), precision_recall.csv,
-/// precision_recall.png (one curve named curve_name; not written, and an old one removed, when no
-/// recall level has a query) and metrics.json = {"NN", "FT", "ST", "E",
+/// precision_recall.png (one curve named curve_name) and metrics.json = {"NN", "FT", "ST", "E",
 /// "DCG" (percent), "models", "queries"} plus the entries of `extra`. Returns the evaluation and
 /// the metrics written. All files are written in one step (io::write_files_atomic): every content
 /// goes to a temp file before the first is renamed into place, so a failed write (a full disk)
-/// leaves the folder's earlier files. Throws unfold::Error as evaluate_retrieval, Error(out_dir, ...) before writing anything
+/// leaves the folder's earlier files as they were. Throws unfold::Error as evaluate_retrieval, Error(out_dir, ...) before writing anything
 /// when no shape is a query (no class of options.min_class_size labelled shapes), or on a bad or
 /// failed write.
 BenchmarkReport write_benchmark_report(const std::filesystem::path& out_dir, const Eigen::MatrixXf& D,
