@@ -179,8 +179,21 @@ int main(int argc, char** argv) {
     for (auto& r : db.shapes(unfold::retrieval::Columns::geometry))
       if (r.ok) shapes.push_back(std::move(r));
     // Each feature set is cached in a file named after the database, every SIFT setting and the
-    // spin (0 = the normalized pose itself); it is used only when it holds as many shapes as the
-    // database, so it cannot tell that a database was re-indexed with new poses (delete the folder then).
+    // spin (0 = the normalized pose itself). The file starts with a hash of the shapes it was
+    // computed from (names and poses, in order) and is used only when the database's hash is the
+    // same: a re-indexed database, or another one of the same file name, got the old features.
+    // (A change of the rendering or SIFT code itself is not seen: delete the folder then.)
+    constexpr std::uint64_t kCacheMagic = 0x3265686361636675ull;  // "ufcache2", little endian
+    std::uint64_t shapes_hash = 1469598103934665603ull;
+    auto mix = [&shapes_hash](const void* data, std::size_t bytes) {
+      const auto* p = static_cast<const unsigned char*>(data);
+      for (std::size_t i = 0; i < bytes; ++i) shapes_hash = (shapes_hash ^ p[i]) * 1099511628211ull;  // FNV-1a
+    };
+    for (const auto& s : shapes) {
+      mix(s.name.data(), s.name.size() + 1);
+      mix(s.V.data(), sizeof(double) * static_cast<std::size_t>(s.V.size()));
+      mix(s.F.data(), sizeof(int) * static_cast<std::size_t>(s.F.size()));
+    }
     const auto load_or_compute = [&](const std::string& spin_key,
                                      const std::function<unfold::descriptor::ViewFeatures(std::size_t)>& compute) {
       std::vector<unfold::descriptor::ViewFeatures> features(shapes.size());
@@ -203,9 +216,13 @@ int main(int argc, char** argv) {
       }
       if (!cache_file.empty() && std::filesystem::exists(cache_file)) {
         std::ifstream in(cache_file, std::ios::binary);
-        std::uint64_t count = 0;
+        std::uint64_t magic = 0, hash = 0, count = 0;
+        in.read(reinterpret_cast<char*>(&magic), sizeof magic);
+        in.read(reinterpret_cast<char*>(&hash), sizeof hash);
         in.read(reinterpret_cast<char*>(&count), sizeof count);
-        if (count == shapes.size()) {
+        if (!(in && magic == kCacheMagic && hash == shapes_hash && count == shapes.size()))
+          std::fprintf(stderr, "cmbof_variants: %s is of other shapes or an older format: computing again\n", cache_file.c_str());
+        else {
           for (auto& f : features) {
             std::uint64_t bytes = 0;
             in.read(reinterpret_cast<char*>(&bytes), sizeof bytes);
@@ -224,6 +241,8 @@ int main(int argc, char** argv) {
       if (!cache_file.empty()) {
         std::ofstream out(cache_file + ".tmp", std::ios::binary);
         const std::uint64_t count = shapes.size();
+        out.write(reinterpret_cast<const char*>(&kCacheMagic), sizeof kCacheMagic);
+        out.write(reinterpret_cast<const char*>(&shapes_hash), sizeof shapes_hash);
         out.write(reinterpret_cast<const char*>(&count), sizeof count);
         for (const auto& f : features) {
           const std::string s = unfold::descriptor::to_bytes(f);

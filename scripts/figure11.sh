@@ -18,7 +18,7 @@ add "Ours" build/retrieval/mcgill-unfold-defaults-cmbof
 add "Ours + shared-neighbour re-ranking (K 10)" build/retrieval/mcgill-unfold-defaults-cmbof-snn10
 add "Ours (session 4, linear charge)" build/retrieval/mcgill-unfold-cmbof
 add "LS-MDS" build/retrieval/mcgill-lsmds-full-cmbof
-add "HKS BoF" build/retrieval/mcgill-hks-cmbof any
+add "HKS BoF" build/retrieval/mcgill-hks any
 [ ${#runs[@]} -gt 0 ] || { echo "figure11: no benchmark folders yet; run scripts/retrieval_mcgill.sh first" >&2; exit 1; }
 build/pr_plot -o build/figure11.png "${runs[@]}"
 echo "build/figure11.png: ${#runs[@]} curves"

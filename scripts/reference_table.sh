@@ -14,12 +14,15 @@ while [ $# -gt 0 ]; do
     *) echo "unknown argument $1" >&2; exit 2 ;;
   esac
 done
-[[ " ${extra[*]:-} " == *" --solver "* ]] || extra+=(--solver ipopt)
+solver_given=0
+for a in "${extra[@]}"; do [ "$a" = --solver ] || [[ "$a" == --solver=* ]] && solver_given=1; done
+[ "$solver_given" = 1 ] || extra+=(--solver ipopt)
 data=../shared/data
 out=build/reference
 mkdir -p "$out"
 inputs=()
-build/unfold example --generate-only -o "$out/example3k" --vertices 3000 -q && inputs+=("$out/example3k/input.off")
+build/unfold example --generate-only -o "$out/example3k" --vertices 3000 -q  # set -e stops the script if this fails
+inputs+=("$out/example3k/input.off")
 for f in mcgill_articulated/b177.obj.xz mcgill_articulated/b60.obj.xz scape/mesh000.off.xz; do
   if [ -f "$data/$f" ]; then inputs+=("$data/$f"); else echo "skip: $data/$f not found" >&2; fi
 done
@@ -38,8 +41,15 @@ done
 printf '%s\n' "${inputs[@]}" | xargs -d '\n' -P "$jobs" -I{} sh -c \
   'p=$1; shift; n=$(basename "$(dirname "$p")")_$(basename "$p" | cut -d. -f1)
    build/unfold pose -q "$p" -o "$out/$n.off" --report "$out/$n.json" "$@" || [ $? -eq 4 ] || echo "$p failed" >&2' _ {} "${extra[@]}"  # 4: not converged (tabled as such)
+
 reports=()
+missing=0
 for n in "${names[@]}"; do
-  [ -f "$out/$n.json" ] && reports+=("$out/$n.json")
+  if [ -f "$out/$n.json" ]; then reports+=("$out/$n.json"); else missing=$((missing + 1)); fi
 done
-build/report_table "${reports[@]}"
+[ "${#reports[@]}" -eq 0 ] || build/report_table "${reports[@]}"
+# A table without a row is not a result: the solves that failed (named above) fail the script.
+if [ "$missing" -gt 0 ]; then
+  echo "$0: $missing of ${#names[@]} solves failed (no report); their rows are missing" >&2
+  exit 1
+fi

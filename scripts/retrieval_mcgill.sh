@@ -56,8 +56,9 @@ db() {
 }
 for m in $methods; do
   if [ "$m" = hks ]; then
-    [ -f "$out/mcgill-hks-$match/metrics.json" ] || build/hks_retrieval --labels "$data/labels.tsv" \
-      --out "$out/mcgill-hks-$match" "${files[@]}" > /dev/null
+    # Run every time (a few minutes): an earlier folder may hold another build's or other
+    # options' numbers. One folder for either --match, which HKS does not use.
+    build/hks_retrieval --labels "$data/labels.tsv" --out "$out/mcgill-hks" "${files[@]}" > /dev/null
     [ "$shared" = 0 ] || echo "$0: HKS has no matcher to re-rank; its row is not re-ranked" >&2
     continue
   fi
@@ -85,8 +86,9 @@ printf '|%s|\n' "----------------------------|--------|--------|--------|-------
 for m in $methods; do
   read -r pnn pft pst <<< "$(paper "$m")"
   folder=$(bench_folder "$match" "$weights" "$shared"); suffix=$(shared_row_suffix "$shared")
-  [ "$m" = hks ] && { folder=$match; suffix=; }
-  python3 - "$out/mcgill-$(db "$m")-$folder/metrics.json" "$out/mcgill-$(db "$m")-index.json" "$(name "$m")$suffix" "$pnn" "$pft" "$pst" <<'PY'
+  dir=$out/mcgill-$(db "$m")-$folder
+  [ "$m" = hks ] && { dir=$out/mcgill-hks; suffix=; }
+  python3 - "$dir/metrics.json" "$out/mcgill-$(db "$m")-index.json" "$(name "$m")$suffix" "$pnn" "$pft" "$pst" <<'PY'
 import json, os, sys
 m = json.load(open(sys.argv[1])); idx = json.load(open(sys.argv[2])) if os.path.exists(sys.argv[2]) else {}
 failed = m.get("failed_left_out", idx.get("failed", 0))

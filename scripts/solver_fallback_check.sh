@@ -49,18 +49,24 @@ import json, sys
 out, models = sys.argv[1], sys.argv[2:]
 print("| model | variant | iterations | factorizations | converged | solve seconds | final energy |")
 print("|---|---|---:|---:|---|---:|---:|")
-sums = {}
+variants = ("projected", "shift")
+reports = {}
 for m in models:
-    for v in ("projected", "shift"):
+    for v in variants:
         try:
-            r = json.load(open(f"{out}/{m}-{v}.json"))
+            r = reports[m, v] = json.load(open(f"{out}/{m}-{v}.json"))
         except FileNotFoundError:
             print(f"| {m} | {v} | failed | | | | |")
             continue
-        s = sums.setdefault(v, [0, 0, 0, 0.0])
-        s[0] += r["iterations"]; s[1] += r["factorizations"]; s[2] += bool(r["converged"]); s[3] += r["seconds"]["solve"]
         print(f"| {m} | {v} | {r['iterations']} | {r['factorizations']} | {'yes' if r['converged'] else '**no**'} "
               f"| {r['seconds']['solve']:.1f} | {r['energy']['final']:.12f} |")
-for v, (it, fa, conv, sec) in sums.items():
-    print(f"{v}: {it} iterations, {fa} factorizations, {conv} of {len(models)} converged, {sec:.1f} s")
+# The sums compare like with like: only models that both variants solved.
+both = [m for m in models if all((m, v) in reports for v in variants)]
+failed = {v: sum((m, v) not in reports for m in models) for v in variants}
+for v in variants:
+    rs = [reports[m, v] for m in both]
+    print(f"{v}: {sum(r['iterations'] for r in rs)} iterations, {sum(r['factorizations'] for r in rs)} factorizations, "
+          f"{sum(bool(r['converged']) for r in rs)} of {len(both)} converged, {sum(r['seconds']['solve'] for r in rs):.1f} s"
+          f" (over the {len(both)} of {len(models)} models both variants solved; {failed[v]} failed)")
+sys.exit(1 if any(failed.values()) else 0)
 PY
