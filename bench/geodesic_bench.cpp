@@ -36,6 +36,11 @@ int main(int argc, char** argv) {
   app.add_flag("--no-exact", no_exact, "skip the exact solve");
   CLI11_PARSE(app, argc, argv);
   if (!fs::exists(mesh_path)) {
+    // Only the default (the shared data beside the repo) may be absent; a path given is an error.
+    if (app.count("mesh") > 0) {
+      std::fprintf(stderr, "geodesic_bench: error: %s: no such file\n", mesh_path.c_str());
+      return 1;
+    }
     std::printf("geodesic_bench: %s not found, skipping (pass a mesh path)\n", mesh_path.c_str());
     return 0;
   }

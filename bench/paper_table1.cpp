@@ -99,7 +99,8 @@ int main(int argc, char** argv) {
     };
     auto ours = [&](const PaperColumn& p, bool S) -> std::string {
       const auto it = sums.find(p.name);
-      if (it == sums.end() || it->second.models == 0) return "-";
+      if (it == sums.end()) return "-";
+      if (it->second.models == 0) return fmt::format("- (0 of {})", it->second.missing);  // every pose missing
       const Sums& s = it->second;
       std::string v = S ? fmt::format("{:.1f}", s.S / s.models) : fmt::format("{:.2f}", s.A / s.models);
       if (s.missing > 0) v += fmt::format(" ({} of {})", s.models, s.models + s.missing);

@@ -16,7 +16,12 @@ def main():
     if len(sys.argv) > 1:
         print(__doc__.strip())
         return 0 if sys.argv[1] in ("-h", "--help") else 2
-    files = json.load(sys.stdin)
+    try:
+        files = json.load(sys.stdin)
+    except json.JSONDecodeError as e:
+        sys.exit("check_summary.py: error: standard input is not the JSON of `unfold check --json` (%s)" % e)
+    if not isinstance(files, list):
+        sys.exit("check_summary.py: error: standard input is not the JSON array of `unfold check --json`")
     per_folder = collections.defaultdict(collections.Counter)
     for f in files:
         for folder in (os.path.basename(os.path.dirname(f["file"])) or ".", "all"):

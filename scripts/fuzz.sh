@@ -27,7 +27,7 @@ seeds=tests/io/fuzz_regressions
 for i in "${!formats[@]}"; do
   f=${formats[$i]}
   bin=$out/fuzz_$f
-  if [ ! -x "$bin" ] || [ -n "$(find src/unfold/io fuzz -newer "$bin" -name '*.[ch]pp' | head -1)" ]; then
+  if [ ! -x "$bin" ] || [ -n "$(find src/unfold/io src/unfold/common fuzz -newer "$bin" -name '*.[ch]pp' | head -1)" ]; then
     clang++ -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
       -DUNFOLD_FUZZ_FORMAT="$i" -Isrc -I/usr/include/eigen3 fuzz/fuzz_readers.cpp src/unfold/io/*.cpp \
       -lfmt -lz -llzma -lgmp -lmpfr -o "$bin"

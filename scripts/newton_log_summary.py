@@ -12,8 +12,10 @@ boundary rejects), the table session 28 read to find the iterations lost to shif
 A step counts in the barrier stage it was taken in: the solver prints an iteration's line before
 it lowers mu, so a step's mu is the one printed on the next iteration's line. Only steps that led
 to a new iterate count as iterations (a failed line search does not); factorizations count in
-every iteration. A log of several solves (a coarse level or a guided stage first: the iteration
-counter starts again at 0) gets one table per solve.
+every iteration. A log of several solves (a guided stage first: the iteration counter starts
+again at 0) gets one table per solve. A coarse level (--coarse-start) is solved without a log of
+its own: its counts are only on the log's "coarse start:" line, which is printed beside the
+tables, and the totals here leave it out.
 """
 import collections
 import re
@@ -71,8 +73,13 @@ def main():
     if len(args) != 1:
         print(__doc__.strip(), file=sys.stderr)  # a usage error: the usage on stderr, rc 2
         return 2
-    with open(args[0], errors="replace") as f:
-        solves, seconds = parse(f)
+    try:
+        with open(args[0], errors="replace") as f:
+            lines = f.readlines()
+    except OSError as e:
+        print("%s: cannot read: %s" % (args[0], e.strerror), file=sys.stderr)
+        return 1
+    solves, seconds = parse(lines)
     if not solves:
         print("%s: no 'newton N  E ...' lines: not a -v -v log of the Newton solver" % args[0], file=sys.stderr)
         return 1
@@ -83,6 +90,9 @@ def main():
         summarize(steps, show_steps)
     print("assembly %.2f s, factorization %.2f s in all (as the log times them)" % (
         seconds["assemble"], seconds["factorize"]))
+    for line in lines:
+        if line.startswith("coarse start:"):
+            print("not in the tables (the coarse level logs no iterations): " + line.strip())
     return 0
 
 

@@ -125,8 +125,10 @@ def main():
         if at + 1 >= len(args) or "=" not in args[at + 1]:
             sys.exit("per_class_tiers.py: error: --merge needs A=B[,C=D...]")
         for pair in args[at + 1].split(","):
-            a, b = pair.split("=")
-            MERGE[a] = b
+            parts = pair.split("=")
+            if len(parts) != 2 or not all(parts):
+                sys.exit("per_class_tiers.py: error: --merge needs A=B[,C=D...], got '%s'" % pair)
+            MERGE[parts[0]] = parts[1]
         del args[at:at + 2]
     worst = 0
     if "--worst-queries" in args:

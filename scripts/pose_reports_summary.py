@@ -3,7 +3,7 @@
 
 Usage: scripts/pose_reports_summary.py DB_OR_DIR
 DB: an `unfold index` database (its shapes' pose_report and seconds columns); DIR: *.json reports
-(as scripts/lib/canonical_poses.sh writes them). Prints how many converged, the iterations (mean,
+(as scripts/lib/canonical_poses.sh writes them). Prints how many failed (a database's shapes stored with an error), how many converged, the iterations (mean,
 range), the stretch (median, range), the largest relative volume error and inverted-tet count
 (where reported) and the solver seconds (sum, range; for a database the worker seconds per shape).
 """
@@ -27,6 +27,15 @@ def reports(path):
             yield json.loads(rep), seconds
 
 
+def failed_shapes(path):
+    """How many shapes of a database failed (0 for a folder of reports)."""
+    if os.path.isdir(path):
+        return 0
+    from urllib.parse import quote
+    db = sqlite3.connect("file:%s?mode=ro" % quote(os.path.abspath(path)), uri=True)
+    return db.execute("select count(*) from shapes where ok = 0").fetchone()[0]
+
+
 def main():
     if sys.argv[1:] in (["-h"], ["--help"]):
         print(__doc__.strip())
@@ -36,6 +45,9 @@ def main():
     if not os.path.exists(sys.argv[1]):
         sys.exit("%s: no such database or folder" % sys.argv[1])
     rows = list(reports(sys.argv[1]))
+    failed = failed_shapes(sys.argv[1])
+    if failed:
+        print("failed %d (stored with an error, no pose report: `unfold list --db DB` names them)" % failed)
     if not rows:
         sys.exit("%s: no pose reports" % sys.argv[1])
     its = [r["iterations"] for r, _ in rows if "iterations" in r]

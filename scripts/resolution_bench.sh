@@ -7,5 +7,5 @@ cd "$(dirname "$0")/.."
 data=../shared/data
 [ -d "$data/scape" ] && [ -d "$data/watertight" ] && [ -d "$data/mcgill_articulated" ] ||
   { echo "skip: $data not found"; exit 0; }
-OPENBLAS_NUM_THREADS=1 ${RESOLUTION_BENCH:-build/resolution_bench} "$data/scape/mesh000.off.xz" "$data/mcgill_articulated/b60.obj.xz" \
+OPENBLAS_NUM_THREADS=1 "${RESOLUTION_BENCH:-build/resolution_bench}" "$data/scape/mesh000.off.xz" "$data/mcgill_articulated/b60.obj.xz" \
   "$data/mcgill_articulated/b80.obj.xz" "$data/watertight/381.off.xz" "$data/watertight/281.off.xz" "$@"
