@@ -39,6 +39,8 @@ while [ $# -gt 0 ]; do
     *) echo "usage: $0 [--jobs J] [--samples N] [--cached-only] [--solver ipopt|newton] [--charge log]" >&2; exit 2 ;;
   esac
 done
+# Another solver's poses get folders of their own (the measured table is Ipopt's).
+[ "$solver" = ipopt ] || { root=$root-$solver; scape_dir=$scape_dir-$solver; }
 solver_options=(--quality 0 --solver "$solver")
 list=$root/models.tsv
 mkdir -p $root/watertight $root/glasses-alpha20000 $root/mcgill
@@ -61,13 +63,17 @@ for f in $(first5 "$data/mcgill_articulated/labels.tsv" hands); do
   mc+=("$data/mcgill_articulated/$f.xz")
   printf 'hand\t%s\t%s\n' "$data/mcgill_articulated/$f.xz" "$root/mcgill/${f%.*}.off" >> "$list"
 done
-if [ "$cached_only" = 0 ]; then
-POSE_OPTIONS=("${solver_options[@]}" "${charge_options[@]}" --alpha $((5000 * alpha_factor)))
-make_canonical_poses unfold "$jobs" $root/watertight "${wt[@]}"
-POSE_OPTIONS=("${solver_options[@]}" "${charge_options[@]}" --alpha $((20000 * alpha_factor)))
-make_canonical_poses unfold "$jobs" $root/glasses-alpha20000 "${gl[@]}"
-POSE_OPTIONS=("${solver_options[@]}" "${charge_options[@]}" --alpha $((5000 * alpha_factor)))
-make_canonical_poses unfold "$jobs" $scape_dir "${sc[@]}"
-make_canonical_poses unfold "$jobs" $root/mcgill "${mc[@]}"
-fi
+# poses ALPHA DIR INPUT...: the poses of INPUT in DIR, computed where missing (unless
+# --cached-only); DIR must hold poses of these options and this solver revision (its
+# .pose-options), so that --solver newton never prints a table of the Ipopt poses.
+poses() {
+  local alpha=$1 dir=$2
+  shift 2
+  POSE_OPTIONS=("${solver_options[@]}" "${charge_options[@]}" --alpha $((alpha * alpha_factor)))
+  if [ "$cached_only" = 0 ]; then make_canonical_poses unfold "$jobs" "$dir" "$@"; else check_pose_cache unfold "$dir"; fi
+}
+poses 5000 $root/watertight "${wt[@]}"
+poses 20000 $root/glasses-alpha20000 "${gl[@]}"
+poses 5000 $scape_dir "${sc[@]}"
+poses 5000 $root/mcgill "${mc[@]}"
 build/paper_table1 --models "$list" --samples "$samples"

@@ -10,6 +10,12 @@
 #   for `unfold pose` come from the array POSE_OPTIONS if set; the executable from UNFOLD_BIN
 #   (default build/unfold; point it at a copy to keep long runs apart from rebuilds).
 
+# check_pose_cache METHOD OUTDIR : fails (a message on stderr) when OUTDIR holds poses that were
+#   made with another method, other POSE_OPTIONS or another solver revision than asked for now,
+#   as its .pose-options file records; a folder of poses with no such record fails too. (An
+#   existing STEM.off used to be taken whatever it was made with: table1.sh --solver newton
+#   printed the Ipopt poses.) MDS code changes are not recorded: remove the folder after one.
+
 # options_suffix WORD... -> "-word-word" naming a cache directory after extra options
 # (e.g. "--solver newton --quality 2" -> "-solver-newton-quality-2")
 options_suffix() {
@@ -39,10 +45,32 @@ canonical_poses_dir() {
   echo "$dir"
 }
 
+# What the poses of a cache folder are made with.
+pose_options_key() {
+  printf 'method %s\noptions %s\n' "$1" "${POSE_OPTIONS[*]:-}"
+  "${UNFOLD_BIN:-build/unfold}" --version | sed -n '/^solver revision/p'
+}
+
+check_pose_cache() {
+  local key
+  key=$(pose_options_key "$1")
+  if [ -f "$2/.pose-options" ]; then
+    [ "$(cat "$2/.pose-options")" = "$key" ] && return 0
+    echo "$2 holds poses made otherwise ($2/.pose-options) than asked for now ($(printf '%s' "$key" | tr '\n' ';')): remove it to compute them again" >&2
+    return 1
+  fi
+  if compgen -G "$2/*.off" > /dev/null; then
+    echo "$2 holds poses with no record of how they were made: remove it to compute them again" >&2
+    return 1
+  fi
+}
+
 make_canonical_poses() {
   local method=$1 jobs=$2 outdir=$3
   shift 3
   mkdir -p "$outdir"
+  check_pose_cache "$method" "$outdir"
+  pose_options_key "$method" > "$outdir/.pose-options"
   local todo=()
   for f in "$@"; do
     local stem
