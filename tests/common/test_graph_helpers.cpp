@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "unfold/common/error.hpp"
 #include "unfold/common/incidence.hpp"
 #include "unfold/common/shortest_paths.hpp"
 #include "unfold/common/union_find.hpp"
@@ -37,6 +38,9 @@ TEST(ShortestPaths, DijkstraTakesTheShorterDetourAndLeavesOtherComponentsInfinit
   const Eigen::VectorXd from4 = unfold::shortest_path_distances(edges_of, E, lengths, 4);
   EXPECT_EQ(from4[3], 2.0);
   EXPECT_TRUE(std::isinf(from4[0]));
+  // A source that is no vertex is an error (it wrote d[source] out of bounds).
+  EXPECT_THROW(unfold::shortest_path_distances(edges_of, E, lengths, 5), unfold::Error);
+  EXPECT_THROW(unfold::shortest_path_distances(edges_of, E, lengths, -1), unfold::Error);
 }
 
 TEST(Incidence, UsedVerticesMarksReferencedVerticesAndSkipsIndicesOutOfRange) {

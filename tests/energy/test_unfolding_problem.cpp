@@ -126,3 +126,12 @@ TEST(UnfoldingProblem, RejectsInvertedTets) {
   std::swap(T(0, 2), T(0, 3));
   EXPECT_THROW(UnfoldingProblem(V, T, 5000), unfold::Error);
 }
+
+// Rest positions must have three columns: two read past each row (Vector3d of a 2-column row).
+TEST(UnfoldingProblem, RejectsRestPositionsOfOtherWidths) {
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi T;
+  unfold::testing::cube_tet_mesh(1, 0.0, V, T);
+  const Eigen::MatrixXd flat = V.leftCols(2);
+  EXPECT_THROW(UnfoldingProblem(flat, T, 5000), unfold::Error);
+}

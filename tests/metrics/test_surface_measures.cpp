@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 
 #include "unfold/align/rigid_alignment.hpp"
+#include "unfold/common/error.hpp"
 #include "unfold/metrics/surface_measures.hpp"
 
 TEST(RigidAlignment, RecoversARotationAndTranslation) {
@@ -49,4 +50,11 @@ TEST(SurfaceMeasures, PoseDistanceWithAndWithoutReflections) {
   const Eigen::MatrixXd rotated = V * R.transpose();
   EXPECT_NEAR(unfold::metrics::pose_distance(V, rotated, F), 0.0, 1e-9);
   EXPECT_NEAR(unfold::metrics::pose_distance(V, rotated, F, true), 0.0, 1e-9);
+  // Indices outside V, and a surface without area, are errors (they read out of bounds, and the
+  // distance came out infinite).
+  Eigen::MatrixXi bad = F;
+  bad(3, 2) = 5;
+  EXPECT_THROW(unfold::metrics::surface_area(V, bad), unfold::Error);
+  EXPECT_THROW(unfold::metrics::pose_distance(V, rotated, bad), unfold::Error);
+  EXPECT_THROW(unfold::metrics::pose_distance(V, rotated, Eigen::MatrixXi(0, 3)), unfold::Error);
 }

@@ -35,10 +35,11 @@ struct RigidAlignmentResult {
 /// source sample, the one with the lowest symmetric mean closest-point distance (source sample to
 /// target plus target sample to source, over 2) wins (first on ties), and full ICP on all source
 /// vertices runs from it. Hypotheses are processed in parallel (oneTBB); the result does not
-/// depend on the thread count. Cost, with k = hypothesis_icp_iterations: at most k + 3 batches of
-/// kd-tree queries per hypothesis (k + 1 in its ICP, 2 to score it) of min(hypothesis_sample_points,
-/// n or m) points, for 24 hypotheses (48 with pca.allow_reflections); then (final ICP iterations + 1)
-/// batches of n and one each of n and m for the final score.
+/// depend on the thread count. Cost, with k = hypothesis_icp_iterations: at most k + 2 batches of
+/// kd-tree queries per hypothesis (k + 1 in its ICP, 1 more to score it: the forward half of the
+/// score is ICP's own mean distance) of min(hypothesis_sample_points, n or m) points, for 24
+/// hypotheses (48 with pca.allow_reflections); then (final ICP iterations + 1) batches of n and one
+/// of m for the final score.
 RigidAlignmentResult align_rigidly(const Eigen::MatrixXd& V_source, const Eigen::MatrixXd& V_target,
                                    const RigidAlignmentOptions& options = {});
 

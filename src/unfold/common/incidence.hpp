@@ -27,7 +27,7 @@ Incidence vertex_incidence(int n, const Eigen::MatrixXi& M);
 /// faces not yet checked).
 std::vector<char> used_vertices(int n, const Eigen::MatrixXi& M);
 
-/// An undirected edge (a < b) of a triangle mesh and the number of faces that use it: 1 on a
+/// An undirected edge (a <= b; a == b only for a face that repeats a vertex) of a triangle mesh and the number of faces that use it: 1 on a
 /// boundary, 2 inside a manifold surface, more on a non-manifold edge.
 struct FaceEdge {
   int a = 0, b = 0;

@@ -1,16 +1,21 @@
 #include "unfold/common/shortest_paths.hpp"
 
+#include <fmt/format.h>
+
 #include <functional>
 #include <limits>
 #include <queue>
 #include <utility>
 #include <vector>
 
+#include "unfold/common/error.hpp"
+
 namespace unfold {
 
 Eigen::VectorXd shortest_path_distances(const Incidence& edges_of, const Eigen::MatrixXi& E,
                                         const Eigen::VectorXd& lengths, int source) {
   const int n = static_cast<int>(edges_of.offsets.size()) - 1;
+  if (source < 0 || source >= n) throw Error(fmt::format("shortest paths: source {} is not a vertex (0..{})", source, n - 1));
   Eigen::VectorXd d = Eigen::VectorXd::Constant(n, std::numeric_limits<double>::infinity());
   using Item = std::pair<double, int>;
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;

@@ -30,6 +30,7 @@ UnfoldingProblem::UnfoldingProblem(const Eigen::MatrixXd& V_rest, const Eigen::M
   if (n_ < 4 || T.rows() == 0) throw Error("unfolding needs a tet mesh with at least one tet");
   if (!(alpha > 0) || !std::isfinite(alpha)) throw Error(fmt::format("alpha must be positive, got {}", alpha));
   if (T.cols() != 4 || T.minCoeff() < 0 || T.maxCoeff() >= n_) throw Error("tet indices out of range");
+  if (V_rest.cols() != 3) throw Error(fmt::format("rest positions must be n x 3, got {} columns", V_rest.cols()));
   if (!V_rest.allFinite()) throw Error("rest positions contain NaN or infinity");
 
   const Eigen::VectorXd vol = tet_volumes(V_rest, T);

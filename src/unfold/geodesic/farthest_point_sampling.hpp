@@ -50,8 +50,8 @@ struct DiameterEstimate {
 };
 
 /// Geodesic diameter of the component of `start` by farthest-point sweeps: from `start` go to the
-/// farthest vertex, from there to its farthest, ... until the distance stops growing or `sweeps`
-/// solves were made (>= 2). This "double sweep" is exact on paths and trees and in practice within
+/// farthest vertex, from there to its farthest, ... until the distance stops growing or
+/// max(2, sweeps) solves were made (a sweeps below 2 counts as 2: one sweep has no farthest pair). This "double sweep" is exact on paths and trees and in practice within
 /// a fraction of a percent on limb-like shapes; it never overestimates (up to the distance error).
 DiameterEstimate farthest_point_diameter(int start, const SourceDistances& distance_from, int sweeps = 4);
 

@@ -19,7 +19,7 @@ struct DistortionOptions {
   /// deterministic evenly strided subset of them is used: the k-th of the K known ones for
   /// k = floor(j K / max_sources), j = 0 .. max_sources - 1.
   int max_sources = 1000;
-  /// Farthest-point sweeps estimating the target's geodesic diameter (>= 2).
+  /// Farthest-point sweeps estimating the target's geodesic diameter (below 2 counts as 2).
   int diameter_sweeps = 4;
   /// The target's geodesic diameter if known (> 0); 0 = estimate it.
   double diameter = 0.0;
@@ -45,7 +45,7 @@ struct Distortion {
 ///   the largest finite distance met in the evaluation queries, so every term is <= 1. Infinite
 ///   distances (map and ground truth in different components) count as 1.
 /// - Cost: one callback call per distinct ground-truth target among the evaluated sources (sources
-///   are grouped by it) plus at most diameter_sweeps calls; hence at most max_sources + sweeps.
+///   are grouped by it) plus at most max(2, diameter_sweeps) calls; hence at most max_sources + max(2, sweeps).
 /// Throws unfold::Error on size mismatches, out-of-range indices or a callback result of the
 /// wrong size.
 Distortion ground_truth_distortion(const Eigen::VectorXi& map, const Eigen::VectorXi& ground_truth,

@@ -17,7 +17,7 @@ namespace unfold::metrics {
 
 /// Eq. 7 with g0, g1 the heat-method geodesic diameters of the original and of the canonical pose
 /// (both n x 3, same faces F m x 3), in percent, each estimated by farthest-point sweeps (geodesic::heat_geodesic_diameter,
-/// <= `sweeps` heat solves per surface from the lowest vertex of the largest component).
+/// at most max(2, sweeps) heat solves per surface from the lowest vertex of the largest component).
 double stretch_percent_heat(const Eigen::MatrixXd& V_original, const Eigen::MatrixXd& V_canonical,
                             const Eigen::MatrixXi& F, int sweeps = 4);
 /// The same with the original's heat solver already built (its V, F are the original's; the

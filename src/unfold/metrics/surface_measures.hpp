@@ -4,7 +4,8 @@
 
 namespace unfold::metrics {
 
-/// Total area of the triangles F (m x 3) of V (n x 3), in V's units squared.
+/// Total area of the triangles F (m x 3) of V (n x 3), in V's units squared. Throws
+/// unfold::Error for indices outside [0, n) or matrices of other widths.
 double surface_area(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F);
 
 /// Eq. 7 in percent: 100 (g1 - g0) / g0 with g0, g1 the geodesic diameter before and after,
@@ -17,7 +18,8 @@ double stretch_percent(const Eigen::MatrixXd& V_original, const Eigen::MatrixXd&
 /// correspondence; F m x 3 the faces of both),
 /// divided by sqrt(surface area of `A`). Dimensionless. allow_reflections: the smaller of the
 /// distances after the best proper and the best improper orthogonal alignment (for forms defined
-/// only up to a reflection, as MDS forms are).
+/// only up to a reflection, as MDS forms are). Throws unfold::Error as surface_area, or when A's
+/// area is 0 (the ratio would be infinite).
 double pose_distance(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXi& F,
                      bool allow_reflections = false);
 

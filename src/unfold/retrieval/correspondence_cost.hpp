@@ -46,8 +46,8 @@ Eigen::MatrixXd correspondence_samples(const Eigen::MatrixXd& V, const Eigen::Ma
 
 /// The correspondence cost between two sample sets from correspondence_samples (k x 3 each):
 /// the symmetric mean closest-point distance after the best rigid alignment (dimensionless,
-/// 0 for identical sets). With the default options and 500 samples: at most 48 hypotheses x 6
-/// batches x 200 points (57.6K) plus (31 + 2) x 500 for the final ICP and score, so up to about 74K
+/// 0 for identical sets). With the default options and 500 samples: at most 48 hypotheses x 5
+/// batches x 200 points (48K) plus (31 + 1) x 500 for the final ICP and score, so up to about 64K
 /// kd-tree queries (fewer when ICP converges early).
 double correspondence_cost(const Eigen::MatrixXd& samples_query, const Eigen::MatrixXd& samples_model,
                            const CorrespondenceCostOptions& options = {});

@@ -327,6 +327,7 @@ DenseDerivatives ipopt_derivatives_dense(const energy::UnfoldingProblem& problem
   Index n, m, nnz_j, nnz_h;
   Ipopt::TNLP::IndexStyleEnum style;
   tnlp.get_nlp_info(n, m, nnz_j, nnz_h, style);
+  if (x.size() != n) throw Error(fmt::format("x has {} entries, the NLP has {} variables", x.size(), n));
   if (lambda.size() != m) throw Error("lambda has the wrong size");
   DenseDerivatives d;
   tnlp.eval_f(n, x.data(), true, d.objective);

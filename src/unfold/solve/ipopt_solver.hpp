@@ -7,8 +7,10 @@
 namespace unfold::solve {
 
 /// Minimizes Eq. 4 subject to Eq. 5, Eq. 6 and a fixed centroid, from the rest state.
+/// Variables: the 3n vertex coordinates, and with the log charge (ChargeForm::log, the default)
+/// one more, t = |x|^2 / n at index 3n (the log's argument as a variable keeps the Hessian sparse).
 /// Constraints, in order: 3 centroid rows (sum x_i / n = 0), n one-ring rows (ring_i / l_i = 1),
-/// k tet rows (vol_t / vol0_t >= eps / vol0_t). Ignores SolveOptions::initial_dofs and
+/// k tet rows (vol_t / vol0_t >= eps / vol0_t), and with the log charge the row t - |x|^2 / n = 0. Ignores SolveOptions::initial_dofs and
 /// initial_barrier (Newton only). Throws unfold::Error for a problem with an active region charge
 /// or pose guide, whose terms the adapter does not hand Ipopt.
 SolveResult solve_with_ipopt(const energy::UnfoldingProblem& problem, const SolveOptions& options = {});
@@ -18,8 +20,10 @@ SolveResult solve_with_ipopt(const energy::UnfoldingProblem& problem, const Solv
 namespace unfold::solve::detail {
 
 /// What the Ipopt adapter hands Ipopt at a point, as dense matrices (small problems only;
-/// for derivative tests): objective, gradient, constraints g (m), Jacobian (m x 3n) and
-/// the full symmetric Lagrangian Hessian obj_factor * H_E + sum lambda_c H_c (3n x 3n).
+/// for derivative tests) at x (N = 3n, or 3n + 1 with the log charge: solve_with_ipopt's
+/// variables): objective, gradient (N), constraints g (m), Jacobian (m x N) and the full symmetric
+/// Lagrangian Hessian obj_factor * H_E + sum lambda_c H_c (N x N). Throws unfold::Error when x or
+/// lambda has another size.
 struct DenseDerivatives {
   double objective = 0;
   Eigen::VectorXd gradient, constraints;

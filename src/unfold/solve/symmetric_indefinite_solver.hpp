@@ -30,7 +30,8 @@ class SymmetricIndefiniteSolver {
   const std::string& analysis() const;
   /// Number of negative eigenvalues of the last factorized matrix.
   int negative_eigenvalues() const;
-  /// x = A^{-1} b (both n) with the last successful factorization.
+  /// x = A^{-1} b (both n) with the last factorization; throws unfold::Error when the last
+  /// factorize() failed (its factor is gone) or none was made.
   Eigen::VectorXd solve(const Eigen::VectorXd& b) const;
   /// X = A^{-1} B for all columns of B (n x r) in one pass over the factor, several times faster
   /// than r single solves.

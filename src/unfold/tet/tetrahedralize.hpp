@@ -89,7 +89,8 @@ TetrahedralizeResult tetrahedralize(const Eigen::MatrixXd& V, const Eigen::Matri
 /// incident Delaunay tet of largest winding number. Works on any soup (open, self-intersecting);
 /// the boundary of the result is then only close to the surface. Vertices used by no face and
 /// outside the surface are left out (listed in isolated_vertices). options.quality and
-/// max_volume_fraction are ignored.
+/// max_volume_fraction do not shape the result, but are checked as tetrahedralize checks them
+/// (unfold::Error for a quality in (0, 1) or below 0, or a negative max_volume_fraction).
 TetrahedralizeResult tetrahedralize_by_winding_number(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
                                                       const TetrahedralizeOptions& options = {});
 
