@@ -7,7 +7,8 @@
 # the glasses class overstretch with the usual value of alpha = 5K"); all others the default.
 # Usage: scripts/table1.sh [--jobs J] [--samples N (A's farthest-point samples, default 1000)]
 #                          [--cached-only (no new unfolding: models without a pose are counted missing)]
-#                          [--solver ipopt|newton (for poses not cached yet; default ipopt, as measured)]
+#                          [--solver ipopt|newton (default ipopt, as measured; another solver's poses are
+#                           cached in build/table1-SOLVER/ and build/scape-poses-SOLVER/)]
 #                          [--charge log (the log charge term; poses cached in build/table1-log/ and
 #                           build/scape-poses-log/)]
 set -euo pipefail

@@ -69,7 +69,7 @@ make_canonical_poses() {
   local method=$1 jobs=$2 outdir=$3
   shift 3
   mkdir -p "$outdir"
-  check_pose_cache "$method" "$outdir"
+  check_pose_cache "$method" "$outdir" || return 1  # also where a caller has set -e off
   pose_options_key "$method" > "$outdir/.pose-options"
   local todo=()
   for f in "$@"; do

@@ -360,8 +360,16 @@ void write_files_atomic(const std::vector<std::pair<fs::path, std::string>>& fil
         // is atomic.
         if (err == 0) kept.emplace_back(link, targets[i]);
       }
-      if (::rename(temps[i].c_str(), targets[i].c_str()) != 0)
-        throw Error(files[i].first.string(), "cannot create file (" + lower_first(errno_text(errno)) + ")");
+      if (::rename(temps[i].c_str(), targets[i].c_str()) != 0) {
+        const int err = errno;
+        // This file is unchanged, and its link is another name of it: renaming the link back
+        // onto it would do nothing (POSIX) and leave the link behind.
+        if (!kept.empty() && kept.back().second == targets[i]) {
+          ::unlink(kept.back().first.c_str());
+          kept.pop_back();
+        }
+        throw Error(files[i].first.string(), "cannot create file (" + lower_first(errno_text(err)) + ")");
+      }
       temps[i].clear();
       if (!existed) created.push_back(targets[i]);
     }
