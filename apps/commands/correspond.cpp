@@ -2,9 +2,14 @@
 // rigid alignment (PCA hypotheses + ICP) and closest points (Sec. 4.2.2), with Eq. 9 / Eq. 10.
 #include <fmt/format.h>
 
+#include <cerrno>
 #include <chrono>
+#include <cstring>
+#include <filesystem>
 #include <limits>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "cli_common.hpp"
 #include "unfold/align/align_rigidly.hpp"
@@ -14,6 +19,7 @@
 #include "unfold/io/mesh_io.hpp"
 #include "unfold/io/text_scanner.hpp"
 #include "unfold/metrics/correspondence_measures.hpp"
+#include "unfold/common/json_text.hpp"
 
 namespace unfold::cli {
 
@@ -171,8 +177,6 @@ void add_correspond_command(CLI::App& app) {
                      c.alignment.mean_distance, seconds_align));
     if (!c.alignment.converged)
       warn(fmt::format("ICP stopped after {} iterations without meeting its tolerance", c.alignment.iterations));
-    io::write_file_atomic(args->output, map_text(c.map));
-    if (!args->aligned_out.empty()) io::write_surface(args->aligned_out, c.V_source_aligned, A.F);
     const double cost = metrics::correspondence_cost(c.V_source_aligned, B.V, c.map);
 
     metrics::Distortion distortion;
@@ -193,7 +197,14 @@ void add_correspond_command(CLI::App& app) {
     std::printf("icp_mean_distance %.9g\n", c.alignment.mean_distance);
     std::printf("correspondence_cost %.9g\n", cost);
     if (ground_truth.size() > 0) std::printf("distortion %.9g\n", distortion.value);
-    std::fflush(stdout);
+    // The files come after the data on stdout, and only when it was written (a full disk there
+    // left the map behind with exit code 1); then all of them in one step.
+    errno = 0;
+    if (std::fflush(stdout) != 0 || std::ferror(stdout))
+      throw Error("standard output", errno != 0 ? "cannot write (" + std::string(std::strerror(errno)) + ")" : "cannot write");
+    std::vector<std::pair<std::filesystem::path, std::string>> files = {{args->output, map_text(c.map)}};
+    if (!args->aligned_out.empty())
+      for (auto& file : io::surface_files(args->aligned_out, c.V_source_aligned, A.F)) files.push_back(std::move(file));
 
     if (!args->report.empty()) {
       const auto& T = c.alignment.transform;
@@ -233,8 +244,9 @@ void add_correspond_command(CLI::App& app) {
                       {"distortion", seconds_distortion},
                       {"total", seconds_since(start)}};
       j["peak_rss_mb"] = peak_rss_mb();
-      write_json(args->report, j);
+      files.emplace_back(args->report, json_text(j, 2) + "\n");
     }
+    io::write_files_atomic(files);
   });
 }
 

@@ -12,6 +12,7 @@
 #include "unfold/geodesic/virtual_edges.hpp"
 #include "unfold/mesh/simplify_surface.hpp"
 #include "unfold/tet/boundary_faces.hpp"
+#include "unfold/common/json_text.hpp"
 #include "unfold/io/mesh_io.hpp"
 #include "unfold/mds/mds_canonical_form.hpp"
 #include "unfold/metrics/surface_measures.hpp"
@@ -346,16 +347,20 @@ void add_pose_command(CLI::App& app) {
     check_distinct_outputs({args->output, args->tets_out, args->report}, {args->input});
     const io::SurfaceMesh mesh = io::read_surface(args->input);
     PoseOutput pose = compute_pose(args->input, mesh, args->settings);
-    io::write_surface(args->output, pose.V, mesh.F);
+    // All outputs in one step: a report that cannot be written leaves no new pose beside an old
+    // report, and the other way round.
+    auto files = io::surface_files(args->output, pose.V, mesh.F);
     // With its boundary triangles, as `unfold tetrahedralize` writes them (the input's faces when
     // they are the boundary, so a viewer shows the surface as given).
     if (!args->tets_out.empty()) {
       const Eigen::MatrixXi boundary = tet::boundary_faces(pose.T);
-      io::write_tet_mesh(args->tets_out,
-                         {pose.V_tets, pose.T, tet::same_oriented_triangles(boundary, mesh.F) ? mesh.F : boundary});
+      for (auto& file : io::tet_mesh_files(
+               args->tets_out, {pose.V_tets, pose.T, tet::same_oriented_triangles(boundary, mesh.F) ? mesh.F : boundary}))
+        files.push_back(std::move(file));
     }
     pose.report["seconds"]["total"] = seconds_since(start);
-    if (!args->report.empty()) write_json(args->report, pose.report);
+    if (!args->report.empty()) files.emplace_back(args->report, json_text(pose.report, 2) + "\n");
+    io::write_files_atomic(files);
     if (args->settings.method == "unfold")
       info(fmt::format("stretch {:.1f} %, max relative volume error {:.2e}, total {:.1f} s", pose.stretch_percent,
                        pose.report["constraints"]["max_relative_volume_error"].get<double>(), seconds_since(start)));

@@ -315,6 +315,31 @@ TEST_F(BadInputs, StlPosesWarnThatTheVertexOrderIsLost) {
   EXPECT_EQ(run("pose " + good + " -o " + (dir_ / "p.off").string(), status).find("STL"), std::string::npos);
 }
 
+// pose writes -o, --tets-out and --report in one step: a report that cannot be written (a full
+// disk, here /dev/full) leaves the previous pose and tet mesh as they were, not a new pose beside
+// an old report.
+TEST_F(BadInputs, PoseAndCorrespondOutputsAreWrittenAllOrNothing) {
+  if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full on this machine";
+  const std::string good = off("good.off", 4, 4, kTetrahedron, kTetrahedronFaces);
+  const std::string pose = write("keep.off", "old pose"), tets = write("keep.mesh", "old tets");
+  int status = 0;
+  const std::string err = run("pose " + good + " -o " + pose + " --tets-out " + tets + " --report /dev/full", status);
+  EXPECT_EQ(status, 1) << err;
+  EXPECT_EQ(err, "unfold: error: /dev/full: cannot write file (no space left on device)\n");
+  EXPECT_EQ(unfold::io::read_file_bytes(pose), "old pose");
+  EXPECT_EQ(unfold::io::read_file_bytes(tets), "old tets");
+  // correspond writes its files after its data on stdout, and none when stdout fails (the map
+  // was left behind).
+  const std::string map = (dir_ / "m.map").string();
+  const std::string failed = run("correspond " + good + " " + good + " -o " + map + " --report " +
+                                     (dir_ / "c.json").string() + " > /dev/full",
+                                 status);
+  EXPECT_EQ(status, 1) << failed;
+  EXPECT_EQ(failed.rfind("unfold: error: standard output: cannot write", 0), 0u) << failed;
+  EXPECT_FALSE(fs::exists(map));
+  EXPECT_FALSE(fs::exists(dir_ / "c.json"));
+}
+
 // Data that cannot be written to stdout is an error (it was rc 0 with nothing written).
 TEST_F(BadInputs, UnwritableStandardOutputIsAnError) {
   if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full on this machine";

@@ -77,6 +77,11 @@ SurfaceMesh read_surface(const fs::path& path) {
 }
 
 void write_surface(const fs::path& path, const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
+  write_files_atomic(surface_files(path, V, F));
+}
+
+std::vector<std::pair<fs::path, std::string>> surface_files(const fs::path& path, const Eigen::MatrixXd& V,
+                                                            const Eigen::MatrixXi& F) {
   const std::string name = path.string();
   const std::string ext = mesh_extension(path);
   std::string (*format)(const Eigen::MatrixXd&, const Eigen::MatrixXi&) = nullptr;
@@ -87,7 +92,7 @@ void write_surface(const fs::path& path, const Eigen::MatrixXd& V, const Eigen::
   else
     throw Error(name, "unsupported mesh format '" + ext + "' (expected .off, .obj, .ply, .stl)");
   detail::check_mesh_for_writing(name, V, F, 3, "face");
-  write_file_atomic(path, format(V, F));
+  return {{path, format(V, F)}};
 }
 
 TetMesh read_tet_mesh(const fs::path& path) {
@@ -124,7 +129,9 @@ TetMesh read_tet_mesh(const fs::path& path) {
   return detail::parse_tetgen(node_bytes, node.string(), ele_bytes, ele.string());
 }
 
-void write_tet_mesh(const fs::path& path, const TetMesh& mesh) {
+void write_tet_mesh(const fs::path& path, const TetMesh& mesh) { write_files_atomic(tet_mesh_files(path, mesh)); }
+
+std::vector<std::pair<fs::path, std::string>> tet_mesh_files(const fs::path& path, const TetMesh& mesh) {
   const std::string name = path.string();
   const std::string ext = mesh_extension(path);
   if (ext != ".mesh" && ext != ".node" && ext != ".ele")
@@ -132,15 +139,13 @@ void write_tet_mesh(const fs::path& path, const TetMesh& mesh) {
   detail::check_mesh_for_writing(name, mesh.V, mesh.T, 4, "tetrahedron");
   if (ext == ".mesh") {
     if (mesh.F.size() > 0) detail::check_mesh_for_writing(name, mesh.V, mesh.F, 3, "triangle");
-    write_file_atomic(path, detail::format_medit(mesh));
-    return;
+    return {{path, detail::format_medit(mesh)}};
   }
   const std::string comp = detail::compression_suffix(path);
   fs::path node = strip_compression(path);
   node.replace_extension();
   node += ".node" + comp;
-  write_files_atomic(
-      {{node, detail::format_tetgen_node(mesh.V)}, {tetgen_ele_path(node), detail::format_tetgen_ele(mesh.T)}});
+  return {{node, detail::format_tetgen_node(mesh.V)}, {tetgen_ele_path(node), detail::format_tetgen_ele(mesh.T)}};
 }
 
 fs::path tetgen_ele_path(const fs::path& node_path) {

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace unfold::io {
@@ -40,6 +41,13 @@ SurfaceMesh read_surface(const std::filesystem::path& path);
 /// and loses unreferenced vertices. Throws on out-of-range indices or non-finite coordinates.
 void write_surface(const std::filesystem::path& path, const Eigen::MatrixXd& V, const Eigen::MatrixXi& F);
 
+/// What write_surface(path, V, F) writes, as (file, bytes before compression) for
+/// write_files_atomic, so that a command writes its outputs in one all-or-nothing step. Checks and
+/// throws as write_surface, before anything is written.
+std::vector<std::pair<std::filesystem::path, std::string>> surface_files(const std::filesystem::path& path,
+                                                                         const Eigen::MatrixXd& V,
+                                                                         const Eigen::MatrixXi& F);
+
 /// Reads a volume mesh: TetGen .node/.ele (pass either file or the base name) or Medit .mesh.
 /// Tetrahedra with negative signed volume get two corners swapped, so T is positively oriented.
 /// F holds Medit's Triangles section; it is empty for TetGen input.
@@ -47,6 +55,11 @@ TetMesh read_tet_mesh(const std::filesystem::path& path);
 
 /// Writes a volume mesh: .mesh (Medit) or .node/.ele (TetGen, both files written). Atomic.
 void write_tet_mesh(const std::filesystem::path& path, const TetMesh& mesh);
+
+/// What write_tet_mesh(path, mesh) writes (one .mesh, or the .node and .ele pair), as
+/// surface_files does for a surface.
+std::vector<std::pair<std::filesystem::path, std::string>> tet_mesh_files(const std::filesystem::path& path,
+                                                                          const TetMesh& mesh);
 
 /// The .ele file that write_tet_mesh writes beside the .node output `node_path`, compression
 /// suffix kept: t.node -> t.ele, t.node.gz -> t.ele.gz.
