@@ -294,18 +294,24 @@ PoseOutput compute_pose(const std::string& input, const io::SurfaceMesh& mesh, P
   const mds::MdsMethod method = mds_method_of(s.method).value_or(mds::MdsMethod::Landmark);
   options.samples = s.mds_samples > 0 ? s.mds_samples : (method == mds::MdsMethod::Landmark ? 100 : 1000);
   options.virtual_edges = virtual_edges;
-  out.V = with_file_context(input, [&] { return mds::mds_canonical_form(mesh.V, mesh.F, method, options); });
+  mds::MdsFormStats stats;
+  out.V = with_file_context(input, [&] { return mds::mds_canonical_form(mesh.V, mesh.F, method, options, &stats); });
   out.stretch_percent = metrics::stretch_percent(mesh.V, out.V, mesh.F);
   nlohmann::json& j = out.report;
   j["input"] = input;
   j["method"] = s.method;
-  j["mds"] = {{"algorithm", mds::to_string(method)}, {"samples", options.samples}, {"geodesics", "heat"}};
+  // The points MDS embedded (fewer than asked on a small surface) and what was asked.
+  j["mds"] = {{"algorithm", mds::to_string(method)},
+              {"samples", stats.points},
+              {"samples_requested", options.samples},
+              {"main_component_vertices", stats.main_component_vertices},
+              {"geodesics", "heat"}};
   if (s.virtual_edges > 0) j["virtual_edges"] = {{"count", s.virtual_edges}, {"seed", s.noise_seed}};
   j["surface"] = {{"vertices", mesh.V.rows()}, {"faces", mesh.F.rows()}};
   j["stretch_percent"] = out.stretch_percent;
   j["seconds"] = {{"total", seconds_since(start)}};
   j["peak_rss_mb"] = peak_rss_mb();
-  info(fmt::format("{} MDS with {} points: stretch {:.1f} %, total {:.1f} s", mds::to_string(method), options.samples,
+  info(fmt::format("{} MDS with {} points: stretch {:.1f} %, total {:.1f} s", mds::to_string(method), stats.points,
                    out.stretch_percent, seconds_since(start)));
   return out;
 }

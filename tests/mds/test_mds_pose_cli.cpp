@@ -44,9 +44,21 @@ TEST(MdsPoseCli, BaselinesKeepVerticesInOrderAndReport) {
     const nlohmann::json j = nlohmann::json::parse(in);
     EXPECT_EQ(j["method"], method);
     EXPECT_EQ(j["mds"]["samples"].get<int>(), 200);
+    EXPECT_EQ(j["mds"]["samples_requested"].get<int>(), 200);
+    EXPECT_EQ(j["mds"]["main_component_vertices"].get<int>(), V.rows());
     EXPECT_TRUE(j["stretch_percent"].is_number());
   }
   int status = 0;
+  // More samples than vertices: the report says how many MDS embedded (it echoed the request).
+  const std::string report = (dir / "all.json").string();
+  unfold::testing::run_command(cli + " pose -q --method lmds --samples 5000 " + input + " -o " + (dir / "all.off").string() +
+                                   " --report " + report,
+                               status);
+  ASSERT_EQ(status, 0);
+  std::ifstream all(report);
+  const nlohmann::json r = nlohmann::json::parse(all);
+  EXPECT_EQ(r["mds"]["samples"].get<int>(), V.rows());
+  EXPECT_EQ(r["mds"]["samples_requested"].get<int>(), 5000);
   const std::string bad = unfold::testing::run_command(
       cli + " pose --method cmds " + input + " -o " + (dir / "x.off").string() + " --tets-out " +
           (dir / "x.mesh").string(),

@@ -132,7 +132,8 @@ MdsMethod mds_method_from_string(std::string_view name) {
 }
 
 Eigen::MatrixXd mds_canonical_form(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, MdsMethod method,
-                                   const SourceDistances& geodesics, const MdsOptions& options) {
+                                   const SourceDistances& geodesics, const MdsOptions& options,
+                                   MdsFormStats* stats) {
   const int n = static_cast<int>(V.rows());
   if (n == 0 || F.rows() == 0) throw Error("MDS canonical form: empty mesh");
   if (V.cols() != 3 || F.cols() != 3) throw Error("MDS canonical form: V must be n x 3 and F m x 3");
@@ -161,6 +162,7 @@ Eigen::MatrixXd mds_canonical_form(const Eigen::MatrixXd& V, const Eigen::Matrix
     sample_columns = std::move(fps.sample_columns);
   }
   const Eigen::Index m = static_cast<Eigen::Index>(sample_columns.size());
+  if (stats) *stats = {static_cast<int>(m), static_cast<int>(nm)};
   const bool every_vertex_sampled = m == nm;  // also when FPS stopped early on coincident vertices
   Eigen::MatrixXd Dss(m, m);
   for (Eigen::Index k = 0; k < m; ++k) Dss.col(k) = D.col(sample_columns[k]);
@@ -204,11 +206,11 @@ Eigen::MatrixXd mds_canonical_form(const Eigen::MatrixXd& V, const Eigen::Matrix
 }
 
 Eigen::MatrixXd mds_canonical_form(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, MdsMethod method,
-                                   const MdsOptions& options) {
+                                   const MdsOptions& options, MdsFormStats* stats) {
   const geodesic::HeatGeodesics heat(V, F);
   const SourceDistances geodesics = geodesic::short_circuited(
       [&heat](int source) { return heat.distances(source); }, V, options.virtual_edges);
-  return mds_canonical_form(V, F, method, geodesics, options);
+  return mds_canonical_form(V, F, method, geodesics, options, stats);
 }
 
 }  // namespace unfold::mds

@@ -24,6 +24,12 @@ struct MdsOptions {
   Eigen::MatrixXi virtual_edges = Eigen::MatrixXi(0, 2);
 };
 
+/// What an MDS canonical form was computed from (mds_canonical_form's optional `stats`).
+struct MdsFormStats {
+  int points = 0;                   ///< the MDS point set's size: min(samples, main_component_vertices) or fewer
+  int main_component_vertices = 0;  ///< vertices embedded by MDS; the others ride along rigidly
+};
+
 /// The MDS canonical form of the surface V (n x 3), F (m x 3): an n x 3 matrix whose row i is input
 /// vertex i, in the input's units (MDS preserves distances), centred at the origin.
 ///
@@ -68,13 +74,15 @@ struct MdsOptions {
 /// Negative distances (numerical noise) count as 0.
 /// Throws unfold::Error on an empty mesh, out-of-range face indices, samples < 4, a callback
 /// result that is not an n-vector, or a non-finite distance inside the main component.
+/// `stats`, when given, receives the point set's and the main component's sizes.
 Eigen::MatrixXd mds_canonical_form(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, MdsMethod method,
-                                   const SourceDistances& geodesics, const MdsOptions& options = {});
+                                   const SourceDistances& geodesics, const MdsOptions& options = {},
+                                   MdsFormStats* stats = nullptr);
 
 /// The same with heat-method geodesics on (V, F) (geodesic::HeatGeodesics, factorized once):
 /// the canonical forms `unfold pose --method cmds|lsmds|lmds` computes.
 Eigen::MatrixXd mds_canonical_form(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, MdsMethod method,
-                                   const MdsOptions& options = {});
+                                   const MdsOptions& options = {}, MdsFormStats* stats = nullptr);
 
 /// "classical", "least-squares", "landmark".
 const char* to_string(MdsMethod method);
