@@ -58,4 +58,13 @@ TEST(TetEmbedding, NonFinitePointsAreAnError) {
   Eigen::MatrixXd P = Eigen::MatrixXd::Constant(1, 3, 0.1);
   P(0, 1) = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(unfold::tet::embed_in_tets(V, T, P), unfold::Error);
+  // Tet indices outside V, and positions X without a row per vertex, are errors too (they wrote
+  // and read out of bounds).
+  const Eigen::MatrixXd Q = Eigen::MatrixXd::Constant(1, 3, 0.1);
+  Eigen::MatrixXi bad = T;
+  bad(0, 3) = 4;
+  EXPECT_THROW(unfold::tet::embed_in_tets(V, bad, Q), unfold::Error);
+  const unfold::tet::TetEmbedding e = unfold::tet::embed_in_tets(V, T, Q);
+  EXPECT_THROW(unfold::tet::map_embedded_points(e, T, V.topRows(3)), unfold::Error);
+  EXPECT_LT((unfold::tet::map_embedded_points(e, T, V) - Q).norm(), 1e-12);
 }

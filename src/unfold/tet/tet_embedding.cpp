@@ -31,6 +31,8 @@ TetEmbedding embed_in_tets(const Eigen::MatrixXd& V, const Eigen::MatrixXi& T, c
   if (T.rows() == 0) throw Error("cannot embed points in an empty tet mesh");
   // A NaN point has no nearest vertex (the kd-tree answers -1).
   if (!P.allFinite()) throw Error("cannot embed points with non-finite coordinates in a tet mesh");
+  if (V.cols() != 3 || P.cols() != 3 || T.cols() != 4 || T.minCoeff() < 0 || T.maxCoeff() >= V.rows())
+    throw Error("cannot embed points: V and P must be n x 3 and T k x 4 with indices into V");
   const int n = static_cast<int>(V.rows());
   const Incidence tets_of = vertex_incidence(n, T);
   // Only vertices that some tet uses can be the starting vertex.
@@ -78,6 +80,9 @@ TetEmbedding embed_in_tets(const Eigen::MatrixXd& V, const Eigen::MatrixXi& T, c
 }
 
 Eigen::MatrixXd map_embedded_points(const TetEmbedding& embedding, const Eigen::MatrixXi& T, const Eigen::MatrixXd& X) {
+  if (X.cols() != 3 || (T.size() > 0 && T.maxCoeff() >= X.rows()) ||
+      (embedding.tet.size() > 0 && (embedding.tet.minCoeff() < 0 || embedding.tet.maxCoeff() >= T.rows())))
+    throw Error("map embedded points: X must be n x 3 with a row for every vertex of T, and the embedding of T's tets");
   Eigen::MatrixXd out(embedding.tet.size(), 3);
   for (Eigen::Index q = 0; q < out.rows(); ++q) {
     Eigen::RowVector3d p = Eigen::RowVector3d::Zero();

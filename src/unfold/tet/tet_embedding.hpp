@@ -16,10 +16,12 @@ struct TetEmbedding {
 
 /// Locates the rows of P (q x 3) in the tet mesh (V n x 3, T k x 4, positively oriented tets,
 /// same units as P). O((n + q) log n): a kd-tree over V, then the tets around the nearest vertex.
-/// Throws unfold::Error when T is empty or P has a non-finite coordinate.
+/// Throws unfold::Error when T is empty, P has a non-finite coordinate, or the shapes or T's
+/// indices do not fit.
 TetEmbedding embed_in_tets(const Eigen::MatrixXd& V, const Eigen::MatrixXi& T, const Eigen::MatrixXd& P);
 
-/// The embedded points carried by the tet mesh's vertex positions X (n x 3): q x 3.
+/// The embedded points carried by the tet mesh's vertex positions X (n x 3): q x 3. Throws
+/// unfold::Error when X lacks rows for T's vertices or the embedding names tets T lacks.
 Eigen::MatrixXd map_embedded_points(const TetEmbedding& embedding, const Eigen::MatrixXi& T, const Eigen::MatrixXd& X);
 
 }  // namespace unfold::tet
