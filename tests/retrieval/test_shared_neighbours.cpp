@@ -126,5 +126,10 @@ TEST(SharedNeighbours, ListsAndErrors) {
             std::string::npos);
   EXPECT_NE(error_of([&] { shared_neighbour_distances(d, lists, {3, 0.5}, 6); }).find("query index 6"),
             std::string::npos);
+  // Lists read from a damaged database: an entry outside it (it was read out of bounds).
+  auto damaged = lists;
+  damaged[2][1] = 6;
+  EXPECT_NE(error_of([&] { shared_neighbour_distances(d, damaged, {3, 0.5}); }).find("names shape 6 of 6"),
+            std::string::npos);
   EXPECT_NE(error_of([&] { nearest_neighbour_lists(Eigen::MatrixXf::Zero(2, 3), 1); }).find("2 x 3"), std::string::npos);
 }

@@ -59,9 +59,13 @@ std::vector<double> shared_neighbour_distances(const std::vector<double>& d, con
   if (k == 0) return out;
   // A database query drops itself from the lists, so it needs one more.
   const int needed = query_index >= 0 ? std::min(k + 1, n - 1) : k;
-  for (const auto& list : lists)
+  for (const auto& list : lists) {
     if (static_cast<int>(list.size()) < needed)
       throw Error(fmt::format("shared neighbours: a neighbour list has {} entries, {} needed", list.size(), needed));
+    // Stored lists come from a database file: an index outside it would be read out of bounds.
+    for (const int m : list)
+      if (m < 0 || m >= n) throw Error(fmt::format("shared neighbours: a neighbour list names shape {} of {}", m, n));
+  }
   std::vector<char> in_query_neighbours(n, 0);
   for (const int m : smallest([&](int j) { return d[j]; }, n, k, query_index)) in_query_neighbours[m] = 1;
   for (int j = 0; j < n; ++j) {

@@ -30,7 +30,8 @@ std::vector<std::vector<int>> nearest_neighbour_lists(const Eigen::MatrixXf& D, 
 /// Re-ranked distances of one query: d[j] its distance to database shape j (N values), lists the
 /// database's nearest_neighbour_lists with at least k entries each (k + 1 for a database query,
 /// so that k remain when the query is dropped). query_index: the query's own index in the database (a benchmark; it is
-/// left out of every K and gets distance 0), or -1 for an outside query. N values.
+/// left out of every K and gets distance 0), or -1 for an outside query. N values. Throws
+/// unfold::Error unless there are N lists of enough entries, each in [0, N).
 std::vector<double> shared_neighbour_distances(const std::vector<double>& d, const std::vector<std::vector<int>>& lists,
                                                const SharedNeighbourOptions& options, int query_index = -1);
 
