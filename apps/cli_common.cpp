@@ -5,9 +5,11 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <optional>
 
 #include "unfold/common/coordinate_range.hpp"
@@ -42,10 +44,20 @@ double peak_rss_mb() {
   return std::max(self.ru_maxrss, children.ru_maxrss) / 1024.0;  // Linux reports KiB
 }
 
+void flush_standard_output() {
+  // The error may come from an earlier flush, when errno says nothing more.
+  errno = 0;
+  const bool flush_failed = std::fflush(stdout) != 0;
+  if (flush_failed || std::ferror(stdout))
+    throw Error("standard output", flush_failed && errno != 0
+                                       ? "cannot write (" + std::string(std::strerror(errno)) + ")"
+                                       : std::string("cannot write"));
+}
+
 void check_surface_extent(const std::string& path, const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
-  const io::SurfaceDefects d = io::check_surface(V, F);
-  if (d.faces > 0 && d.out_of_range_faces == 0 && !extent_is_supported(d.bbox_diagonal))
-    throw Error(path, unsupported_extent_message(d.bbox_diagonal));
+  if (F.rows() == 0) return;  // the readers refuse such files; nothing to measure
+  const double diagonal = finite_bounding_box_diagonal(V);
+  if (!extent_is_supported(diagonal)) throw Error(path, unsupported_extent_message(diagonal));
 }
 
 void check_input_surface(const std::string& path, const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, bool repair) {

@@ -68,6 +68,11 @@ std::unique_ptr<tbb::global_control> apply_thread_limit();
 /// orientation, duplicate or unused vertices) are named in a warning.
 void check_input_surface(const std::string& path, const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, bool repair);
 
+/// Flushes stdout; throws Error("standard output", "cannot write (REASON)") when the data could not
+/// be written, now or at an earlier flush (a full disk, a closed pipe's EPIPE). Data on stdout that
+/// was lost is a failure, not a success with nothing to show.
+void flush_standard_output();
+
 /// Throws Error(path, "the bounding-box diagonal is D, outside the supported ...: rescale the
 /// surface") when the surface's size (of its finite vertices, F m x 3 non-empty) lies outside
 /// [kMinSupportedExtent, kMaxSupportedExtent] (common/coordinate_range.hpp). Commands that

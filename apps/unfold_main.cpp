@@ -1,8 +1,6 @@
 // unfold: detail-preserving canonical poses of articulated shapes. Thin front end over the
 // library: each command is in apps/commands/, shared conventions in cli_common.
-#include <cerrno>
 #include <cstdio>
-#include <cstring>
 #include <exception>
 #include <string>
 #include <vector>
@@ -97,15 +95,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "unfold: error: internal: %s\n", e.what());
     return 1;
   }
-  // Data on stdout that could not be written (a full disk) is a failure, not a success with
-  // nothing to show. The error may come from an earlier flush, when errno says nothing more.
-  errno = 0;
-  const bool flush_failed = std::fflush(stdout) != 0;
-  if (flush_failed || std::ferror(stdout)) {
-    if (flush_failed && errno != 0)
-      std::fprintf(stderr, "unfold: error: standard output: cannot write (%s)\n", std::strerror(errno));
-    else
-      std::fprintf(stderr, "unfold: error: standard output: cannot write\n");
+  try {
+    flush_standard_output();
+  } catch (const unfold::Error& e) {
+    std::fprintf(stderr, "unfold: error: %s\n", e.what());
     return 1;
   }
   return 0;

@@ -2,9 +2,7 @@
 // rigid alignment (PCA hypotheses + ICP) and closest points (Sec. 4.2.2), with Eq. 9 / Eq. 10.
 #include <fmt/format.h>
 
-#include <cerrno>
 #include <chrono>
-#include <cstring>
 #include <filesystem>
 #include <limits>
 #include <string>
@@ -199,9 +197,7 @@ void add_correspond_command(CLI::App& app) {
     if (ground_truth.size() > 0) std::printf("distortion %.9g\n", distortion.value);
     // The files come after the data on stdout, and only when it was written (a full disk there
     // left the map behind with exit code 1); then all of them in one step.
-    errno = 0;
-    if (std::fflush(stdout) != 0 || std::ferror(stdout))
-      throw Error("standard output", errno != 0 ? "cannot write (" + std::string(std::strerror(errno)) + ")" : "cannot write");
+    flush_standard_output();
     std::vector<std::pair<std::filesystem::path, std::string>> files = {{args->output, map_text(c.map)}};
     if (!args->aligned_out.empty())
       for (auto& file : io::surface_files(args->aligned_out, c.V_source_aligned, A.F)) files.push_back(std::move(file));

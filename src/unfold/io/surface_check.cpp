@@ -75,16 +75,7 @@ SurfaceDefects check_surface(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F)
   // Faces that can be used at all, and the ones that are degenerate.
   std::vector<char> usable(m, 0);
   std::vector<char> referenced(n, 0);
-  Eigen::RowVector3d lo = Eigen::RowVector3d::Constant(0), hi = lo;
-  bool have_box = false;
-  for (int i = 0; i < n; ++i)
-    if (V.row(i).allFinite()) {
-      const Eigen::RowVector3d p = V.row(i);
-      lo = have_box ? Eigen::RowVector3d(lo.cwiseMin(p)) : p;
-      hi = have_box ? Eigen::RowVector3d(hi.cwiseMax(p)) : p;
-      have_box = true;
-    }
-  d.bbox_diagonal = (hi - lo).stableNorm();  // stable: a 1e-200 box must not read as 0
+  d.bbox_diagonal = finite_bounding_box_diagonal(V);
   // Areas relative to the squared diagonal, computed on scaled edges: the products of a tiny
   // shape's edges underflow (a 1e-100 shape's areas would all read as 0).
   const double inverse_diagonal = d.bbox_diagonal > 0 ? 1.0 / d.bbox_diagonal : 0.0;
