@@ -21,6 +21,19 @@ fs::path write_temp(const std::string& name, const std::string& text) {
   return p;
 }
 
+// The labels read from a temp file `name` holding `text`; the file is removed again, also when
+// reading throws.
+unfold::retrieval::ShapeLabels labels_of_text(const std::string& name, const std::string& text) {
+  struct RemoveOnExit {
+    fs::path p;
+    ~RemoveOnExit() {
+      std::error_code ec;
+      fs::remove(p, ec);
+    }
+  } file{write_temp(name, text)};
+  return read_shape_labels(file.p);
+}
+
 TEST(ShapeLabels, TsvAndClaGiveTheSameClasses) {
   const fs::path tsv = write_temp("a.tsv", "# comment\nb0.obj\tants\nb1.obj\tants\r\n\nb10.obj\tcrabs\n");
   const fs::path cla = write_temp("a.cla", "PSB 1\n2 3\n\nants 0 2\n0\n1\n\ncrabs 0 1\n10\n");
@@ -37,9 +50,7 @@ TEST(ShapeLabels, TsvAndClaGiveTheSameClasses) {
 // What editors and spreadsheets leave in a TSV: a byte order mark, spaces around a field (which
 // made "ants " a class of its own), a line of spaces.
 TEST(ShapeLabels, BomAndSpacesAreNotPartOfNamesOrClasses) {
-  const fs::path p = write_temp("bom.tsv", "\xEF\xBB\xBF" "b0.obj\tants\nb1.obj \t ants \n   \nb2.obj\tcrabs\n");
-  const auto labels = read_shape_labels(p);
-  fs::remove(p);
+  const auto labels = labels_of_text("bom.tsv", "\xEF\xBB\xBF" "b0.obj\tants\nb1.obj \t ants \n   \nb2.obj\tcrabs\n");
   EXPECT_EQ(labels.size(), 3u);
   EXPECT_EQ(label_of(labels, "b0.obj"), "ants");
   EXPECT_EQ(label_of(labels, "b1.obj"), "ants");
@@ -50,22 +61,16 @@ TEST(ShapeLabels, BomAndSpacesAreNotPartOfNamesOrClasses) {
 // label the shape of that file name (they matched nothing). An indented comment is a comment,
 // and a .cla file is found by its extension before .gz and in any case.
 TEST(ShapeLabels, PathsAndCompressedNamesLabelTheirShapes) {
-  const fs::path p = write_temp("paths.tsv", "../data/mcgill/b0.obj.xz\tants\n/abs/b1.obj\tants\n  # note\n./b2.obj\tcrabs\n"
-                                             "b3.off.gz\tcrabs\n");
-  const auto labels = read_shape_labels(p);
-  fs::remove(p);
+  const auto labels = labels_of_text("paths.tsv", "../data/mcgill/b0.obj.xz\tants\n/abs/b1.obj\tants\n  # note\n./b2.obj\tcrabs\n"
+                                                  "b3.off.gz\tcrabs\n");
   EXPECT_EQ(labels.size(), 4u);
   EXPECT_EQ(label_of(labels, "b0.obj"), "ants");
   EXPECT_EQ(label_of(labels, "b1.obj"), "ants");
   EXPECT_EQ(label_of(labels, "b2.obj"), "crabs");
   EXPECT_EQ(label_of(labels, "b3.off"), "crabs");
-  const fs::path upper = write_temp("A.CLA", "PSB 1\n1 1\nants 0 1\n0\n");
-  EXPECT_EQ(label_of(read_shape_labels(upper), "b0.obj"), "ants");
-  fs::remove(upper);
+  EXPECT_EQ(label_of(labels_of_text("A.CLA", "PSB 1\n1 1\nants 0 1\n0\n"), "b0.obj"), "ants");
   // Two paths to one file name with different classes are the conflict they are.
-  const fs::path clash = write_temp("clash.tsv", "a/b0.obj\tants\nb/b0.obj\tcrabs\n");
-  EXPECT_THROW(read_shape_labels(clash), unfold::Error);
-  fs::remove(clash);
+  EXPECT_THROW(labels_of_text("clash.tsv", "a/b0.obj\tants\nb/b0.obj\tcrabs\n"), unfold::Error);
 }
 
 // Two label files that give one shape two classes are an error (the later one won, silently).
@@ -84,10 +89,7 @@ TEST(ShapeLabels, FilesThatDisagreeAreAnError) {
 
 TEST(ShapeLabels, MalformedFilesNameTheProblem) {
   const auto error = [](const std::string& name, const std::string& text) {
-    const fs::path p = write_temp(name, text);
-    const std::string e = unfold::testing::error_of([&] { read_shape_labels(p); });
-    fs::remove(p);
-    return e;
+    return unfold::testing::error_of([&] { labels_of_text(name, text); });
   };
   EXPECT_NE(error("b.tsv", "b0.obj ants\n").find("line 1: expected 'file<TAB>class'"), std::string::npos);
   EXPECT_NE(error("c.tsv", "b0.obj\tants\nb0.obj\tcrabs\n").find("labelled both"), std::string::npos);
