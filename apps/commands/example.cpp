@@ -32,14 +32,17 @@ void add_example_command(CLI::App& app) {
   cmd->add_flag("--generate-only", args->generate_only,
                 "write input.off and stop (a previous run's canonical.off, before_after.png and report.json are "
                 "removed, by every run: they would describe another input)");
+  // The unfolding's options: the ones add_pose_options adds after the shape's own.
+  const std::size_t shape_options = cmd->get_options().size();
   add_pose_options(*cmd, args->settings);
-  cmd->callback([cmd, args] {
+  const std::vector<CLI::Option*> all = cmd->get_options();
+  const std::vector<const CLI::Option*> pose_options(all.begin() + static_cast<std::ptrdiff_t>(shape_options), all.end());
+  cmd->callback([cmd, args, pose_options] {
     // Every option is checked before a previous run's outputs are replaced or removed.
     check_pose_settings(*cmd, args->settings);
     if (args->generate_only)
-      for (const CLI::Option* option : cmd->get_options())
-        if (option->count() > 0 && option->get_name() != "--generate-only" && option->get_name() != "--vertices" &&
-            option->get_name() != "--pose" && option->get_name() != "--bend" && option->get_name() != "--out-dir")
+      for (const CLI::Option* option : pose_options)
+        if (option->count() > 0)
           throw CLI::ValidationError(option->get_name(), "is an unfolding option, and --generate-only does not unfold");
     const auto start = std::chrono::steady_clock::now();
     const auto limit = apply_thread_limit();
