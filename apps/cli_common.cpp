@@ -29,11 +29,15 @@ GlobalOptions& global_options() {
 bool show_progress() { return !global_options().quiet && isatty(STDERR_FILENO); }
 
 void warn(const std::string& message) {
-  if (!global_options().quiet) std::fprintf(stderr, "unfold: warning: %s\n", message.c_str());
+  if (global_options().quiet) return;
+  end_progress();  // a message glued onto a progress line was hard to read
+  std::fprintf(stderr, "unfold: warning: %s\n", message.c_str());
 }
 
 void info(const std::string& message) {
-  if (global_options().verbose > 0 && !global_options().quiet) std::fprintf(stderr, "%s\n", message.c_str());
+  if (global_options().verbose == 0 || global_options().quiet) return;
+  end_progress();
+  std::fprintf(stderr, "%s\n", message.c_str());
 }
 
 double peak_rss_mb() {
@@ -205,6 +209,13 @@ void add_shared_neighbour_options(CLI::App& cmd, retrieval::SharedNeighbourOptio
       ->needs(k);
 }
 
+void check_match_options(const CLI::App& cmd, const std::string& match, const retrieval::SharedNeighbourOptions& shared) {
+  if (match == "corr" && cmd.count("--word-weights") > 0)
+    throw CLI::ValidationError("--word-weights", "applies to --match cmbof only (the correspondence cost has no words)");
+  if (shared.neighbours == 0 && cmd.count("--shared-weight") > 0)
+    throw CLI::ValidationError("--shared-weight", "needs --shared-neighbours K with K > 0 (0 turns the re-ranking off)");
+}
+
 void write_json(const std::string& path, const nlohmann::json& doc) {
   io::write_file_atomic(path, json_text(doc, 2) + "\n");
 }
@@ -263,6 +274,14 @@ namespace {
 bool progress_line_open = false;
 }
 
+void progress_line(const std::string& text) {
+  if (!show_progress()) return;
+  // Clear to the end of the line: a shorter line over a longer one left the old text visible.
+  std::fprintf(stderr, "\r\033[K%s", text.c_str());
+  std::fflush(stderr);
+  progress_line_open = true;
+}
+
 std::function<bool(const solve::IterationInfo&)> solver_progress(int max_iterations, bool solver_prints_iterations) {
   return [max_iterations, solver_prints_iterations](const solve::IterationInfo& it) {
     if (global_options().quiet) return true;
@@ -270,11 +289,9 @@ std::function<bool(const solve::IterationInfo&)> solver_progress(int max_iterati
       if (solver_prints_iterations) return true;  // its own line already says all of this
       std::fprintf(stderr, "iter %4d  energy %.10g  violation %.2e  optimality %.2e  %.1f s\n", it.iteration,
                    it.energy, it.constraint_violation, it.optimality, it.seconds);
-    } else if (show_progress()) {
-      std::fprintf(stderr, "\rsolving: iteration %d/%d  energy %.8g  violation %.1e  %.1f s   ", it.iteration,
-                   max_iterations, it.energy, it.constraint_violation, it.seconds);
-      std::fflush(stderr);
-      progress_line_open = true;
+    } else {
+      progress_line(fmt::format("solving: iteration {}/{}  energy {:.8g}  violation {:.1e}  {:.1f} s", it.iteration,
+                                max_iterations, it.energy, it.constraint_violation, it.seconds));
     }
     return true;
   };
@@ -282,9 +299,7 @@ std::function<bool(const solve::IterationInfo&)> solver_progress(int max_iterati
 
 std::function<void(std::int64_t, std::int64_t)> pair_progress(const std::string& label) {
   return [label](std::int64_t done, std::int64_t total) {
-    if (!show_progress()) return;
-    std::fprintf(stderr, "\r%s: %lld/%lld pairs", label.c_str(), static_cast<long long>(done), static_cast<long long>(total));
-    progress_line_open = true;
+    progress_line(fmt::format("{}: {}/{} pairs", label, done, total));
   };
 }
 

@@ -53,7 +53,10 @@ void write_json(const std::string& path, const nlohmann::json& doc);
 std::function<bool(const solve::IterationInfo&)> solver_progress(int max_iterations, bool solver_prints_iterations = false);
 /// A pairwise-matching progress callback: "\rLABEL: done/total pairs" on a terminal.
 std::function<void(std::int64_t, std::int64_t)> pair_progress(const std::string& label);
-/// Ends a progress line started by solver_progress or pair_progress.
+/// Draws TEXT as the progress line (over the previous one) when show_progress(); warn, info and
+/// end_progress end it.
+void progress_line(const std::string& text);
+/// Ends the progress line, if one is drawn.
 void end_progress();
 
 /// Applies --threads for the lifetime of the returned object.
@@ -101,6 +104,9 @@ void add_match_options(CLI::App& cmd, std::string& match, std::string& word_weig
 /// --shared-neighbours K (0 = off) and --shared-weight W of `benchmark` and `query`: the
 /// shared-nearest-neighbour re-ranking of retrieval/shared_neighbours.hpp.
 void add_shared_neighbour_options(CLI::App& cmd, retrieval::SharedNeighbourOptions& options);
+/// Usage errors (CLI::ValidationError, exit 2) for match options the run would ignore:
+/// --word-weights with --match corr, --shared-weight without a positive --shared-neighbours.
+void check_match_options(const CLI::App& cmd, const std::string& match, const retrieval::SharedNeighbourOptions& shared);
 
 /// Runs f(); an unfold::Error from a stage that does not know the file (tetrahedralization, a
 /// solver) is rethrown as "PATH: message", so every error line names the input.

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -33,8 +34,9 @@ int main(int argc, char** argv) {
       unfold::render::PrCurve curve;
       curve.name = run.substr(0, eq);
       std::string line;
-      std::getline(in, line);  // header: recall precision queries
+      std::getline(in, line);  // header: recall,precision,queries
       while (std::getline(in, line)) {
+        std::replace(line.begin(), line.end(), ',', ' ');  // folders written before session 34 have tabs
         double recall = 0, precision = 0;
         long queries = 0;
         if (std::sscanf(line.c_str(), "%lf %lf %ld", &recall, &precision, &queries) != 3)

@@ -6,6 +6,7 @@
 #include <set>
 
 #include "cli_common.hpp"
+#include "unfold/io/mesh_io.hpp"
 #include "unfold/retrieval/benchmark_report.hpp"
 #include "unfold/retrieval/shape_matching.hpp"
 #include "unfold/retrieval/shared_neighbours.hpp"
@@ -33,8 +34,15 @@ void add_benchmark_command(CLI::App& app) {
       ->capture_default_str()
       ->check(count_within(2, 1000000));
   cmd->add_flag("--json", args->json, "print metrics.json to stdout instead of the table");
-  cmd->callback([args] {
+  cmd->callback([cmd, args] {
+    check_match_options(*cmd, args->match, args->shared);
     const auto limit = apply_thread_limit();
+    {
+      // No report file may replace the database (a folder holding it: --out .).
+      std::vector<std::string> outputs;
+      for (const std::string& f : retrieval::kBenchmarkReportFiles) outputs.push_back((std::filesystem::path(args->out) / f).string());
+      check_distinct_outputs(outputs, {args->db});
+    }
     const retrieval::Matcher matcher = retrieval::matcher_from_string(args->match);
     const auto db = retrieval::ShapeDatabase::open(args->db, retrieval::ShapeDatabase::Mode::read_only);
     const retrieval::MatchableShapes shapes = retrieval::load_matchable_shapes(
@@ -59,7 +67,7 @@ void add_benchmark_command(CLI::App& app) {
     options.min_class_size = args->min_class_size;
     // The output folder and the queries before the matching, which takes minutes on a large
     // database (the correspondence cost: 408 s for McGill's 255 shapes).
-    retrieval::check_benchmark_report(args->out, shapes.labels, options);
+    retrieval::check_benchmark_report(args->out, shapes.labels, options, args->db);
     const auto start = std::chrono::steady_clock::now();
     Eigen::MatrixXf D =
         retrieval::distance_matrix(shapes.descriptors, matcher, shapes.word_weights, pair_progress("matching"));
@@ -71,8 +79,7 @@ void add_benchmark_command(CLI::App& app) {
                             {"seconds_matching", seconds}};
     if (matcher == retrieval::Matcher::cmbof) extra["word_weights"] = args->word_weights;
     if (rerank) extra["shared_neighbours"] = {{"k", args->shared.neighbours}, {"weight", args->shared.weight}};
-    const auto report =
-        retrieval::write_benchmark_report(args->out, D, shapes.names, shapes.labels, curve_name, extra, options);
+    const auto report = retrieval::benchmark_report(args->out, D, shapes.names, shapes.labels, curve_name, extra, options);
     const nlohmann::json& metrics = report.metrics;
     const auto& a = report.evaluation.average;
     if (args->json) {
@@ -82,6 +89,10 @@ void add_benchmark_command(CLI::App& app) {
       std::printf("%-8s %6d %6.1f %6.1f %6.1f %6.1f %6.1f\n", args->match.c_str(), n, a.nn, a.first_tier,
                   a.second_tier, a.e_measure, a.dcg);
     }
+    // The folder's files only once the data is out: a failed standard output leaves none.
+    flush_standard_output();
+    io::create_output_folder(args->out);
+    io::write_files_atomic(report.files);
     info(fmt::format("{} pairs matched in {:.1f} s", std::int64_t(n) * (n - 1) / 2, seconds));
   });
 }

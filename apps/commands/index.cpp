@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <charconv>
+#include <cstdlib>
 #include <csignal>
 #include <cstring>
 #include <map>
@@ -103,19 +104,14 @@ class IndexProgress {
     if (!show_progress()) return;
     const double elapsed = seconds_since(start_);
     const double eta = done > 0 ? elapsed / done * (total_ - done) : 0;
-    std::fprintf(stderr, "\r\033[Kindexing: %d/%d shapes, %d failed, %.0f s elapsed, ETA %.0f s  %s", done, total_,
-                 failed, elapsed, eta, last.c_str());
-    std::fflush(stderr);
-    open_ = true;
+    progress_line(fmt::format("indexing: {}/{} shapes, {} failed, {:.0f} s elapsed, ETA {:.0f} s  {}", done, total_,
+                              failed, elapsed, eta, last));
   }
-  ~IndexProgress() {
-    if (open_) std::fprintf(stderr, "\n");
-  }
+  ~IndexProgress() { end_progress(); }
 
  private:
   int total_;
   Clock::time_point start_;
-  bool open_ = false;
 };
 
 /// The CM-BOF features of a shape's canonical pose (V, F), as stored.
@@ -255,6 +251,13 @@ void add_index_command(CLI::App& app) {
   add_index_settings_options(*cmd, args->settings);
   cmd->callback([cmd, args, words] {
     check_pose_settings(*cmd, args->settings.pose);
+    // The vocabulary options configure a training this run does not do.
+    if (!args->shard.empty() || args->no_vocabulary)
+      for (const char* name : {"--words", "--seed"})
+        if (cmd->count(name) > 0)
+          throw CLI::ValidationError(name, fmt::format("trains the vocabulary, which {} leaves out (`unfold merge` "
+                                                       "or a later `unfold index` trains it)",
+                                                       args->no_vocabulary ? "--no-vocabulary" : "--shard"));
     const auto start = Clock::now();
     const auto limit = apply_thread_limit();
     auto& s = args->settings;
@@ -305,6 +308,15 @@ void add_index_command(CLI::App& app) {
     std::vector<std::string> hashes;
     for (const auto& in : inputs) hashes.push_back(retrieval::file_sha256_hex(in));
 
+    // The workers' one-shape databases go to the temp folder: a bad TMPDIR fails here, before the
+    // database is created, and names the folder.
+    std::filesystem::path tmp_dir;
+    try {
+      tmp_dir = std::filesystem::temp_directory_path();
+    } catch (const std::filesystem::filesystem_error& e) {
+      const char* tmpdir = std::getenv("TMPDIR");
+      throw Error(tmpdir ? tmpdir : "TMPDIR", fmt::format("no folder for temporary files ({})", e.code().message()));
+    }
     ShapeDatabase db = ShapeDatabase::open(args->db, ShapeDatabase::Mode::read_write_create);
     keep_stored_word_count(db, words, args->vocabulary.words);
     // A new descriptor version keeps the stored canonical poses (the costly part): only their
@@ -339,15 +351,20 @@ void add_index_command(CLI::App& app) {
         continue;
       }
       const auto stored = db.shape(t.name, retrieval::Columns::summary);
+      // Shapes are keyed by file name: another file of that name replaces the stored shape. A
+      // run refuses two such inputs and merge warns of them; a later run did it silently. (The
+      // same file, edited, replaces its shape as expected.)
+      const bool other_file = stored && stored->content_hash != t.hash && stored->source_path != t.path;
+      // A shape posed or described again keeps its stored class when the labels leave it out (or
+      // no --labels is given): a re-run after an edit or a descriptor change used to erase it.
+      // Another file of that name does not inherit it.
+      if (stored && t.label.empty() && !other_file) t.label = stored->label;
       if (stored && stored->ok && stored->content_hash == t.hash &&
           same_poses_other_descriptor(stored->settings, settings_json)) {
         refresh.push_back(std::move(t));
         continue;
       }
-      // Shapes are keyed by file name: another file of that name replaces the stored shape. A
-      // run refuses two such inputs and merge warns of them; a later run did it silently. (The
-      // same file, edited, replaces its shape as expected.)
-      if (stored && stored->content_hash != t.hash && stored->source_path != t.path)
+      if (other_file)
         replaced.push_back(fmt::format("{} (stored from {})", t.name, stored->source_path));
       todo.push_back(std::move(t));
     }
@@ -388,7 +405,6 @@ void add_index_command(CLI::App& app) {
     // memory) must not take the run down. The worker writes its record into a one-shape database
     // that this process merges (one transaction) and deletes.
     const std::string exe = std::filesystem::read_symlink("/proc/self/exe").string();
-    const std::filesystem::path tmp_dir = std::filesystem::temp_directory_path();
     std::vector<std::string> env;
     for (char** e = environ; *e; ++e)
       if (std::string_view(*e).substr(0, 21) != "OPENBLAS_NUM_THREADS=") env.emplace_back(*e);
@@ -545,12 +561,13 @@ void add_index_command(CLI::App& app) {
                                 {"histograms", u.histograms}, {"seconds", u.seconds}};
         report["neighbour_lists"] = update_neighbour_lists_with_progress(db);
       } catch (const Error& e) {
-        // With every shape failed the run's outcome is their count and exit code 3, which the
+        // With every shape failed (in this run or an earlier one) the run's outcome is their count
+        // and exit code 3, which the
         // vocabulary's "no indexed shape" would hide; otherwise the vocabulary's error is the run's.
         const auto stored = db.shapes(retrieval::Columns::summary);
         // The shapes are committed one by one (so that a killed run loses none); what the run
         // could not do is say how to finish the database, which no query can use until then.
-        if (failures.empty() || std::any_of(stored.begin(), stored.end(), [](const ShapeRecord& r) { return r.ok; }))
+        if ((failures.empty() && stored_failed.empty()) || std::any_of(stored.begin(), stored.end(), [](const ShapeRecord& r) { return r.ok; }))
           throw Error(fmt::format("{}; the shapes of this run are stored, but queries need the vocabulary: run the "
                                   "same `unfold index` again once the cause is fixed (e.g. with fewer --words)",
                                   e.what()));
@@ -611,7 +628,7 @@ void add_index_command(CLI::App& app) {
   auto* merge = app.add_subcommand("merge", "combine shape databases (e.g. shards of `unfold index --shard`)");
   struct MergeArgs {
     std::vector<std::string> inputs;
-    std::string db;
+    std::string db, report;
     retrieval::VocabularyOptions vocabulary;
   };
   auto margs = std::make_shared<MergeArgs>();
@@ -623,8 +640,17 @@ void add_index_command(CLI::App& app) {
                           ->capture_default_str()
                           ->check(count_within(2, 100000));
   merge->add_option("--seed", margs->vocabulary.seed, "seed of the vocabulary's k-means")->capture_default_str();
+  merge->add_option("--report", margs->report, "write a JSON report: per input the shapes added, replaced and kept");
   merge->callback([margs, merge_words] {
+    const auto start = Clock::now();
     const auto limit = apply_thread_limit();
+    check_output(margs->report);
+    {
+      // The report must replace no database (merging into an input is refused below, by name).
+      std::vector<std::string> read = margs->inputs;
+      read.push_back(margs->db);
+      check_distinct_outputs({margs->report}, read);
+    }
     // Every input must open as a shape database before the output is created or changed; their
     // settings are read then, for the check against the output's below.
     std::vector<std::optional<std::string>> input_settings;
@@ -670,6 +696,7 @@ void add_index_command(CLI::App& app) {
       }
       if (sizes.size() == 1) margs->vocabulary.words = *sizes.begin();
     }
+    nlohmann::json report = {{"db", margs->db}, {"inputs", nlohmann::json::array()}};
     try {
       // All or nothing: an input found corrupt, locked or of other settings after earlier ones
       // were merged, or a vocabulary that cannot be trained, left an existing database with
@@ -680,6 +707,11 @@ void add_index_command(CLI::App& app) {
         if (input_settings[i]) check_index_settings(db, *input_settings[i], in);
         const auto m = db.merge_from(in);
         info(fmt::format("{}: {} added, {} replaced, {} kept", in, m.added, m.replaced, m.kept));
+        report["inputs"].push_back({{"db", in},
+                                    {"added", m.added},
+                                    {"replaced", m.replaced},
+                                    {"kept", m.kept},
+                                    {"same_name_other_file", m.other_inputs}});
         if (!m.other_inputs.empty())
           warn(fmt::format("{}: {} shape name{} already in {} but from another file ({}): one shape per name is kept "
                            "(an indexed one over a failed one, else the later database's)",
@@ -688,7 +720,9 @@ void add_index_command(CLI::App& app) {
       }
       const auto u = retrieval::update_vocabulary(db, margs->vocabulary);
       print_vocabulary_update(u, margs->vocabulary.words);
-      update_neighbour_lists_with_progress(db);
+      report["vocabulary"] = {{"trained", u.trained}, {"shapes", u.shapes}, {"words", margs->vocabulary.words},
+                              {"histograms", u.histograms}, {"seconds", u.seconds}};
+      report["neighbour_lists"] = update_neighbour_lists_with_progress(db);
       batch.commit();
     } catch (...) {
       // The batch is rolled back: an existing database is as it was; one this run created is
@@ -699,6 +733,9 @@ void add_index_command(CLI::App& app) {
       }
       throw;
     }
+    report["shapes"] = db.size();
+    report["seconds"] = seconds_since(start);
+    if (!margs->report.empty()) write_json(margs->report, report);
     if (!global_options().quiet) std::fprintf(stderr, "%zu shapes in %s\n", db.size(), margs->db.c_str());
   });
 }

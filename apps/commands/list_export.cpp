@@ -20,16 +20,19 @@ using retrieval::ShapeRecord;
 
 /// The fields of a stored pose report that `list` shows (absent ones stay null: MDS methods and
 /// `--method input` have no solver).
-nlohmann::json list_row(const ShapeRecord& r) {
+nlohmann::json list_row(const std::string& db, const ShapeRecord& r) {
   nlohmann::json row = {{"name", r.name},     {"class", r.label}, {"ok", r.ok},
                         {"source", r.source_path}, {"seconds", r.seconds}, {"vertices", r.num_vertices},
                         {"faces", r.num_faces}};
   if (!r.ok) row["error"] = r.error;
   if (r.ok && !r.pose_report.empty()) {
     const nlohmann::json report = nlohmann::json::parse(r.pose_report, nullptr, false);
-    if (report.is_discarded()) throw Error(r.name, "the stored pose report is not JSON");
+    if (!report.is_object()) throw Error(db, fmt::format("shape '{}': the stored pose report is not a JSON object", r.name));
     for (const char* key : {"method", "converged", "iterations", "stretch_percent"})
       if (report.contains(key)) row[key] = report[key];
+    // A hand-edited or foreign report: its fields are shown as they are, but "converged" is counted.
+    if (row.contains("converged") && !row["converged"].is_boolean())
+      throw Error(db, fmt::format("shape '{}': the stored pose report's \"converged\" is not true or false", r.name));
   }
   return row;
 }
@@ -71,7 +74,7 @@ void add_list_command(CLI::App& app) {
     // The counts are over the whole database, whatever --failed shows.
     int shapes = 0, failed = 0, not_converged = 0;
     for (const ShapeRecord& r : db.shapes(retrieval::Columns::pose_report)) {
-      nlohmann::json row = list_row(r);
+      nlohmann::json row = list_row(args->db, r);
       ++shapes;
       failed += !r.ok;
       not_converged += row.contains("converged") && !row["converged"].get<bool>();
@@ -165,7 +168,12 @@ void add_export_command(CLI::App& app) {
       check_surface_output(path.string());
       check_distinct_outputs({path.string()}, {args->db});
     }
-    for (std::size_t i = 0; i < records.size(); ++i) io::write_surface(paths[i].string(), records[i].V, records[i].F);
+    // All files in one all-or-nothing step: a failed write (a full disk) used to leave the
+    // shapes before it exported and the rest not.
+    std::vector<std::pair<std::filesystem::path, std::string>> files;
+    for (std::size_t i = 0; i < records.size(); ++i)
+      for (auto& f : io::surface_files(paths[i], records[i].V, records[i].F)) files.push_back(std::move(f));
+    io::write_files_atomic(files);
     info(fmt::format("{}: {} poses -> {}", args->db, records.size(), args->out_dir));
   });
 }

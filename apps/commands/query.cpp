@@ -39,7 +39,8 @@ void add_query_command(CLI::App& app) {
   cmd->add_option("-k", args->k, "how many shapes to list (0 = all)")->capture_default_str()->check(non_negative());
   cmd->add_flag("--json", args->json, "print the ranking as JSON instead of a table");
   cmd->add_option("--report", args->report, "also write the JSON to this file");
-  cmd->callback([args] {
+  cmd->callback([cmd, args] {
+    check_match_options(*cmd, args->match, args->shared);
     const auto start = Clock::now();
     const auto limit = apply_thread_limit();
     check_output(args->report);
@@ -137,7 +138,6 @@ void add_query_command(CLI::App& app) {
                     {"match", match_seconds},
                     {"shared_neighbours", neighbour_seconds},
                     {"total", seconds_since(start)}};
-    if (!args->report.empty()) write_json(args->report, j);
     if (args->json) {
       std::printf("%s\n", json_text(j, 2).c_str());
     } else {
@@ -146,6 +146,9 @@ void add_query_command(CLI::App& app) {
         std::printf("%-5d %-12.6f %-28s %s\n", row["rank"].get<int>(), row["distance"].get<double>(),
                     row["name"].get<std::string>().c_str(), row["class"].get<std::string>().c_str());
     }
+    // The report only once the data is out: a failed standard output leaves none.
+    flush_standard_output();
+    if (!args->report.empty()) write_json(args->report, j);
     if (!global_options().quiet) {
       const std::string neighbours =
           rerank ? fmt::format(", shared-neighbour re-ranking {:.3f} s", neighbour_seconds) : std::string();

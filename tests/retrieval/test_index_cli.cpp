@@ -168,8 +168,13 @@ TEST(IndexCli, KilledAndResumedRunEqualsACleanRun) {
 
   // Shards merged give the same database.
   const fs::path s1 = c.dir / "s1.db", s2 = c.dir / "s2.db", merged = c.dir / "merged.db";
-  ASSERT_EQ((run_command(index_command(c, s1, "--shard 1/2"), status), status), 0);
-  ASSERT_EQ((run_command(index_command(c, s2, "--shard 2/2"), status), status), 0);
+  // A shard trains no vocabulary, so it takes no --words (merge does).
+  auto shard_command = [&](const fs::path& db, const std::string& shard) {
+    std::string cmd = index_command(c, db, "--shard " + shard);
+    return cmd.erase(cmd.find(" --words 12"), 11);
+  };
+  ASSERT_EQ((run_command(shard_command(s1, "1/2"), status), status), 0);
+  ASSERT_EQ((run_command(shard_command(s2, "2/2"), status), status), 0);
   EXPECT_EQ(shapes_in(s1), 3u);
   const std::string m = run_command(cli + " -q --threads 1 merge " + s1.string() + " " + s2.string() + " --db " +
                                         merged.string() + " --words 12",
@@ -869,6 +874,138 @@ TEST(IndexCli, ListAndExportShowTheStoredShapes) {
   EXPECT_NE(out.find("unfold: error: " + failed_db.string() + ": no successfully indexed shape to export"),
             std::string::npos) << out;
   EXPECT_FALSE(fs::exists(c.dir / "none"));
+  fs::remove_all(c.dir);
+}
+
+
+// A re-run that poses or describes a shape again keeps its stored class when no --labels names
+// it (an edited file used to lose its class, and every class went with a descriptor change).
+TEST(IndexCli, ShapesIndexedAgainKeepTheirClass) {
+  const Collection c = make_collection("keep-class");
+  const fs::path db = c.dir / "db.db";
+  int status = 0;
+  ASSERT_EQ((run_command(index_command(c, db, "--method input"), status), status), 0);
+  std::ofstream(c.files[1], std::ios::app) << "# edited\n";  // new content: posed again
+  std::string cmd = cli + " -q --threads 1 index";
+  for (const auto& f : c.files) cmd += " " + f;
+  const std::string out = run_command(cmd + " --db " + db.string() + " --method input --words 12 -j 1", status);
+  ASSERT_EQ(status, 0) << out;
+  const ShapeDatabase d = ShapeDatabase::open(db, ShapeDatabase::Mode::read_only);
+  EXPECT_EQ(d.shape("human2.off", Columns::summary)->label, "human");
+  for (const auto& r : d.shapes(Columns::summary)) EXPECT_FALSE(r.label.empty()) << r.name;
+  fs::remove_all(c.dir);
+}
+
+// query, benchmark, export and merge against the output conventions: no output over the
+// database, none when standard output fails, all or none of several files, a report for merge,
+// errors that name the right file, and options the run would ignore refused (exit 2).
+TEST(IndexCli, QueryBenchmarkExportAndMergeOutputs) {
+  const Collection c = make_collection("outputs");
+  const fs::path db = c.dir / "db.db";
+  int status = 0;
+  ASSERT_EQ((run_command(index_command(c, db, "--method input"), status), status), 0);
+  const std::string db_bytes = unfold::io::read_file_bytes(db);
+  // A benchmark folder holding the database under a report's name.
+  const fs::path folder = c.dir / "bover";
+  fs::create_directories(folder);
+  fs::copy_file(db, folder / "metrics.json");
+  std::string out = run_command(cli + " benchmark --db " + (folder / "metrics.json").string() + " --out " + folder.string(), status);
+  EXPECT_EQ(status, 1) << out;
+  EXPECT_NE(out.find("cannot write an output over an input"), std::string::npos) << out;
+  EXPECT_EQ(unfold::io::read_file_bytes(folder / "metrics.json"), db_bytes);
+  if (fs::exists("/dev/full")) {
+    out = run_command(cli + " query " + c.files[0] + " --db " + db.string() + " --json --report " +
+                          (c.dir / "q.json").string() + " 2>&1 >/dev/full",
+                      status, false);
+    EXPECT_EQ(status, 1) << out;
+    EXPECT_NE(out.find("unfold: error: standard output: cannot write"), std::string::npos) << out;
+    EXPECT_FALSE(fs::exists(c.dir / "q.json"));
+    out = run_command(cli + " benchmark --db " + db.string() + " --out " + (c.dir / "b").string() + " 2>&1 >/dev/full",
+                      status, false);
+    EXPECT_EQ(status, 1) << out;
+    EXPECT_FALSE(fs::exists(c.dir / "b"));
+    // export --out-dir: one file that cannot be written, and none is left.
+    const fs::path exported = c.dir / "exported";
+    fs::create_directories(exported);
+    fs::create_symlink("/dev/full", exported / "human3.off");
+    out = run_command(cli + " export --all --db " + db.string() + " --out-dir " + exported.string(), status);
+    EXPECT_EQ(status, 1) << out;
+    EXPECT_NE(out.find("human3.off: cannot write file"), std::string::npos) << out;
+    for (const auto& f : c.files)
+      if (fs::path(f).filename() != "human3.off") EXPECT_FALSE(fs::exists(exported / fs::path(f).filename())) << f;
+  }
+  // The precision-recall table is comma-separated, as its .csv name says.
+  out = run_command(cli + " -q benchmark --db " + db.string() + " --out " + (c.dir / "b").string(), status);
+  ASSERT_EQ(status, 0) << out;
+  const std::string pr = unfold::io::read_file_bytes(c.dir / "b" / "precision_recall.csv");
+  EXPECT_EQ(pr.rfind("recall,precision,queries\n0.05,", 0), 0u) << pr.substr(0, 80);
+  EXPECT_EQ(pr.find('\t'), std::string::npos);
+  // No query: the database's labels are the cause, so the database is named.
+  out = run_command(cli + " benchmark --db " + db.string() + " --min-class-size 4 --out " + (c.dir / "b4").string(), status);
+  EXPECT_EQ(status, 1) << out;
+  EXPECT_EQ(out, "unfold: error: " + db.string() +
+                     ": nothing to measure: no class has 4 or more labelled shapes, so there is no query\n");
+  // Options that would be ignored.
+  for (const std::string& bad : {" query " + c.files[0] + " --db " + db.string() + " --match corr --word-weights none",
+                                 " query " + c.files[0] + " --db " + db.string() + " --shared-weight 0.3",
+                                 " benchmark --db " + db.string() + " --match corr --word-weights idf --out " + (c.dir / "b5").string(),
+                                 " index " + c.files[0] + " --db " + (c.dir / "s.db").string() + " --shard 1/1 --words 12",
+                                 " index " + c.files[0] + " --db " + (c.dir / "s.db").string() + " --no-vocabulary --seed 3"}) {
+    out = run_command(cli + bad, status);
+    EXPECT_EQ(status, 2) << bad << ": " << out;
+    EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << bad << ": " << out;
+  }
+  EXPECT_FALSE(fs::exists(c.dir / "s.db"));
+  EXPECT_FALSE(fs::exists(c.dir / "b5"));
+  // merge --report: what each input brought.
+  out = run_command(cli + " -q merge " + db.string() + " --db " + (c.dir / "m.db").string() + " --report " +
+                        (c.dir / "m.json").string(),
+                    status);
+  ASSERT_EQ(status, 0) << out;
+  std::ifstream in(c.dir / "m.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j.at("shapes"), 6) << j.dump();
+  EXPECT_EQ(j.at("inputs").at(0).at("added"), 6) << j.dump();
+  EXPECT_EQ(j.at("inputs").at(0).at("db"), db.string()) << j.dump();
+  // The report may replace no database.
+  out = run_command(cli + " merge " + db.string() + " --db " + (c.dir / "m.db").string() + " --report " + db.string(), status);
+  EXPECT_NE(status, 0);
+  EXPECT_EQ(unfold::io::read_file_bytes(db), db_bytes);
+  fs::remove_all(c.dir);
+}
+
+// A bad temp folder stops index before the database is created, naming the folder; a database
+// whose shapes all failed in an earlier run gives exit 3 again, not a vocabulary error; list names
+// the database for a stored report it cannot read.
+TEST(IndexCli, TempFolderEarlierFailuresAndStoredReports) {
+  const Collection c = make_collection("tmpdir");
+  int status = 0;
+  const fs::path missing = c.dir / "no-such-folder";
+  std::string out = run_command("TMPDIR=" + missing.string() + " " + index_command(c, c.dir / "t.db", "--method input"), status);
+  EXPECT_EQ(status, 1) << out;
+  EXPECT_EQ(out.rfind("unfold: error: " + missing.string() + ": no folder for temporary files", 0), 0u) << out;
+  EXPECT_FALSE(fs::exists(c.dir / "t.db"));
+  const fs::path broken = c.dir / "broken.off", failed = c.dir / "failed.db";
+  std::ofstream(broken) << "OFF\n3 1 0\n0 0 0\n1 0 0\n";
+  const std::string index_broken = cli + " -q --threads 1 index " + broken.string() + " --db " + failed.string() + " --words 12";
+  out = run_command(index_broken, status);
+  EXPECT_EQ(status, 3) << out;
+  out = run_command(index_broken, status);
+  EXPECT_EQ(status, 3) << out;
+  EXPECT_NE(out.find("stored as failed by an earlier run"), std::string::npos) << out;
+  const fs::path db = c.dir / "db.db";
+  ASSERT_EQ((run_command(index_command(c, db, "--method input"), status), status), 0);
+  for (const std::string report : {"{not json", "{\"converged\": \"maybe\"}"}) {
+    {
+      ShapeDatabase d = ShapeDatabase::open(db, ShapeDatabase::Mode::read_write_create);
+      ShapeRecord r = d.shape("human1.off", Columns::all).value();
+      r.pose_report = report;
+      d.put(r);
+    }
+    out = run_command(cli + " list --db " + db.string(), status);
+    EXPECT_EQ(status, 1) << out;
+    EXPECT_EQ(out.rfind("unfold: error: " + db.string() + ": shape 'human1.off': the stored pose report", 0), 0u) << out;
+  }
   fs::remove_all(c.dir);
 }
 
