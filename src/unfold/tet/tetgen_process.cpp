@@ -101,11 +101,12 @@ bool write_all(int fd, const void* data, size_t bytes) {
     const std::int64_t np = res.numberofpoints, nt = res.numberoftetrahedra, nc = res.numberofcorners;
     ok = ok && write_all(fd, &np, sizeof np) && write_all(fd, &nt, sizeof nt);
     ok = ok && write_all(fd, res.pointlist, sizeof(REAL) * 3 * np);
-    for (std::int64_t t = 0; ok && t < nt; ++t) {
-      std::int32_t tet[4];
-      for (int j = 0; j < 4; ++j) tet[j] = res.tetrahedronlist[t * nc + j] - res.firstnumber;
-      ok = write_all(fd, tet, sizeof tet);
-    }
+    // One write for all tets: one 16-byte write per tet woke the parent for each (0.13 s at 45K
+    // tets against 9 ms).
+    std::vector<std::int32_t> tets(static_cast<std::size_t>(4 * nt));
+    for (std::int64_t t = 0; t < nt; ++t)
+      for (int j = 0; j < 4; ++j) tets[4 * t + j] = res.tetrahedronlist[t * nc + j] - res.firstnumber;
+    ok = ok && write_all(fd, tets.data(), sizeof(std::int32_t) * tets.size());
   }
   close(fd);
   _exit(ok ? 0 : 1);  // no destructors: TetGen's clean-up is where it crashes
