@@ -10,18 +10,57 @@
 using unfold::energy::ChargeForm;
 using unfold::energy::UnfoldingProblem;
 
-TEST(UnfoldingProblem, RestStateSatisfiesConstraintsAndHasZeroSpringEnergy) {
+// Eq. 5's one-ring volumes, the spring weights and the constraint check against values worked
+// out by hand on the unit cube's 6 Kuhn tets (each of volume 1/6, all around the diagonal 0-7):
+// every other check of Eq. 5 compares sum_over_one_rings with itself.
+TEST(UnfoldingProblem, OneRingVolumesSpringWeightsAndConstraintsHaveTheirClosedForms) {
   Eigen::MatrixXd V;
   Eigen::MatrixXi T;
-  unfold::testing::cube_tet_mesh(3, 0.3, V, T);
-  UnfoldingProblem p(V, T, 5000);
-  const auto r = p.check_constraints(p.rest_dofs());
-  EXPECT_LT(r.max_relative_volume_error, 1e-12);
-  EXPECT_EQ(r.inverted_tets, 0);
-  EXPECT_NEAR(r.min_tet_volume_over_eps, 100.0, 1e-9);
-  EXPECT_LT(r.centroid_offset, 1e-12);
-  EXPECT_NEAR(p.spring_energy(p.rest_dofs()), 0.0, 1e-20);
-  EXPECT_NEAR(p.rest_tet_volumes().sum(), 1.0, 1e-12);  // normalized by total volume
+  unfold::testing::cube_tet_mesh(1, 0.0, V, T);
+  ASSERT_EQ(T.rows(), 6);
+  // Vertices 0 and 7 lie in all six tets, each other corner in two.
+  const Eigen::VectorXd ring = unfold::energy::one_ring_volumes(V, T);
+  for (int i = 0; i < 8; ++i) EXPECT_NEAR(ring[i], i == 0 || i == 7 ? 1.0 : 1.0 / 3.0, 1e-15) << "vertex " << i;
+  const Eigen::VectorXd values = Eigen::VectorXd::LinSpaced(6, 1.0, 6.0);
+  EXPECT_DOUBLE_EQ(unfold::energy::sum_over_one_rings(T, values, 8).sum(), 4.0 * values.sum());
+  for (ChargeForm form : {ChargeForm::linear, ChargeForm::log}) {
+    const double alpha = 50, kappa_alpha = unfold::energy::alpha_calibration(form) * alpha;
+    UnfoldingProblem p(V, T, alpha, Eigen::MatrixXi(0, 2), form);
+    for (int i = 0; i < 8; ++i) EXPECT_NEAR(p.rest_one_ring_volumes()[i], ring[i], 1e-15);  // L = 1
+    EXPECT_NEAR(p.epsilon(), 1.0 / 600.0, 1e-17);
+    // w_e = kappa alpha V_e / (V r_e^2), V_e a sixth of the volume of the tets around e: the
+    // diagonal 0-7 (in all six, length sqrt 3) has V_e = 1/6, so w = kappa alpha / 18; a cube edge
+    // (in two tets, length 1) has V_e = 1/18.
+    const Eigen::MatrixXi& E = p.edges();
+    int checked = 0;
+    for (Eigen::Index e = 0; e < E.rows(); ++e) {
+      const int a = std::min(E(e, 0), E(e, 1)), b = std::max(E(e, 0), E(e, 1));
+      if (a == 0 && b == 7) {
+        EXPECT_NEAR(p.edge_weights()[e], kappa_alpha / 18.0, 1e-12 * kappa_alpha);
+        ++checked;
+      } else if (a == 0 && (b == 1 || b == 2 || b == 4)) {
+        EXPECT_NEAR(p.edge_weights()[e], kappa_alpha / 18.0, 1e-12 * kappa_alpha);
+        ++checked;
+      }
+    }
+    EXPECT_EQ(checked, 4);
+    // A stretch by 1.1 about the centroid: every spring at 1.1 its rest length, so the spring
+    // energy is 0.5 sum w_e (0.1 r_e)^2 = 0.005 kappa alpha (the weights sum to kappa alpha / r_e^2).
+    const Eigen::VectorXd x = 1.1 * p.rest_dofs();
+    EXPECT_NEAR(p.spring_energy(x), 0.005 * kappa_alpha, 1e-12 * kappa_alpha);
+    EXPECT_NEAR(p.spring_energy(p.rest_dofs()), 0.0, 1e-20);
+    const double I = x.squaredNorm() / 8;
+    EXPECT_NEAR(p.charge_energy(x), form == ChargeForm::linear ? -0.5 * I : -0.5 * std::log(I), 1e-14);
+    // Volumes grow by 1.331 = 1.1^3.
+    const auto r = p.check_constraints(x);
+    EXPECT_NEAR(r.max_relative_volume_error, 0.331, 1e-12);
+    EXPECT_NEAR(r.min_tet_volume_over_eps, 133.1, 1e-9);
+    EXPECT_EQ(r.inverted_tets, 0);
+    const auto rest = p.check_constraints(p.rest_dofs());
+    EXPECT_LT(rest.max_relative_volume_error, 1e-15);
+    EXPECT_NEAR(rest.min_tet_volume_over_eps, 100.0, 1e-12);
+    EXPECT_EQ(p.check_constraints(-p.rest_dofs()).inverted_tets, 6);  // a point reflection inverts all
+  }
 }
 
 TEST(UnfoldingProblem, GradientMatchesFiniteDifferences) {

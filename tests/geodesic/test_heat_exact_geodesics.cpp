@@ -232,7 +232,13 @@ TEST(GeodesicComponents, NonManifoldVertexIsHandledByBoth) {
   const Eigen::VectorXd e = exact_geodesic_distances(V, F, 2);
   EXPECT_NEAR(e[4], std::sqrt(2.0) + std::sqrt(2.0), 1e-9);  // through the shared vertex
   const Eigen::VectorXd h = HeatGeodesics(V, F).distances(2);
-  EXPECT_TRUE(h.array().isFinite().all());
+  ASSERT_TRUE(h.array().isFinite().all());
+  // The far triangle is reached through vertex 0 only: beyond it, not at zero (an all-zero
+  // answer was finite too).
+  EXPECT_LT(h[2], h[0]);
+  EXPECT_LT(h[0], h[3]);
+  EXPECT_LT(h[0], h[4]);
+  EXPECT_NEAR(h[4], e[4], 0.5 * e[4]);
 }
 
 // One ExactGeodesics for many sources (its setup and junction distances reused) gives exactly

@@ -724,6 +724,24 @@ TEST(SurfaceCheck, CountsEachDefect) {
   EXPECT_TRUE(unfold::io::check_surface(W, T).clean()) << unfold::io::check_surface(W, T).describe();
   T.row(0) << 0, 1, 2;  // flipped
   EXPECT_EQ(unfold::io::check_surface(W, T).misoriented_edges, 3);
+
+  // The counters no reader lets through: two closed tetrahedra sharing only vertex 0 (a bow tie
+  // of two fans there), an unused vertex with a NaN coordinate, and a face indexing past the end.
+  Eigen::MatrixXd B(8, 3);
+  B << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, -1, 0, 0, 0, -1, 0, 0, 0, -1, std::nan(""), 0, 0;
+  Eigen::MatrixXi G(9, 3);
+  G << 0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3,  // the first tetrahedron
+      0, 4, 5, 0, 6, 4, 0, 5, 6, 4, 6, 5,   // its point reflection, oriented outward
+      1, 2, 99;                             // out of range
+  const unfold::io::SurfaceDefects b = unfold::io::check_surface(B, G);
+  EXPECT_EQ(b.non_finite_vertices, 1);
+  EXPECT_EQ(b.out_of_range_faces, 1);
+  const unfold::io::SurfaceDefects bow_tie = unfold::io::check_surface(B.topRows(7), G.topRows(8));
+  EXPECT_EQ(bow_tie.non_manifold_vertices, 1) << bow_tie.describe();
+  EXPECT_EQ(bow_tie.non_manifold_edges, 0);
+  EXPECT_EQ(bow_tie.boundary_edges, 0);
+  EXPECT_EQ(bow_tie.misoriented_edges, 0);
+  EXPECT_EQ(bow_tie.components, 1);  // faces sharing a vertex are one component
 }
 
 // Every command that reads a surface, not only pose and tetrahedralize, turns each unreadable

@@ -47,5 +47,5 @@ TEST(SurfaceCheck, MatricesOfOtherShapesAreAnError) {
   // Bad content is counted; a face matrix of 2 columns would be read outside its storage.
   EXPECT_THROW(unfold::io::check_surface(Eigen::MatrixXd::Zero(3, 3), Eigen::MatrixXi::Zero(1, 2)), unfold::Error);
   EXPECT_THROW(unfold::io::check_surface(Eigen::MatrixXd::Zero(3, 2), Eigen::MatrixXi::Zero(1, 3)), unfold::Error);
-  EXPECT_NO_THROW(unfold::io::check_surface(Eigen::MatrixXd::Zero(3, 3), Eigen::MatrixXi::Constant(1, 3, 9)));
+  EXPECT_EQ(unfold::io::check_surface(Eigen::MatrixXd::Zero(3, 3), Eigen::MatrixXi::Constant(1, 3, 9)).out_of_range_faces, 1);
 }

@@ -484,6 +484,12 @@ TEST(RenderBeforeAfter, AlignsTheCanonicalPoseAndUsesOneScale) {
   EXPECT_LT(differ, 100);
   const auto bg = bytes(o.background);
   EXPECT_GT(foreground(img, bg, 0, 200), 5000);
+  // One scale for both panels: a canonical pose 1.3 times larger is drawn 1.3 times larger (each
+  // panel fitted on its own would draw both alike, and so would the identical pose above).
+  const Image larger = unfold::render::render_before_after(V, 1.3 * W, F, o);
+  const auto left = foreground_box(larger, bg, 0, 200), right = foreground_box(larger, bg, 200, 400);
+  const double ratio = double(right[3] - right[2] + 1) / (left[3] - left[2] + 1);
+  EXPECT_NEAR(ratio, 1.3, 0.05) << "left rows " << left[2] << ".." << left[3] << ", right rows " << right[2] << ".." << right[3];
 
   const fs::path dir = temp_dir();
   unfold::render::write_before_after_png(dir / "ba.png", V, W, F);

@@ -5,6 +5,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <random>
 
@@ -55,8 +56,26 @@ TEST(DatabaseNeighbours, StoredListsFollowTheHistograms) {
   const MatchableShapes shapes = load_matchable_shapes(db, Matcher::cmbof, WordWeighting::idf);
   const auto stored = stored_neighbour_lists(db, shapes);
   ASSERT_TRUE(stored);
-  const auto expected =
-      nearest_neighbour_lists(distance_matrix(shapes.descriptors, Matcher::cmbof, shapes.word_weights), kStoredNeighbours);
+  // The oracle, built from the stored bytes by hand rather than by the code the update runs: the
+  // idf weights over all 8 shapes, every pair's weighted CM-BOF distance (as the float the matrix
+  // holds), and per shape the others by distance, ties by index.
+  std::vector<unfold::descriptor::ViewHistograms> h;
+  for (unsigned s = 0; s < 8; ++s)
+    h.push_back(unfold::descriptor::view_histograms_from_bytes(db.shape("s" + std::to_string(s), Columns::all)->histograms));
+  std::vector<const unfold::descriptor::ViewHistograms*> all;
+  for (const auto& x : h) all.push_back(&x);
+  const unfold::descriptor::WordWeights weights = unfold::descriptor::inverse_view_frequency(all);
+  EXPECT_EQ(shapes.word_weights, weights);
+  ASSERT_EQ(shapes.names.size(), 8u);
+  std::vector<std::vector<int>> expected(8);
+  for (int i = 0; i < 8; ++i) {
+    ASSERT_EQ(shapes.names[i], "s" + std::to_string(i));  // in name order
+    std::vector<std::pair<float, int>> others;
+    for (int j = 0; j < 8; ++j)
+      if (j != i) others.emplace_back(static_cast<float>(unfold::descriptor::cmbof_distance(h[i], h[j], weights)), j);
+    std::sort(others.begin(), others.end());
+    for (const auto& [d, j] : others) expected[i].push_back(j);
+  }
   EXPECT_EQ(*stored, expected);
   ASSERT_EQ(stored->front().size(), 7u);
 

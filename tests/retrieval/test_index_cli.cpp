@@ -629,7 +629,7 @@ TEST(IndexCli, InputMethodStoresTheInputPose) {
   ASSERT_TRUE(stored->ok) << stored->error;
   const auto mesh = unfold::io::read_surface(c.files[1]);
   ASSERT_EQ(stored->V.rows(), mesh.V.rows());
-  EXPECT_LE((stored->V - mesh.V).cwiseAbs().maxCoeff(), 1e-6 * mesh.V.cwiseAbs().maxCoeff());
+  EXPECT_EQ(stored->V, mesh.V);  // unchanged, bit for bit (the database stores doubles)
   const nlohmann::json settings = nlohmann::json::parse(*d.meta("index_settings"));
   EXPECT_EQ(settings.at("method"), "input");
   EXPECT_FALSE(settings.contains("mds_samples"));

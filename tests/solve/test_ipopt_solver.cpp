@@ -88,9 +88,15 @@ TEST(IpoptSolver, RefusesTermsItIsNotGiven) {
   for (int i = 0; i < p.num_vertices(); ++i) all[i] = i;
   p.set_pose_guide(unfold::energy::PoseGuide(p.num_vertices(), all, f.V, 1.0));
   EXPECT_THROW(unfold::solve::solve_with_ipopt(p), unfold::Error);
+  // Nor the region charge (canonical_pose refuses both before; this is the solver's own guard).
+  UnfoldingProblem q(f.V, f.T);
+  unfold::energy::RegionChargeOptions region;
+  region.weight = 1;
+  q.set_region_charge(region);
+  EXPECT_THROW(unfold::solve::solve_with_ipopt(q), unfold::Error);
 }
 
 TEST(IpoptSolver, UnfoldsACubeKeepingVolumesAndCentroid) {
   for (ChargeForm form : kForms)
-    unfold::testing::expect_cube_unfolds(unfold::solve::solve_with_ipopt, 1e-5, 1e-6, form);
+    unfold::testing::expect_cube_unfolds(unfold::solve::solve_with_ipopt, 1e-6, 1e-6, form);
 }

@@ -88,7 +88,8 @@ TEST(NewtonSolver, UnfoldsACubeKeepingVolumesAndCentroid) {
 // With `variant` applied to the options after `base`, the solve reaches the energy of the solve
 // with `base` alone (issue 9's quality bar: no higher than the reference's plus 0.1 % of its
 // magnitude) with the constraints met, on an articulated shape of about `vertices` vertices,
-// with either charge form.
+// with either charge form. The variant must change the solve's path (an option that never reached
+// the solver would give the same deterministic iterates, bit for bit, and pass the rest).
 template <class Base, class Variant>
 void expect_same_solution(int vertices, Base base, Variant variant) {
   Eigen::MatrixXd V;
@@ -104,6 +105,8 @@ void expect_same_solution(int vertices, Base base, Variant variant) {
     const auto changed = unfold::solve::canonical_pose(V, F, options);
     ASSERT_TRUE(reference.solve.converged) << reference.solve.status;
     ASSERT_TRUE(changed.solve.converged) << changed.solve.status;
+    ASSERT_EQ(changed.V.rows(), reference.V.rows());
+    EXPECT_GT((changed.V - reference.V).cwiseAbs().maxCoeff(), 0.0) << "the variant changed nothing";
     EXPECT_LE(changed.solve.energy_final, reference.solve.energy_final + 1e-3 * std::abs(reference.solve.energy_final));
     EXPECT_LE(changed.max_relative_volume_error, 1e-6);
     EXPECT_EQ(changed.inverted_tets, 0);
