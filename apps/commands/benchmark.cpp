@@ -8,6 +8,7 @@
 #include "cli_common.hpp"
 #include "unfold/io/mesh_io.hpp"
 #include "unfold/retrieval/benchmark_report.hpp"
+#include "unfold/retrieval/database_neighbours.hpp"
 #include "unfold/retrieval/shape_matching.hpp"
 #include "unfold/retrieval/shared_neighbours.hpp"
 #include "unfold/common/json_text.hpp"
@@ -69,14 +70,21 @@ void add_benchmark_command(CLI::App& app) {
     // database (the correspondence cost: 408 s for McGill's 255 shapes).
     retrieval::check_benchmark_report(args->out, shapes.labels, options, args->db);
     const auto start = std::chrono::steady_clock::now();
-    Eigen::MatrixXf D =
-        retrieval::distance_matrix(shapes.descriptors, matcher, shapes.word_weights, pair_progress("matching"));
+    // `unfold index` stores the matrix of the default matching (CM-BOF, idf) with its neighbour
+    // lists: used when it is that of exactly these histograms, else the database is matched.
+    std::optional<Eigen::MatrixXf> stored;
+    if (matcher == retrieval::Matcher::cmbof && args->word_weights == "idf")
+      stored = retrieval::stored_distance_matrix(db, shapes);
+    Eigen::MatrixXf D = stored ? std::move(*stored)
+                               : retrieval::distance_matrix(shapes.descriptors, matcher, shapes.word_weights,
+                                                            pair_progress("matching"));
     end_progress();
+    if (stored) info(fmt::format("{}: the distance matrix stored with the neighbour lists", args->db));
     if (rerank) D = retrieval::shared_neighbour_matrix(D, args->shared);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const std::string curve_name = args->name.empty() ? std::filesystem::path(args->db).stem().string() : args->name;
     nlohmann::json extra = {{"failed_left_out", shapes.failed}, {"match", args->match}, {"db", args->db},
-                            {"seconds_matching", seconds}};
+                            {"seconds_matching", seconds}, {"stored_distance_matrix", stored.has_value()}};
     if (matcher == retrieval::Matcher::cmbof) extra["word_weights"] = args->word_weights;
     if (rerank) extra["shared_neighbours"] = {{"k", args->shared.neighbours}, {"weight", args->shared.weight}};
     const auto report = retrieval::benchmark_report(args->out, D, shapes.names, shapes.labels, curve_name, extra, options);
@@ -93,7 +101,7 @@ void add_benchmark_command(CLI::App& app) {
     flush_standard_output();
     io::create_output_folder(args->out);
     io::write_files_atomic(report.files);
-    info(fmt::format("{} pairs matched in {:.1f} s", std::int64_t(n) * (n - 1) / 2, seconds));
+    if (!stored) info(fmt::format("{} pairs matched in {:.1f} s", std::int64_t(n) * (n - 1) / 2, seconds));
   });
 }
 

@@ -78,14 +78,29 @@ TEST(DatabaseNeighbours, StoredListsFollowTheHistograms) {
   }
   EXPECT_EQ(*stored, expected);
   ASSERT_EQ(stored->front().size(), 7u);
+  // The matrix the lists came from is stored too: the oracle's distances, as floats.
+  const auto matrix = stored_distance_matrix(db, shapes);
+  ASSERT_TRUE(matrix);
+  ASSERT_EQ(matrix->rows(), 8);
+  for (int i = 0; i < 8; ++i)
+    for (int j = 0; j < 8; ++j)
+      if (i != j) EXPECT_EQ((*matrix)(i, j), static_cast<float>(unfold::descriptor::cmbof_distance(h[i], h[j], weights)));
+  EXPECT_FALSE(stored_distance_matrix(db, load_matchable_shapes(db, Matcher::cmbof, WordWeighting::none)));
+  // A database whose lists predate the stored matrix gets it with the next update.
+  db.set_meta(kDistanceMatrixMetaKey, "not a matrix");
+  EXPECT_FALSE(stored_distance_matrix(db, shapes));
+  EXPECT_TRUE(update_neighbour_lists(db).computed);
+  EXPECT_EQ(stored_distance_matrix(db, shapes), matrix);
 
   // Lists of the idf distance are not those of the unweighted one.
   EXPECT_FALSE(stored_neighbour_lists(db, load_matchable_shapes(db, Matcher::cmbof, WordWeighting::none)));
   // One shape's histograms changed: stale until updated again.
   db.put(record_with_histograms("s3", 99));
   EXPECT_FALSE(stored_neighbour_lists(db, load_matchable_shapes(db, Matcher::cmbof)));
+  EXPECT_FALSE(stored_distance_matrix(db, load_matchable_shapes(db, Matcher::cmbof)));
   EXPECT_TRUE(update_neighbour_lists(db).computed);
   EXPECT_TRUE(stored_neighbour_lists(db, load_matchable_shapes(db, Matcher::cmbof)));
+  EXPECT_TRUE(stored_distance_matrix(db, load_matchable_shapes(db, Matcher::cmbof)));
   fs::remove_all(dir);
 }
 

@@ -213,6 +213,20 @@ TEST(IndexCli, KilledAndResumedRunEqualsACleanRun) {
     EXPECT_TRUE(fs::exists(c.dir / "bench" / f)) << f;
   EXPECT_EQ(fs::file_size(c.dir / "bench" / "distances.matrix"), 6u * 6u * 4u);
   EXPECT_NE(bench.find("\"word_weights\": \"idf\""), std::string::npos) << bench;
+  // That matrix was the one index stored with the neighbour lists; matched again (the stored one
+  // made unusable on a copy) it is the same to the bit.
+  EXPECT_NE(bench.find("\"stored_distance_matrix\": true"), std::string::npos) << bench;
+  const fs::path copy = c.dir / "copy.db";
+  fs::copy_file(clean, copy);
+  ShapeDatabase::open(copy, ShapeDatabase::Mode::read_write_create)
+      .set_meta(unfold::retrieval::kDistanceMatrixMetaKey, "stale\n");
+  const std::string again_bench = run_command(cli + " -q benchmark --db " + copy.string() + " --out " +
+                                                  (c.dir / "bench-again").string() + " --json",
+                                              status, false);
+  ASSERT_EQ(status, 0) << again_bench;
+  EXPECT_NE(again_bench.find("\"stored_distance_matrix\": false"), std::string::npos) << again_bench;
+  EXPECT_EQ(unfold::io::read_file_bytes(c.dir / "bench-again" / "distances.matrix"),
+            unfold::io::read_file_bytes(c.dir / "bench" / "distances.matrix"));
   // Lian et al.'s unweighted view distance ranks these shapes as well.
   const std::string plain = run_command(cli + " -q benchmark --db " + clean.string() + " --word-weights none --out " +
                                             (c.dir / "bench-plain").string() + " --json",

@@ -5,6 +5,7 @@
 #include <unordered_map>
 
 #include "unfold/common/error.hpp"
+#include "unfold/retrieval/retrieval_metrics.hpp"
 #include "unfold/retrieval/shared_neighbours.hpp"
 #include "unfold/common/json_text.hpp"
 
@@ -16,8 +17,11 @@ NeighbourListsUpdate update_neighbour_lists(ShapeDatabase& db,
   const MatchableShapes shapes = load_matchable_shapes(db, Matcher::cmbof, WordWeighting::idf);
   NeighbourListsUpdate update;
   update.shapes = static_cast<int>(shapes.names.size());
-  if (stored_neighbour_lists(db, shapes)) return update;
+  const bool store_matrix = update.shapes >= 1 && update.shapes <= kMaxStoredMatrixShapes;
+  if (stored_neighbour_lists(db, shapes) && (!store_matrix || stored_distance_matrix(db, shapes))) return update;
   const Eigen::MatrixXf D = distance_matrix(shapes.descriptors, Matcher::cmbof, shapes.word_weights, progress);
+  if (store_matrix)
+    db.set_meta(kDistanceMatrixMetaKey, shapes.fingerprint + "\n" + distance_matrix_bytes(D, kDistanceMatrixMetaKey));
   const auto lists = nearest_neighbour_lists(D, kStoredNeighbours);
   nlohmann::json by_name = nlohmann::json::object();
   for (std::size_t i = 0; i < lists.size(); ++i) {
@@ -56,6 +60,20 @@ std::optional<std::vector<std::vector<int>>> stored_neighbour_lists(const ShapeD
     return std::nullopt;
   }
   return lists;
+}
+
+std::optional<Eigen::MatrixXf> stored_distance_matrix(const ShapeDatabase& db, const MatchableShapes& shapes) {
+  if (shapes.fingerprint.empty() || shapes.names.empty()) return std::nullopt;
+  const auto stored = db.meta(kDistanceMatrixMetaKey);
+  if (!stored) return std::nullopt;
+  const std::size_t line = stored->find('\n');
+  if (line == std::string::npos || std::string_view(*stored).substr(0, line) != shapes.fingerprint) return std::nullopt;
+  try {
+    return distance_matrix_from_bytes(std::string_view(*stored).substr(line + 1), kDistanceMatrixMetaKey,
+                                      static_cast<int>(shapes.names.size()));
+  } catch (const Error&) {
+    return std::nullopt;  // not written by this code: matched again (and replaced by the next update)
+  }
 }
 
 }  // namespace unfold::retrieval

@@ -162,8 +162,10 @@ std::string distance_matrix_bytes(const Eigen::MatrixXf& D, const std::string& c
 }
 
 Eigen::MatrixXf read_distance_matrix(const std::filesystem::path& path, int expected_size) {
-  const std::string ctx = path.string();
-  const std::string bytes = io::read_file_bytes(path);
+  return distance_matrix_from_bytes(io::read_file_bytes(path), path.string(), expected_size);
+}
+
+Eigen::MatrixXf distance_matrix_from_bytes(std::string_view bytes, const std::string& ctx, int expected_size) {
   const std::size_t entries = bytes.size() / 4;
   const auto N = static_cast<std::size_t>(std::llround(std::sqrt(static_cast<double>(entries))));
   if (bytes.size() % 4 != 0 || N == 0 || N * N != entries)

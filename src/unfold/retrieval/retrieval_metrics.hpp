@@ -81,4 +81,8 @@ std::string distance_matrix_bytes(const Eigen::MatrixXf& D, const std::string& c
 /// that fits no (or not the expected) N, or NaN entries.
 Eigen::MatrixXf read_distance_matrix(const std::filesystem::path& path, int expected_size = -1);
 
+/// The matrix of distance_matrix_bytes' layout, from bytes (context names their origin in errors);
+/// checks and throws as read_distance_matrix.
+Eigen::MatrixXf distance_matrix_from_bytes(std::string_view bytes, const std::string& context, int expected_size = -1);
+
 }  // namespace unfold::retrieval
