@@ -112,9 +112,9 @@ TEST(RegionCharge, OffByDefaultAndRejectsBadOptions) {
 }
 
 // The Newton solver takes the term (Hessian by Woodbury) and converges with the constraints held;
-// the region charge spreads the shape's parts, so each region's moment grows beyond what Eq. 4
-// alone gives. Ipopt, which gets no Hessian for it, refuses it.
-TEST(RegionCharge, NewtonConvergesAndSpreadsTheRegions) {
+// the region measure ends lower than with Eq. 4 alone. Ipopt, which gets no Hessian for it,
+// refuses it.
+TEST(RegionCharge, NewtonConvergesAndLowersTheRegionMeasure) {
   Eigen::MatrixXd V;
   Eigen::MatrixXi F;
   unfold::testing::articulated_example(700, 4, V, F);
@@ -153,7 +153,18 @@ TEST(RegionCharge, NewtonConvergesAndSpreadsTheRegions) {
   RegionChargeOptions measure;
   measure.weight = 1.0;
   const unfold::energy::RegionCharge regions(flat(V), edges, lengths, Eigen::VectorXd::Ones(V.rows()), measure);
+  // This shows the solve lowers the region measure, not that the regions spread beyond a uniform
+  // stretch: a stretch by s lowers it by log s for any number of regions, and here (session 34)
+  // the gain, 0.310, is what the whole shape's moment alone explains (0.315). Printed for the
+  // README, which says so.
   EXPECT_LT(regions.energy(flat(region.V)), regions.energy(flat(plain.V)) - 0.02);
+  auto log_moment = [](const Eigen::MatrixXd& P) {
+    const Eigen::RowVector3d c = P.colwise().mean();
+    return std::log((P.rowwise() - c).squaredNorm() / static_cast<double>(P.rows()));
+  };
+  std::printf("region measure gain %.3f, a uniform stretch to the same whole-shape moment %.3f\n",
+              regions.energy(flat(plain.V)) - regions.energy(flat(region.V)),
+              0.5 * (log_moment(region.V) - log_moment(plain.V)));
   options.solver = "ipopt";
   EXPECT_THROW(unfold::solve::canonical_pose(V, F, options), unfold::Error);
 }
