@@ -95,6 +95,38 @@ TEST(GeodesicHeat, PlaneWithinBoundsOfMaxDistance) {
   }
 }
 
+// A strip 800 edges long and 4 wide: the heat from one end underflows to exactly 0 about 400
+// edges away, where the distances used to stop growing (4.5 for 8 here). Such sources are solved
+// again at a longer heat time, so the far end keeps its distance; a short strip's sources are not.
+TEST(GeodesicHeat, FarEndsOfLongShapesKeepTheirDistance) {
+  const int length = 800, width = 4;
+  Eigen::MatrixXd V((length + 1) * (width + 1), 3);
+  Eigen::MatrixXi F(2 * length * width, 3);
+  auto id = [&](int x, int y) { return y * (length + 1) + x; };
+  for (int y = 0; y <= width; ++y)
+    for (int x = 0; x <= length; ++x) V.row(id(x, y)) << x / 100.0, y / 100.0, 0.0;
+  int f = 0;
+  for (int y = 0; y < width; ++y)
+    for (int x = 0; x < length; ++x) {
+      F.row(f++) << id(x, y), id(x + 1, y), id(x + 1, y + 1);
+      F.row(f++) << id(x, y), id(x + 1, y + 1), id(x, y + 1);
+    }
+  const HeatGeodesics heat(V, F);
+  const Eigen::VectorXd d = heat.distances(0);
+  const Eigen::VectorXd truth = (V.rowwise() - V.row(0)).rowwise().norm();
+  EXPECT_NEAR(d[id(length, 0)], truth[id(length, 0)], 0.03 * truth.maxCoeff());
+  EXPECT_NEAR(d[id(length / 2, width)], truth[id(length / 2, width)], 0.03 * truth.maxCoeff());
+  EXPECT_LT(max_abs_error(d, truth), 0.05 * truth.maxCoeff());
+  // Monotone along the strip (no flat band at the far end).
+  for (int x = 10; x <= length; x += 10) EXPECT_GT(d[id(x, 0)], d[id(x - 10, 0)]) << "x " << x;
+  // A source in the middle is 400 edges from either end: solved the usual way, and the short
+  // heat time keeps its accuracy near the source.
+  const Eigen::VectorXd m = heat.distances(id(length / 2, 2));
+  const Eigen::VectorXd truth_m = (V.rowwise() - V.row(id(length / 2, 2))).rowwise().norm();
+  EXPECT_LT(max_abs_error(m, truth_m), 0.05 * truth_m.maxCoeff());
+  EXPECT_EQ(heat.distances(std::vector<int>{0}).col(0), d);  // the block solve does the same
+}
+
 TEST(GeodesicHeat, ManySourcesMatchSingleSolvesAndScaleLinearly) {
   Eigen::MatrixXd V;
   Eigen::MatrixXi F;

@@ -7,8 +7,10 @@
 #include <Eigen/Geometry>
 #include <Eigen/SparseCore>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
+#include <mutex>
 
 #include "unfold/common/error.hpp"
 #include "unfold/common/incidence.hpp"
@@ -93,6 +95,15 @@ class CholmodFactor {
 
 constexpr int kBlockColumns = 16;  // right-hand sides per solve
 
+// The heat from a unit spike falls off like exp(-d / sqrt(t)): about 400 sqrt(t) from the source
+// (400 mean edge lengths at t = h^2) it is below the smallest double and exactly 0, and the
+// distances stopped growing there without a word (a 600-ring tube: 4.69 for 6.28). A column whose
+// heat falls below this fraction of its peak anywhere in the source's component is solved again
+// with the heat time raised by kLongerHeat per level, up to kLongerHeatLevels levels.
+constexpr double kHeatUnderflow = 1e-200;
+constexpr double kLongerHeat = 16.0;  // sqrt(t) x 4: four times as far per level
+constexpr int kLongerHeatLevels = 4;
+
 }  // namespace
 
 struct HeatGeodesics::Impl {
@@ -108,6 +119,32 @@ struct HeatGeodesics::Impl {
   std::unique_ptr<CholmodFactor> heat, poisson;
   std::unique_ptr<CholmodFactor> heat_dirichlet;  // only for surfaces with boundary
   std::vector<char> boundary;                      // per vertex: on a boundary edge
+  // M, K and the identity rows of unreferenced vertices, for the longer heat times (built when a
+  // source first needs one; the const solves share them, hence the mutex).
+  Eigen::SparseMatrix<double> mass, stiffness, unreferenced_identity;
+  mutable std::mutex longer_mutex;
+  mutable std::array<std::unique_ptr<CholmodFactor>, kLongerHeatLevels> longer;
+
+  const CholmodFactor& longer_heat(int level) const {
+    std::lock_guard<std::mutex> lock(longer_mutex);
+    if (!longer[level]) {
+      const double factor = std::pow(kLongerHeat, level + 1);
+      longer[level] = std::make_unique<CholmodFactor>(mass + (factor * t) * stiffness + unreferenced_identity, "longer heat");
+    }
+    return *longer[level];
+  }
+
+  // True when the heat u of a source in component `label` has fallen below kHeatUnderflow of its
+  // peak somewhere in that component (the distances beyond would be flat).
+  bool heat_underflows(const Eigen::Ref<const Eigen::VectorXd>& u, int label) const {
+    double peak = 0.0, low = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < n; ++i)
+      if (comps.label[i] == label && comps.referenced[i]) {
+        peak = std::max(peak, u[i]);
+        low = std::min(low, u[i]);
+      }
+    return peak > 0.0 && low < kHeatUnderflow * peak;
+  }
 
   Eigen::MatrixXd solve_block(const int* sources, int count) const {
     Eigen::MatrixXd B = Eigen::MatrixXd::Zero(n, count);
@@ -123,6 +160,17 @@ struct HeatGeodesics::Impl {
       U = heat->solve(std::move(B)) + heat_dirichlet->solve(std::move(Bd));
     } else {
       U = heat->solve(std::move(B));
+    }
+    // Sources whose heat underflowed in their own component: Neumann heat at a longer time (the
+    // distances are smoother there, but they keep growing to the far end).
+    for (int j = 0; j < count; ++j) {
+      const int s = sources[j];
+      if (!comps.referenced[s]) continue;
+      for (int level = 0; level < kLongerHeatLevels && heat_underflows(U.col(j), comps.label[s]); ++level) {
+        Eigen::MatrixXd spike = Eigen::MatrixXd::Zero(n, 1);
+        spike(s, 0) = 1.0;
+        U.col(j) = longer_heat(level).solve(std::move(spike)).col(0);
+      }
     }
     // Weak divergence of X = -grad u / |grad u|: b_i = sum_f area_f X_f . grad(hat_i)_f, so that
     // K phi = b is the least-squares fit grad phi ~ X (natural boundary conditions). The entries
@@ -221,6 +269,9 @@ HeatGeodesics::HeatGeodesics(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
   Iu.setFromTriplets(unreferenced.begin(), unreferenced.end());
   A += Iu;
   m.heat = std::make_unique<CholmodFactor>(A, "heat");
+  m.mass = M;
+  m.stiffness = K;
+  m.unreferenced_identity = Iu;
   // Boundary vertices: endpoints of edges with exactly one usable face.
   m.boundary.assign(n, 0);
   {

@@ -52,7 +52,11 @@ class HeatGeodesics {
   HeatGeodesics& operator=(const HeatGeodesics&) = delete;
 
   /// Distances from `source` to every vertex (n entries, >= 0, 0 at the source, +inf outside the
-  /// source's component). Throws on a source out of range. Thread-safe (const, no shared state).
+  /// source's component). A source whose heat falls below 1e-200 of its peak somewhere in its
+  /// component (a shape about 400 mean edge lengths long at t_factor 1) is solved again with the
+  /// Neumann heat step at 16, 256, ... times the heat time (each factorized once, when first
+  /// needed), so the far end keeps growing instead of going flat. Throws on a source out of range.
+  /// Thread-safe (const; the longer heat steps are built under a lock).
   Eigen::VectorXd distances(int source) const;
   /// Column j holds the distances from sources[j] (n x k); solved in blocks of columns.
   Eigen::MatrixXd distances(const std::vector<int>& sources) const;
