@@ -95,12 +95,12 @@ class CholmodFactor {
 
 constexpr int kBlockColumns = 16;  // right-hand sides per solve
 
-// The heat from a unit spike falls off like exp(-d / sqrt(t)): about 400 sqrt(t) from the source
-// (400 mean edge lengths at t = h^2) it is below the smallest double and exactly 0, and the
+// The heat from a unit spike falls off exponentially with d / sqrt(t): about 400 sqrt(t) from the
+// source (400 mean edge lengths at t = h^2) it is below the smallest double and exactly 0, and the
 // distances stopped growing there without a word (a 600-ring tube: 4.69 for 6.28). A column whose
-// heat falls below this fraction of its peak anywhere in the source's component is solved again
-// with the heat time raised by kLongerHeat per level, up to kLongerHeatLevels levels.
-constexpr double kHeatUnderflow = 1e-200;
+// heat is below this fraction of its peak on a whole face of the source's component is solved
+// again with the heat time raised by kLongerHeat per level, up to kLongerHeatLevels levels.
+constexpr double kHeatUnderflow = 1e-290;
 constexpr double kLongerHeat = 16.0;  // sqrt(t) x 4: four times as far per level
 constexpr int kLongerHeatLevels = 4;
 
@@ -134,16 +134,17 @@ struct HeatGeodesics::Impl {
     return *longer[level];
   }
 
-  // True when the heat u of a source in component `label` has fallen below kHeatUnderflow of its
-  // peak somewhere in that component (the distances beyond would be flat).
+  // True when the heat u of a source in component `label` is below kHeatUnderflow of its peak in
+  // magnitude at all three corners of some face of that component: underflow, which leaves the
+  // face without a direction (the distances beyond would be flat). Heat that is small or negative
+  // at a vertex here and there (obtuse triangles) is not that.
   bool heat_underflows(const Eigen::Ref<const Eigen::VectorXd>& u, int label) const {
-    double peak = 0.0, low = std::numeric_limits<double>::infinity();
-    for (int i = 0; i < n; ++i)
-      if (comps.label[i] == label && comps.referenced[i]) {
-        peak = std::max(peak, u[i]);
-        low = std::min(low, u[i]);
-      }
-    return peak > 0.0 && low < kHeatUnderflow * peak;
+    const double tiny = kHeatUnderflow * u.maxCoeff();
+    if (!(tiny > 0.0)) return false;
+    for (const Eigen::Vector3i& v : faces)
+      if (comps.label[v[0]] == label && std::abs(u[v[0]]) < tiny && std::abs(u[v[1]]) < tiny && std::abs(u[v[2]]) < tiny)
+        return true;
+    return false;
   }
 
   Eigen::MatrixXd solve_block(const int* sources, int count) const {

@@ -52,8 +52,8 @@ class HeatGeodesics {
   HeatGeodesics& operator=(const HeatGeodesics&) = delete;
 
   /// Distances from `source` to every vertex (n entries, >= 0, 0 at the source, +inf outside the
-  /// source's component). A source whose heat falls below 1e-200 of its peak somewhere in its
-  /// component (a shape about 400 mean edge lengths long at t_factor 1) is solved again with the
+  /// source's component). A source whose heat is below 1e-290 of its peak (underflow) on a whole
+  /// face of its component (a shape about 400 mean edge lengths long at t_factor 1) is solved again with the
   /// Neumann heat step at 16, 256, ... times the heat time (each factorized once, when first
   /// needed), so the far end keeps growing instead of going flat. Throws on a source out of range.
   /// Thread-safe (const; the longer heat steps are built under a lock).
