@@ -41,8 +41,11 @@ class ExactGeodesics {
 /// and for unreferenced vertices. Only the source's component is handed to CGAL; inconsistent
 /// orientations are fixed and non-manifold vertices split first (CGAL orient_polygon_soup). A split
 /// vertex stays one point of the surface: paths through it are found by one extra exact solve per
-/// split vertex and a Dijkstra over them (cost grows with their number). Triangles CGAL still
-/// rejects are left out. Throws unfold::Error on malformed input.
+/// split vertex and a Dijkstra over them (cost grows with their number). An edge of three or more
+/// faces is split too, but only its two end vertices join the sheets again: a path from one sheet
+/// to another crosses at an end, not inside the edge, so such distances can be too long by up to
+/// the edge's length (three triangles on one spine, apexes 1 from it: 2.83 for 2.0). Triangles
+/// CGAL still rejects are left out. Throws unfold::Error on malformed input.
 Eigen::VectorXd exact_geodesic_distances(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, int source);
 
 }  // namespace unfold::geodesic
