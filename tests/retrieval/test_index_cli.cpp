@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <thread>
@@ -1020,6 +1021,31 @@ TEST(IndexCli, TempFolderEarlierFailuresAndStoredReports) {
     EXPECT_EQ(status, 1) << out;
     EXPECT_EQ(out.rfind("unfold: error: " + db.string() + ": shape 'human1.off': the stored pose report", 0), 0u) << out;
   }
+  fs::remove_all(c.dir);
+}
+
+
+// On a terminal index draws one progress line; a warning (a shape that fails) ends it first
+// instead of being glued onto it, each redraw clears the old line, and nothing is left open after
+// the last error line. `script` gives the run a terminal.
+TEST(IndexCli, ProgressLineOnATerminalIsEndedByWarnings) {
+  if (std::system("command -v script > /dev/null 2>&1") != 0) GTEST_SKIP() << "no `script` (bsdutils) here";
+  const Collection c = make_collection("tty");
+  const fs::path broken = c.dir / "broken.off";
+  std::ofstream(broken) << "OFF\n3 1 0\n0 0 0\n1 0 0\n";
+  std::string cmd = cli + " --threads 1 index " + c.files[0] + " " + broken.string() + " " + c.files[1] + " --db " +
+                    (c.dir / "t.db").string() + " --method input --words 12 -j 1 2>&1 > /dev/null";
+  int status = 0;
+  const std::string out = run_command("script -qec '" + cmd + "' /dev/null", status);
+  ASSERT_NE(out.find("indexing: "), std::string::npos) << out;
+  EXPECT_NE(out.find("\r\033[Kindexing: "), std::string::npos) << out;
+  for (std::size_t at = out.find("unfold: "); at != std::string::npos; at = out.find("unfold: ", at + 1))
+    EXPECT_TRUE(at == 0 || out[at - 1] == '\n') << "not at a line start: " << out.substr(at > 40 ? at - 40 : 0, 80);
+  // The last line is the error count, and no blank line follows it.
+  const std::size_t last = out.rfind("unfold: error: ");
+  ASSERT_NE(last, std::string::npos) << out;
+  EXPECT_EQ(out.find("\n\n", last), std::string::npos) << out.substr(last);
+  EXPECT_EQ(out.find("\r\n\r\n", last), std::string::npos) << out.substr(last);
   fs::remove_all(c.dir);
 }
 
