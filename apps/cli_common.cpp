@@ -229,6 +229,8 @@ std::unique_ptr<tbb::global_control> apply_thread_limit() {
 void check_surface_output(const std::string& path) {
   if (path.empty()) throw Error("the output file name is empty");
   const std::string ext = io::mesh_extension(path);
+  if (ext.empty())
+    throw Error(path, "the output file name has no mesh extension (expected .off, .obj, .ply, .stl, optionally .gz/.xz)");
   if (ext != ".off" && ext != ".obj" && ext != ".ply" && ext != ".stl")
     throw Error(path, fmt::format("unsupported output format '{}' (expected .off, .obj, .ply, .stl)", ext));
   io::check_output_path(path);
@@ -244,6 +246,7 @@ void warn_if_vertex_order_is_lost(const std::string& path) {
 
 void check_volume_output(const std::string& path) {
   const std::string ext = io::mesh_extension(path);
+  if (ext.empty()) throw Error(path, "the output file name has no volume mesh extension (expected .mesh or .node)");
   if (ext != ".mesh" && ext != ".node")
     throw Error(path, fmt::format("unsupported volume mesh format '{}' (expected .mesh or .node)", ext));
   io::check_output_path(path);

@@ -1,5 +1,6 @@
 // Tests of the mesh I/O stage (src/unfold/io): every reader variant, every writer's round trip,
 // compression, atomic writes, every error case, and the shared benchmark data when present.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -221,6 +222,25 @@ TEST_F(MeshIoOff, CountsOnHeaderLineCommentsBlankLinesAndCrlf) {
   expect_square(read_surface(put("c.off", "OFF\n5 2\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n5 5 5\n3 0 1 2\n3 0 2 3\n")));
 }
 
+// Headers as real files write them: the vertex count glued to the keyword (ModelNet40:
+// "OFF4 4 0"), Geomview's nOFF with dimension 3, the edge count alone on its own line; and
+// classic Mac OS line ends (CR only), in OFF and OBJ. Each was an error, or (CR-only OBJ) one
+// vertex and "no faces".
+TEST_F(MeshIoOff, HeaderVariantsOfRealFilesAndCrOnlyLines) {
+  const std::string body = "0 0 0\n1 0 0\n1 1 0\n0 1 0\n5 5 5\n3 0 1 2\n3 0 2 3\n";
+  expect_square(read_surface(put("modelnet.off", "OFF5 2 0\n" + body)));
+  expect_square(read_surface(put("cmodelnet.off", "COFF5 2 0\n" + body)));
+  expect_square(read_surface(put("n3.off", "nOFF\n3\n5 2 0\n" + body)));
+  expect_square(read_surface(put("edges.off", "OFF\n5 2\n6\n" + body)));
+  expect_square(read_surface(put("split.off", "OFF\n5\n2 6\n" + body)));
+  std::string cr = "OFF\n5 2 0\n" + body;
+  std::replace(cr.begin(), cr.end(), '\n', '\r');
+  expect_square(read_surface(put("cr.off", cr)));
+  std::string obj = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 5 5 5\nf 1 2 3\nf 1 3 4\n";
+  std::replace(obj.begin(), obj.end(), '\n', '\r');
+  expect_square(read_surface(put("cr.obj", obj)));
+}
+
 TEST_F(MeshIoOff, ColoredAndNormalVariants) {
   // COFF with rgba ints, COFF with rgb floats, NOFF, CNOFF, STOFF; face colours after the indices.
   expect_square(read_surface(put("coff.off",
@@ -346,7 +366,9 @@ TEST_F(MeshIoOff, CornersOnAnEdgeGiveNoZeroAreaTriangles) {
 TEST_F(MeshIoOff, Errors) {
   expect_read_error(put("h.off", "OFFX\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"), "line 1: bad header 'OFFX'");
   expect_read_error(put("n.off", "3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"), "bad header '3'");
-  expect_read_error(put("nd.off", "nOFF\n3\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"), "unsupported OFF variant");
+  expect_read_error(put("nd.off", "nOFF\n4\n3 1 0\n0 0 0 0\n1 0 0 0\n0 1 0 0\n3 0 1 2\n"),
+                    "line 2: unsupported OFF variant 'nOFF' (only dimension 3 is supported)");
+  expect_read_error(put("nd2.off", "OFFx4 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"), "line 1: bad header 'OFFx4'");
   expect_read_error(put("bin.off", "OFF BINARY\n"), "binary OFF is not supported");
   expect_read_error(put("c.off", "OFF\n3\n"), "truncated header: missing the face count");
   expect_read_error(put("c2.off", "OFF\nx 1 0\n"), "line 2: bad header: vertex count 'x' is not a valid count");
@@ -584,6 +606,13 @@ TEST_F(MeshIoPly, Errors) {
   const std::string head = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
                            "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
   expect_read_error(put("sig.ply", "plx\nformat ascii 1.0\nend_header\n"), "line 1: bad header (expected 'ply'");
+  // Counts that do not match the data: more faces than declared (read as an "open surface"), or
+  // a vertex line with more values than properties (blamed on the next line as a bad face).
+  expect_read_error(put("more.ply", head + "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n3 0 2 1\n"),
+                    "data after the declared elements (3 vertices, 1 faces): do the header's counts match the file?");
+  expect_read_error(put("cols.ply", head + "0 0 0 1\n1 0 0 1\n0 1 0 1\n3 0 1 2\n"),
+                    "line 10: 'vertex' element 0 has more values than its 3 declared properties");
+  EXPECT_EQ(read_surface(put("ok.ply", head + "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n\n")).F.rows(), 1);
   expect_read_error(put("fmt.ply", "ply\nformat binary_middle_endian 1.0\nend_header\n"),
                     "line 2: bad header: unknown PLY format 'binary_middle_endian'");
   expect_read_error(put("type.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float128 x\nend_header\n"),
@@ -665,6 +694,37 @@ TEST_F(MeshIoStl, BinaryEvenWhenHeaderStartsWithSolid) {
   }
 }
 
+// A binary triangle count that disagrees with the records is an error that says so (a count of 3
+// for 4 records read 3 and blamed the surface, "open surface"; a count of 0 said "no vertices"),
+// zero padding is not; a truncated binary file with a "solid" header gets the binary error, not
+// the ASCII reader's; an ASCII file may end in DOS ^Z or NUL padding.
+TEST_F(MeshIoStl, CountsTruncationAndPaddingOfRealFiles) {
+  const std::vector<std::array<float, 9>> tris = {
+      {0, 0, 0, 0, 1, 0, 1, 0, 0}, {0, 0, 0, 1, 0, 0, 0, 0, 1}, {0, 0, 0, 0, 0, 1, 0, 1, 0}, {1, 0, 0, 0, 1, 0, 0, 0, 1}};
+  for (const std::string header : {"binary", "solid x"}) {
+    SCOPED_TRACE(header);
+    std::string wrong = stl_binary(tris, header);
+    wrong[80] = 3;  // declares 3 of the 4 records
+    expect_read_error(put("w.stl", wrong),
+                      "the binary STL header declares 3 triangles (234 bytes), but the file has 284 bytes, 4 records' "
+                      "worth (a wrong triangle count?)");
+    wrong[80] = 0;
+    expect_read_error(put("w0.stl", wrong), "declares 0 triangles");
+    EXPECT_EQ(read_surface(put("z.stl", stl_binary(tris, header) + std::string(100, '\0'))).F.rows(), 4);
+  }
+  expect_read_error(put("cut.stl", stl_binary(tris, "solid exported by foo").substr(0, 200)),
+                    "truncated file: the binary STL header declares 4 triangles (284 bytes), but the file has 200 bytes");
+  std::string ascii = "solid t\n";
+  for (const auto& t : tris) {
+    ascii += "facet normal 0 0 0\nouter loop\n";
+    for (int c = 0; c < 3; ++c) ascii += fmt::format("vertex {} {} {}\n", t[3 * c], t[3 * c + 1], t[3 * c + 2]);
+    ascii += "endloop\nendfacet\n";
+  }
+  ascii += "endsolid t\n";
+  EXPECT_EQ(read_surface(put("ctrlz.stl", ascii + "\x1a")).F.rows(), 4);
+  EXPECT_EQ(read_surface(put("nul.stl", ascii + std::string(3, '\0'))).F.rows(), 4);
+}
+
 // ASCII keywords in upper case (some exporters) read like lower case; an "SOLID" file was taken
 // for binary and refused with a header that "declares 824211557 triangles".
 TEST_F(MeshIoStl, AsciiKeywordsInAnyCase) {
@@ -734,6 +794,20 @@ TEST_F(MeshIoRoundTrip, StlKeepsFloatPrecisionAndReferencedVertices) {
       for (int k = 0; k < 3; ++k) EXPECT_EQ(m.V(i, k), static_cast<double>(static_cast<float>(V(i, k))));
     EXPECT_EQ(m.F, kAwkwardF);  // first-seen order equals the original order here
   }
+}
+
+// STL stores floats: a coordinate beyond their range was written as infinity, a file no reader
+// takes back. It is refused, and nothing is written.
+TEST_F(MeshIoRoundTrip, StlRefusesCoordinatesBeyondFloatRange) {
+  Eigen::MatrixXd V(4, 3);
+  V << 0, 0, 0, 1e39, 0, 0, 0, 1e39, 0, 0, 0, 1e39;
+  Eigen::MatrixXi F(4, 3);
+  F << 0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3;
+  const fs::path p = dir_ / "big.stl";
+  expect_error([&] { write_surface(p, V, F); }, p, "STL stores 32-bit floats, and a coordinate of 1e+39 is beyond");
+  EXPECT_FALSE(fs::exists(p));
+  write_surface(dir_ / "big.off", V, F);  // OFF keeps doubles
+  EXPECT_EQ(read_surface(dir_ / "big.off").V, V);
 }
 
 TEST_F(MeshIoRoundTrip, TextWritersUseRoundTripPrecision) {

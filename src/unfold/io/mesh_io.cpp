@@ -9,7 +9,10 @@
 // number), and each of them accepts some malformed input silently (details per file).
 #include "unfold/io/mesh_io.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
+#include <limits>
 #include <cctype>
 #include <charconv>
 #include <Eigen/Geometry>
@@ -73,6 +76,15 @@ SurfaceMesh read_surface(const fs::path& path) {
   if (text.starts_with(kUtf8Bom) && (ext != ".stl" || text.substr(kUtf8Bom.size()).starts_with("solid")))
     text.remove_prefix(kUtf8Bom.size());
   if (all_whitespace(text)) throw Error(name, "file is empty");
+  // Classic Mac OS text (CR-only line ends) in the text-only formats: every CR is a line end.
+  // The OFF reader took such a file for one line, the OBJ reader for one vertex and no faces.
+  // (PLY and STL may hold binary data, where a CR byte is data.)
+  if ((ext == ".off" || ext == ".obj") && text.find('\n') == std::string_view::npos &&
+      text.find('\r') != std::string_view::npos) {
+    std::string unix_text(text);
+    std::replace(unix_text.begin(), unix_text.end(), '\r', '\n');
+    return parse(unix_text, name);
+  }
   return parse(text, name);
 }
 
@@ -92,6 +104,11 @@ std::vector<std::pair<fs::path, std::string>> surface_files(const fs::path& path
   else
     throw Error(name, "unsupported mesh format '" + ext + "' (expected .off, .obj, .ply, .stl)");
   detail::check_mesh_for_writing(name, V, F, 3, "face");
+  // STL stores floats: a larger coordinate became infinity, a file no reader takes back.
+  if (ext == ".stl" && V.size() > 0 && V.cwiseAbs().maxCoeff() > std::numeric_limits<float>::max())
+    throw Error(name, fmt::format("cannot write: STL stores 32-bit floats, and a coordinate of {:g} is beyond their "
+                                  "range (3.4e38); write .off, .obj or .ply",
+                                  V.cwiseAbs().maxCoeff()));
   return {{path, format(V, F)}};
 }
 

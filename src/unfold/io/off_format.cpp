@@ -8,11 +8,12 @@
 // than the std::from_chars scanner here (12,500-vertex SCAPE mesh, decompressed: 25-57 ms vs
 // 3-6 ms, same machine).
 //
-// Accepted: [ST][C][N][4]OFF header (counts may follow on the same line), '#' comments and blank
-// lines anywhere, one vertex per line (x y z [w if 4OFF], anything after that - normals, colours,
+// Accepted: [ST][C][N][4]OFF header (counts may follow on the same line, or the vertex count in
+// the same token, "OFF4 4 0", as many ModelNet files have it), nOFF with dimension 3, the edge
+// count on the counts' line or alone on the next, '#' comments and blank lines anywhere, one vertex per line (x y z [w if 4OFF], anything after that - normals, colours,
 // texture coordinates - is ignored, so colour components may be 3 or 4 ints or floats), one face
 // per line (n i1 .. in, optional colour after the indices), polygons triangulated (concave ones inside).
-// Rejected: binary OFF, nOFF (dimension other than 3).
+// Rejected: binary OFF, nOFF of a dimension other than 3.
 #include <cmath>
 #include <string>
 #include <vector>
@@ -54,15 +55,36 @@ SurfaceMesh parse_off(std::string_view data, const std::string& name) {
   std::string_view tok;
   if (!sc.next(tok)) throw Error(name, "file is empty");
   bool homogeneous = false, ndim = false;
-  if (!parse_off_header(tok, homogeneous, ndim))
-    throw fail(sc.line(), "bad header " + quote(tok) + " (expected OFF, COFF, NOFF, CNOFF or another [ST][C][N][4]OFF)");
-  if (ndim) throw fail(sc.line(), "unsupported OFF variant " + quote(tok) + " (only 3-d vertices are supported)");
+  // "OFF4 4 0": the vertex count glued to the keyword (ModelNet40 writes many files so).
+  std::string_view glued_count;
+  if (!parse_off_header(tok, homogeneous, ndim)) {
+    const std::size_t off = tok.find("OFF");
+    long long count = 0;
+    if (off != std::string_view::npos && off + 3 < tok.size() && parse_off_header(tok.substr(0, off + 3), homogeneous, ndim) &&
+        parse_int(tok.substr(off + 3), count)) {
+      glued_count = tok.substr(off + 3);
+      tok = tok.substr(0, off + 3);
+    } else {
+      throw fail(sc.line(), "bad header " + quote(tok) + " (expected OFF, COFF, NOFF, CNOFF or another [ST][C][N][4]OFF)");
+    }
+  }
+  if (ndim) {
+    // Geomview's nOFF: the vertex dimension comes next; 3 is plain OFF.
+    const std::string header(tok);
+    long long dim = 0;
+    if (!glued_count.empty() || !sc.next(tok) || !parse_int(tok, dim) || dim != 3)
+      throw fail(sc.line(), "unsupported OFF variant " + quote(header) + " (only dimension 3 is supported)");
+  }
 
   // Counts: vertices faces [edges].
   long long counts[2] = {0, 0};
   for (int k = 0; k < 2; ++k) {
     const char* what = k == 0 ? "vertex count" : "face count";
-    if (!sc.next(tok)) throw fail(sc.current_line(), std::string("truncated header: missing the ") + what);
+    if (k == 0 && !glued_count.empty()) {
+      tok = glued_count;
+    } else if (!sc.next(tok)) {
+      throw fail(sc.current_line(), std::string("truncated header: missing the ") + what);
+    }
     if (tok == "BINARY") throw fail(sc.line(), "binary OFF is not supported");
     if (!parse_int(tok, counts[k]) || counts[k] < 0 || counts[k] > 1'000'000'000)
       throw fail(sc.line(), std::string("bad header: ") + what + " " + quote(tok) + " is not a valid count");
@@ -70,8 +92,15 @@ SurfaceMesh parse_off(std::string_view data, const std::string& name) {
   if (sc.next_on_line(tok)) {
     long long edges = 0;
     if (!parse_int(tok, edges)) throw fail(sc.line(), "bad header: edge count " + quote(tok) + " is not a number");
+    sc.skip_line();
+  } else {
+    sc.skip_line();
+    // The edge count alone on the next line ("4 4\n6\n"): a line of one integer cannot be a
+    // vertex (three coordinates), so it is taken for the edge count when vertices follow.
+    Scanner ahead = sc;
+    long long edges = 0;
+    if (counts[0] > 0 && ahead.next(tok) && parse_int(tok, edges) && !ahead.next_on_line(tok)) sc = ahead, sc.skip_line();
   }
-  sc.skip_line();
   const long long nv = counts[0], nf = counts[1];
 
   Soup soup;

@@ -107,6 +107,21 @@ class Reader {
     return true;
   }
 
+  /// ASCII: true when the line of the value read last has more values (an element's values are
+  /// one line). Binary: false.
+  bool line_has_more() {
+    if (format_ != Format::Ascii) return false;
+    Scanner ahead = sc_;
+    std::string_view tok;
+    return ahead.next_on_line(tok);
+  }
+  /// True when data follows the last declared element: any token (ASCII), any byte that is not
+  /// zero padding (binary).
+  bool data_left() {
+    if (format_ == Format::Ascii) return !sc_.at_end();
+    return body_.find_first_not_of('\0', pos_) != std::string_view::npos;
+  }
+
   /// "line N: " for ASCII, "" for binary.
   std::string where() const {
     if (format_ != Format::Ascii) return "";
@@ -286,9 +301,20 @@ SurfaceMesh parse_ply(std::string_view data, const std::string& name) {
         }
         if (indices) soup.add_polygon(poly.data(), poly.size());
       }
+      // More values on the line than the header declares: said here, not as a bad value of the
+      // next element (a vertex line of 4 numbers for x y z read "face 0 has 0 vertices").
+      if (rd.line_has_more())
+        throw Error(name, rd.where() + "'" + el.name + "' element " + std::to_string(i) + " has more values than its " +
+                              std::to_string(el.props.size()) + " declared properties");
       if (is_vertex) soup.add_vertex(xyz[0], xyz[1], xyz[2]);
     }
   }
+  // Data after the declared elements: the counts do not match the file (a face count of 3 for 4
+  // faces read 3 and blamed the surface, "open surface").
+  if (rd.data_left())
+    throw Error(name, "data after the declared elements (" + std::to_string(nv) + " vertices, " +
+                          std::to_string(elements[static_cast<std::size_t>(face_el)].count) +
+                          " faces): do the header's counts match the file?");
   if (max_index >= nv)
     throw Error(name, max_index_where + " refers to vertex " + std::to_string(max_index) + ", but the file has " +
                           std::to_string(nv) + " vertices");

@@ -13,6 +13,7 @@
 // otherwise a file starting with "solid" (any case) is ASCII, or binary when it does not parse as
 // ASCII and holds the n records; anything else is binary (and must be at least 84 + 50 * n bytes
 // long). ASCII keywords are read in any case. Vertices are merged when their coordinates are exactly equal.
+#include <algorithm>
 #include <array>
 #include <bit>
 #include <cctype>
@@ -88,6 +89,13 @@ SurfaceMesh parse_binary(std::string_view data, const std::string& name) {
     throw Error(name, "truncated file: the binary STL header declares " + std::to_string(n) + " triangles (" +
                           std::to_string(need) + " bytes), but the file has " + std::to_string(data.size()) +
                           " bytes");
+  // More whole records than the header counts: a wrong count, which read the first n triangles
+  // and blamed the surface ("open surface") for the header. Bytes after the records that are all
+  // zero, or fewer than one record, are padding.
+  if (data.size() >= need + 50 && data.find_first_not_of('\0', need) != std::string_view::npos)
+    throw Error(name, "the binary STL header declares " + std::to_string(n) + " triangles (" + std::to_string(need) +
+                          " bytes), but the file has " + std::to_string(data.size()) + " bytes, " +
+                          std::to_string((data.size() - 84) / 50) + " records' worth (a wrong triangle count?)");
   Soup soup;
   soup.tri.reserve(static_cast<std::size_t>(n) * 3);
   Merger merger(static_cast<std::size_t>(n) * 3);
@@ -136,6 +144,10 @@ SurfaceMesh parse_ascii(std::string_view data, const std::string& name) {
     if (!sc.next(tok)) throw truncated();
     if (keyword(tok, "endsolid")) {
       sc.skip_line();
+      // DOS end-of-file marks (^Z) and NUL padding after the last solid are not data.
+      if (std::string_view(sc.position(), static_cast<std::size_t>(data.data() + data.size() - sc.position()))
+              .find_first_not_of(std::string_view(" \t\r\n\f\v\x1a\0", 8)) == std::string_view::npos)
+        break;
       if (!sc.next(tok)) break;  // end of file
       if (!keyword(tok, "solid")) throw fail(sc.line(), "expected 'solid' or the end of the file, got " + quote(tok));
       sc.skip_line();
@@ -195,6 +207,14 @@ SurfaceMesh parse_stl(std::string_view data, const std::string& name) {
     // (padding some exporters add): binary when its records are all there, as CGAL's reader
     // falls back too; else the ASCII reader's error is the one that explains.
     if (data.size() >= 84 && data.size() >= 84 + 50 * static_cast<std::uint64_t>(read_u32_le(data.data() + 80)))
+      return parse_binary(data, name);
+    // Bytes no text holds (NUL and other control bytes) after the 80-byte header: a binary file
+    // with a "solid" header (SolidWorks writes them), whose error is the binary one (truncated,
+    // a wrong count), not "expected 'facet'".
+    if (data.size() > 80 && std::any_of(data.begin() + 80, data.end(), [](char c) {
+          const auto u = static_cast<unsigned char>(c);
+          return u < 0x20 && u != '\t' && u != '\n' && u != '\r' && u != '\f' && u != '\v' && u != 0x1a;
+        }))
       return parse_binary(data, name);
     throw;
   }
