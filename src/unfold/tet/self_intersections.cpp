@@ -83,22 +83,42 @@ bool faces_intersect(const Soup& s, int f, int g) {
   return CGAL::do_intersect(ta, tb);
 }
 
-SoupDefects finish(const Soup& s, std::vector<std::pair<int, int>>& candidates, const std::vector<char>* active) {
-  for (auto& [f, g] : candidates)
-    if (f > g) std::swap(f, g);
-  std::sort(candidates.begin(), candidates.end());
-  candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
-  std::vector<char> hit(candidates.size(), 0);
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, candidates.size(), 512), [&](const auto& r) {
-    for (size_t k = r.begin(); k != r.end(); ++k) hit[k] = faces_intersect(s, candidates[k].first, candidates[k].second);
-  });
-  SoupDefects out;
-  for (size_t k = 0; k < candidates.size(); ++k)
-    if (hit[k]) out.intersecting_pairs.push_back(candidates[k]);
-  for (int f = 0; f < static_cast<int>(s.faces.size()); ++f)
-    if (s.degenerate[f] && (!active || (*active)[f])) out.degenerate_faces.push_back(f);
-  return out;
-}
+// The box-overlap candidates, tested a batch at a time (in parallel) as the box intersection
+// reports them: a dense soup (60,000 random triangles in a cube) has billions of overlapping
+// boxes, and storing them all before testing took 17.8 GB. Memory is now the batch plus the
+// intersecting pairs.
+class CandidateTester {
+ public:
+  explicit CandidateTester(const Soup& s) : s_(s) { batch_.reserve(kBatch); }
+  void add(int f, int g) {
+    batch_.emplace_back(std::min(f, g), std::max(f, g));
+    if (batch_.size() == kBatch) test_batch();
+  }
+  SoupDefects finish(const std::vector<char>* active) {
+    test_batch();
+    std::sort(hits_.begin(), hits_.end());
+    hits_.erase(std::unique(hits_.begin(), hits_.end()), hits_.end());
+    SoupDefects out;
+    out.intersecting_pairs = std::move(hits_);
+    for (int f = 0; f < static_cast<int>(s_.faces.size()); ++f)
+      if (s_.degenerate[f] && (!active || (*active)[f])) out.degenerate_faces.push_back(f);
+    return out;
+  }
+
+ private:
+  static constexpr std::size_t kBatch = 1 << 20;
+  void test_batch() {
+    std::vector<char> hit(batch_.size(), 0);
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, batch_.size(), 512), [&](const auto& r) {
+      for (size_t k = r.begin(); k != r.end(); ++k) hit[k] = faces_intersect(s_, batch_[k].first, batch_[k].second);
+    });
+    for (size_t k = 0; k < batch_.size(); ++k)
+      if (hit[k]) hits_.push_back(batch_[k]);
+    batch_.clear();
+  }
+  const Soup& s_;
+  std::vector<std::pair<int, int>> batch_, hits_;
+};
 
 }  // namespace
 
@@ -108,11 +128,10 @@ SoupDefects find_soup_defects(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F
   boxes.reserve(F.rows());
   for (int f = 0; f < static_cast<int>(F.rows()); ++f)
     if (!s.degenerate[f]) boxes.push_back(face_box(s, f));
-  std::vector<std::pair<int, int>> candidates;
-  CGAL::box_self_intersection_d(boxes.begin(), boxes.end(), [&](const Box& x, const Box& y) {
-    candidates.emplace_back(x.info(), y.info());
-  });
-  return finish(s, candidates, nullptr);
+  CandidateTester tester(s);
+  CGAL::box_self_intersection_d(boxes.begin(), boxes.end(),
+                                [&](const Box& x, const Box& y) { tester.add(x.info(), y.info()); });
+  return tester.finish(nullptr);
 }
 
 SoupDefects find_soup_defects(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const std::vector<char>& active) {
@@ -147,12 +166,12 @@ SoupDefects find_soup_defects(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F
       if (active[f]) act.push_back(b);
     }
   }
-  std::vector<std::pair<int, int>> candidates;
+  CandidateTester tester(s);
   if (!act.empty())
     CGAL::box_intersection_d(act.begin(), act.end(), near.begin(), near.end(), [&](const Box& x, const Box& y) {
-      if (x.info() != y.info()) candidates.emplace_back(x.info(), y.info());
+      if (x.info() != y.info()) tester.add(x.info(), y.info());
     });
-  return finish(s, candidates, &active);
+  return tester.finish(&active);
 }
 
 }  // namespace unfold::tet
