@@ -127,7 +127,7 @@ TEST_F(BadInputs, WrongFormatAndTruncatedFiles) {
     expect_rejected("tetrahedralize", z, "truncated");
   }
   write("garbage.off.gz", "this is not gzip data at all");
-  expect_rejected("tetrahedralize", (dir_ / "garbage.off.gz").string(), "corrupt gzip data");
+  expect_rejected("tetrahedralize", (dir_ / "garbage.off.gz").string(), "not gzip data (the file does not start with a gzip or zlib header)");
 }
 
 TEST_F(BadInputs, BadNumbersAndIndices) {

@@ -922,7 +922,10 @@ TEST_F(MeshIoCompression, CorruptAndTruncatedData) {
   for (const auto& [name, bytes] : cases) {
     SCOPED_TRACE(name);
     const fs::path p = put(name, bytes);
-    const std::string what = name.ends_with(".gz") ? "corrupt gzip data" : "corrupt xz data";
+    // An uncompressed file named .gz is said to be that, not in zlib's words ("incorrect header check").
+    const std::string what = name == "notgz.off.gz" ? "not gzip data (the file does not start with a gzip or zlib header)"
+                             : name.ends_with(".gz") ? "corrupt gzip data"
+                                                     : "corrupt xz data";
     expect_error([&] { read_file_bytes(p); }, p, what);
     expect_read_error(p, what);
   }

@@ -111,6 +111,9 @@ std::string detail::gunzip(std::string_view in, const std::string& name, std::si
     const bool trailing = later_member && zs.total_out == 0 && rc == Z_DATA_ERROR;
     inflateEnd(&zs);
     if (trailing) throw Error(name, "corrupt gzip data (bytes after the end of the compressed stream are not gzip data)");
+    // zlib's "incorrect header check" at the very start: the file is not compressed at all.
+    if (!later_member && zs.total_out == 0 && rc == Z_DATA_ERROR && msg == "incorrect header check")
+      throw Error(name, "not gzip data (the file does not start with a gzip or zlib header)");
     throw Error(name, "corrupt gzip data (" + msg + ")");
   }
   inflateEnd(&zs);
