@@ -9,6 +9,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <optional>
 
@@ -28,16 +29,24 @@ GlobalOptions& global_options() {
 
 bool show_progress() { return !global_options().quiet && isatty(STDERR_FILENO); }
 
+namespace {
+// "\r\033[K" in a worker whose parent's progress line may be open on the same terminal.
+const char* line_start() {
+  static const bool clear = std::getenv(kClearProgressLineEnv) != nullptr;
+  return clear ? "\r\033[K" : "";
+}
+}  // namespace
+
 void warn(const std::string& message) {
   if (global_options().quiet) return;
   end_progress();  // a message glued onto a progress line was hard to read
-  std::fprintf(stderr, "unfold: warning: %s\n", message.c_str());
+  std::fprintf(stderr, "%sunfold: warning: %s\n", line_start(), message.c_str());
 }
 
 void info(const std::string& message) {
   if (global_options().verbose == 0 || global_options().quiet) return;
   end_progress();
-  std::fprintf(stderr, "%s\n", message.c_str());
+  std::fprintf(stderr, "%s%s\n", line_start(), message.c_str());
 }
 
 double peak_rss_mb() {

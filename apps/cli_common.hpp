@@ -53,6 +53,9 @@ void write_json(const std::string& path, const nlohmann::json& doc);
 std::function<bool(const solve::IterationInfo&)> solver_progress(int max_iterations, bool solver_prints_iterations = false);
 /// A pairwise-matching progress callback: "\rLABEL: done/total pairs" on a terminal.
 std::function<void(std::int64_t, std::int64_t)> pair_progress(const std::string& label);
+/// Set (to 1) in the environment of a process whose parent draws a progress line on the same
+/// terminal (index's workers): warn and info then clear that line before their message.
+inline constexpr const char* kClearProgressLineEnv = "UNFOLD_CLEAR_PROGRESS_LINE";
 /// Draws TEXT as the progress line (over the previous one) when show_progress(); warn, info and
 /// end_progress end it.
 void progress_line(const std::string& text);

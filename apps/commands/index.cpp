@@ -410,6 +410,9 @@ void add_index_command(CLI::App& app) {
       if (std::string_view(*e).substr(0, 21) != "OPENBLAS_NUM_THREADS=") env.emplace_back(*e);
     // One BLAS thread per worker when the workers fill the cores.
     if (jobs > 1) env.emplace_back("OPENBLAS_NUM_THREADS=1");
+    // The workers share this terminal: their messages clear the progress line first (the next
+    // update draws it again) instead of being glued onto it.
+    if (show_progress()) env.emplace_back(std::string(kClearProgressLineEnv) + "=1");
     std::vector<char*> envp;
     for (auto& e : env) envp.push_back(e.data());
     envp.push_back(nullptr);

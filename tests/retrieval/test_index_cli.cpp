@@ -1039,13 +1039,24 @@ TEST(IndexCli, ProgressLineOnATerminalIsEndedByWarnings) {
   const std::string out = run_command("script -qec '" + cmd + "' /dev/null", status);
   ASSERT_NE(out.find("indexing: "), std::string::npos) << out;
   EXPECT_NE(out.find("\r\033[Kindexing: "), std::string::npos) << out;
-  for (std::size_t at = out.find("unfold: "); at != std::string::npos; at = out.find("unfold: ", at + 1))
-    EXPECT_TRUE(at == 0 || out[at - 1] == '\n') << "not at a line start: " << out.substr(at > 40 ? at - 40 : 0, 80);
+  // At a line start: after a line end, or (a worker's message) after clearing the line.
+  auto at_line_starts = [](const std::string& text) {
+    for (std::size_t at = text.find("unfold: "); at != std::string::npos; at = text.find("unfold: ", at + 1))
+      EXPECT_TRUE(at == 0 || text[at - 1] == '\n' || (at >= 4 && text.compare(at - 4, 4, "\r\033[K") == 0))
+          << "not at a line start: " << text.substr(at > 40 ? at - 40 : 0, 80);
+  };
+  at_line_starts(out);
   // The last line is the error count, and no blank line follows it.
   const std::size_t last = out.rfind("unfold: error: ");
   ASSERT_NE(last, std::string::npos) << out;
   EXPECT_EQ(out.find("\n\n", last), std::string::npos) << out.substr(last);
   EXPECT_EQ(out.find("\r\n\r\n", last), std::string::npos) << out.substr(last);
+  // The workers' own warnings (here: poses stopped after 2 iterations) clear the line too.
+  std::string stopped = cli + " --threads 1 index " + c.files[0] + " " + c.files[1] + " --db " +
+                        (c.dir / "s.db").string() + " --max-iterations 2 --words 12 -j 1 2>&1 > /dev/null";
+  const std::string workers = run_command("script -qec '" + stopped + "' /dev/null", status);
+  ASSERT_NE(workers.find("did not converge"), std::string::npos) << workers;
+  at_line_starts(workers);
   fs::remove_all(c.dir);
 }
 
