@@ -646,6 +646,11 @@ TEST_F(MeshIoPly, Errors) {
   // Binary: truncated, and a NaN coordinate.
   std::string bin = binary_ply_square(false, false);
   expect_read_error(put("tb.ply", bin.substr(0, bin.size() - 30)), "truncated file: the data ends after");
+  // A line break or NUL padding after the binary data is not data; another record is.
+  expect_square(read_surface(put("bnl.ply", bin + "\n")));
+  expect_square(read_surface(put("bpad.ply", bin + std::string(8, '\0'))));
+  expect_read_error(put("bmore.ply", bin + std::string("\x03\x01\x02", 3)), "data after the declared elements");
+  EXPECT_EQ(read_surface(put("asciiz.ply", head + "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n\x1a")).F.rows(), 1);
   Bytes b;
   b.s = "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
         "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";

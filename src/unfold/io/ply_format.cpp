@@ -115,11 +115,12 @@ class Reader {
     std::string_view tok;
     return ahead.next_on_line(tok);
   }
-  /// True when data follows the last declared element: any token (ASCII), any byte that is not
-  /// zero padding (binary).
-  bool data_left() {
-    if (format_ == Format::Ascii) return !sc_.at_end();
-    return body_.find_first_not_of('\0', pos_) != std::string_view::npos;
+  /// True when data follows the last declared element: anything but white space, NUL padding
+  /// and a DOS end-of-file mark (^Z), which writers leave after both kinds of body (a final line
+  /// break after binary data, too).
+  bool data_left() const {
+    const std::size_t at = format_ == Format::Ascii ? static_cast<std::size_t>(sc_.position() - body_.data()) : pos_;
+    return body_.find_first_not_of(std::string_view(" \t\r\n\f\v\x1a\0", 8), at) != std::string_view::npos;
   }
 
   /// "line N: " for ASCII, "" for binary.
