@@ -71,6 +71,9 @@ int main(int argc, char** argv) {
   app.add_option("--sigma", sift.sigma, "SIFT base blur (pixels)")->capture_default_str();
   bool no_upsampled = false;
   app.add_flag("--no-upsampled-octave", no_upsampled, "drop the keypoints of OpenCV's doubled-resolution first octave");
+  app.add_option("--upsampled-min-response", sift.upsampled_min_response,
+                 "drop the doubled octave's keypoints of contrast response below this (1/255 = one grey level)")
+      ->capture_default_str();
   app.add_option("--dense-step", sift.dense_step, "dense sampling: keypoint grid step (pixels; 0 = SIFT's detector)")
       ->capture_default_str();
   app.add_option("--dense-size", sift.dense_size, "dense sampling: keypoint diameter (pixels)")->capture_default_str();
@@ -205,6 +208,7 @@ int main(int argc, char** argv) {
                       sift.edge_threshold, sift.octave_layers, sift.sigma, sift.framing.margin,
                       int(sift.framing.fit_each_view), sift.max_features_per_view,
                       (std::string(sift.upsampled_octave ? "" : "-u0") +
+                       (sift.upsampled_min_response > 0 ? "-ur" + fmt_number(sift.upsampled_min_response) : "") +
                        (sift.dense_step > 0 ? "-d" + std::to_string(sift.dense_step) + "x" +
                                                   fmt_number(sift.dense_size) + "w" : "") +
                        (scale_bins > 1 ? "-oct" : "") +

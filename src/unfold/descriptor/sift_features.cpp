@@ -35,6 +35,8 @@ void check_options(const SiftOptions& o) {
   if (o.dense_step < 0) throw Error(c, "dense_step must be >= 0");
   if (!(o.dense_size >= 2.0 * o.sigma) || !std::isfinite(o.dense_size))
     throw Error(c, "dense_size must be finite and >= 2 sigma (the image's own blur)");
+  if (!(o.upsampled_min_response >= 0) || !std::isfinite(o.upsampled_min_response))
+    throw Error(c, "upsampled_min_response must be finite and >= 0");
   if (o.max_features_per_view > 0 && (o.dense_step > 0 || !o.upsampled_octave))
     throw Error(c, "max_features_per_view works only with SIFT's detector and its upsampled octave (cv::SIFT cuts "
                    "before the octave filter, and dense keypoints have no response)");
@@ -98,12 +100,13 @@ std::vector<DescriptorRow> image_descriptors(const DepthImage& image, const Sift
   } else {
     sift->detectAndCompute(mat, cv::noArray(), keypoints, desc);
   }
-  if (!o.upsampled_octave) {
+  if (!o.upsampled_octave || o.upsampled_min_response > 0) {
     // The low byte of cv::KeyPoint::octave is the signed octave index; -1 is the doubled image.
     std::vector<cv::KeyPoint> kept_points;
     cv::Mat kept_desc;
     for (int i = 0; i < desc.rows; ++i)
-      if (static_cast<std::int8_t>(keypoints[i].octave & 255) >= 0) {
+      if (static_cast<std::int8_t>(keypoints[i].octave & 255) >= 0 ||
+          (o.upsampled_octave && keypoints[i].response >= o.upsampled_min_response)) {
         kept_points.push_back(keypoints[i]);
         kept_desc.push_back(desc.row(i));
       }

@@ -48,6 +48,10 @@ struct SiftOptions {
   /// builds (its first octave is -1). false drops them, as VLFeat's default first octave (0) never
   /// builds that octave (only with max_features_per_view 0). Experimental (bench/cmbof_variants).
   bool upsampled_octave = true;
+  /// With upsampled_octave: drop that octave's keypoints whose contrast response (OpenCV's, depth
+  /// units of 1/255 per grey level) is below this; 0 keeps all. Many of them follow the 8-bit
+  /// depth's one-grey-level steps inside smooth silhouettes. Experimental (bench/cmbof_variants).
+  double upsampled_min_response = 0.0;
   /// Dense sampling [Furuya and Ohbuchi 2009] when > 0: instead of scale-space extrema, a keypoint
   /// every dense_step pixels (grid) on the covered pixels, of diameter dense_size pixels, each
   /// turned to the dominant gradient direction around it (so that a feature turns with the
