@@ -87,6 +87,12 @@ struct Soup {
   bool has_faces() const { return !tri.empty() || !polygon_slot.empty(); }
 };
 
+/// True when `rest` holds nothing but white space, NUL padding and DOS end-of-file marks (^Z):
+/// what writers leave after a file's data, which the readers do not count as more data.
+inline bool only_padding(std::string_view rest) {
+  return rest.find_first_not_of(std::string_view(" \t\r\n\f\v\x1a\0", 8)) == std::string_view::npos;
+}
+
 /// Copies the soup into Eigen matrices; throws if it has no vertices or no faces.
 SurfaceMesh soup_to_mesh(const Soup& soup, const std::string& name);
 

@@ -160,7 +160,7 @@ SurfaceMesh parse_off(std::string_view data, const std::string& name) {
   // and `check` then blamed the missing faces ("open surface"). NUL padding and a DOS end-of-file
   // mark (^Z) are not data.
   while (sc.next(tok))
-    if (tok.find_first_not_of(std::string_view("\0\x1a", 2)) != std::string_view::npos)
+    if (!only_padding(tok))
       throw fail(sc.line(), "more data after the " + std::to_string(nf) +
                                 " faces the header declares (do its counts match the file?)");
   return soup_to_mesh(soup, name);

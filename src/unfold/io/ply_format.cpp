@@ -11,6 +11,7 @@
 // included, skipped); face 'vertex_indices' or 'vertex_index' list with any count and index
 // types; other elements and properties skipped; comment/obj_info lines; \r\n line ends in the
 // header.
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -120,7 +121,7 @@ class Reader {
   /// break after binary data, too).
   bool data_left() const {
     const std::size_t at = format_ == Format::Ascii ? static_cast<std::size_t>(sc_.position() - body_.data()) : pos_;
-    return body_.find_first_not_of(std::string_view(" \t\r\n\f\v\x1a\0", 8), at) != std::string_view::npos;
+    return !only_padding(body_.substr(std::min(at, body_.size())));
   }
 
   /// "line N: " for ASCII, "" for binary.

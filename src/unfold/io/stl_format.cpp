@@ -145,8 +145,7 @@ SurfaceMesh parse_ascii(std::string_view data, const std::string& name) {
     if (keyword(tok, "endsolid")) {
       sc.skip_line();
       // DOS end-of-file marks (^Z) and NUL padding after the last solid are not data.
-      if (std::string_view(sc.position(), static_cast<std::size_t>(data.data() + data.size() - sc.position()))
-              .find_first_not_of(std::string_view(" \t\r\n\f\v\x1a\0", 8)) == std::string_view::npos)
+      if (only_padding(std::string_view(sc.position(), static_cast<std::size_t>(data.data() + data.size() - sc.position()))))
         break;
       if (!sc.next(tok)) break;  // end of file
       if (!keyword(tok, "solid")) throw fail(sc.line(), "expected 'solid' or the end of the file, got " + quote(tok));
