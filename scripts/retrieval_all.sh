@@ -66,7 +66,8 @@ for m in $methods; do
   rm -f "$out/all-$s.db" "$out/all-$s.db-wal" "$out/all-$s.db-shm"
   "$bin" merge -q "$out/watertight-$s.db" "$out/mcgill-$s.db" "$out/scape-$s.db" --db "$out/all-$s.db"
   for x in $matchers; do
-    "$bin" benchmark -q --db "$out/all-$s.db" --match "$x" --word-weights "$weights" --shared-neighbours "$shared" \
+    mapfile -t mo < <(match_options "$x" "$weights" "$shared")
+    "$bin" benchmark -q --db "$out/all-$s.db" "${mo[@]}" \
       --out "$out/all-$s-$(bench_folder "$x" "$weights" "$shared")" --name "$m" --json > /dev/null
   done
 done

@@ -68,8 +68,8 @@ for m in $methods; do
   "$bin" index -q "${files[@]}" --db "$out/mcgill-$(db "$m").db" --labels "$data/labels.tsv" --method "$m" \
     --jobs "$jobs" --report "$out/mcgill-$(db "$m")-index.json" "${extra[@]}" \
     || [ $? -eq 3 ]  # 3: some shapes failed; they are recorded, and the table counts them
-  "$bin" benchmark -q --db "$out/mcgill-$(db "$m").db" --match "$match" --word-weights "$weights" \
-    --shared-neighbours "$shared" --out "$out/mcgill-$(db "$m")-$(bench_folder "$match" "$weights" "$shared")" \
+  mapfile -t mo < <(match_options "$match" "$weights" "$shared")
+  "$bin" benchmark -q --db "$out/mcgill-$(db "$m").db" "${mo[@]}" --out "$out/mcgill-$(db "$m")-$(bench_folder "$match" "$weights" "$shared")" \
     --name "$m" --json > /dev/null
 done
 

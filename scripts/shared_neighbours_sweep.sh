@@ -9,7 +9,8 @@ set -euo pipefail
 db=$1; shift
 [ -f "$db" ] || { echo "$0: $db: no such database" >&2; exit 2; }
 db=$(realpath "$db")
-cd "$(dirname "$0")/.." 
+cd "$(dirname "$0")/.."
+source scripts/lib/retrieval.sh
 ks="0 5 10 15 20"
 weights="0.5"
 match=cmbof
@@ -32,8 +33,8 @@ printf '|%s|\n' "-----|--------|--------|--------|--------|--------|--------"
 for k in $ks; do
   for w in $weights; do
     [ "$k" = 0 ] && [ "$w" != "$(echo "$weights" | awk '{print $1}')" ] && continue  # K = 0 ignores the weight
-    "$bin" benchmark -q --db "$db" --match "$match" --word-weights "$ww" --shared-neighbours "$k" --shared-weight "$w" \
-      --out "$out/k$k-w$w" --json > /dev/null
+    mapfile -t mo < <(match_options "$match" "$ww" "$k" "$w")
+    "$bin" benchmark -q --db "$db" "${mo[@]}" --out "$out/k$k-w$w" --json > /dev/null
     python3 - "$out/k$k-w$w/metrics.json" "$k" "$w" <<'PY'
 import json, sys
 m = json.load(open(sys.argv[1]))

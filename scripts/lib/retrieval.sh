@@ -56,3 +56,15 @@ mcgill_setup() {
   mkdir -p "$out"
   mapfile -t files < <(ls "$data"/*.obj.xz | sort -V)
 }
+
+# match_options MATCH WORD_WEIGHTS K [SHARED_WEIGHT]: the matching options of `unfold query` and
+# `unfold benchmark`, each only where it applies (unfold refuses the others with exit 2):
+# --word-weights for CM-BOF only (the correspondence cost has no words), --shared-weight only with
+# K > 0 (K = 0 turns the re-ranking off). Prints one option or value per line, for mapfile -t.
+match_options() {
+  printf '%s\n' --match "$1"
+  [ "$1" = cmbof ] && printf '%s\n' --word-weights "$2"
+  printf '%s\n' --shared-neighbours "$3"
+  if [ -n "${4:-}" ] && [ "$3" != 0 ]; then printf '%s\n' --shared-weight "$4"; fi
+  return 0
+}
