@@ -51,6 +51,11 @@ void add_index_settings_options(CLI::App& cmd, IndexSettings& s) {
       ->capture_default_str()
       ->check(zero_or_at_least(mesh::kMinSimplifiedVertices));
   add_pose_options(cmd, s.pose);
+  // A database holds every shape it is given, so indexing always repairs (repair_topology above);
+  // the flag stays accepted (the same pose options as `unfold pose`) but its help says so.
+  cmd.get_option("--repair")->description(
+      "always on for index: open, non-manifold, multi-component or degenerate inputs are repaired (holes "
+      "closed, degenerate and duplicate faces dropped, every component unfolded), with a warning");
 }
 
 nlohmann::json index_settings_json(const IndexSettings& s) {

@@ -4,4 +4,6 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh
-ctest --test-dir build --output-on-failure --timeout 900 -j2
+# Each test's time limit is CMakeLists.txt's TIMEOUT property (600 s), which ctest's --timeout
+# would not override.
+ctest --test-dir build --output-on-failure -j2

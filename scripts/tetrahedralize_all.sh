@@ -3,7 +3,9 @@
 # mcgill_articulated/*.obj.xz) with the CLI and prints one line per mesh
 #   FILE  TETS  PATH  SECONDS
 # then a summary: meshes per path (and failures), total and largest tetrahedralize seconds.
-# Outputs (.mesh, .json, .log) go to a temporary folder (or --out DIR), kept for inspection.
+# Each mesh's report (.json) and log (.log) go to a temporary folder (or --out DIR), kept for
+# inspection; the .mesh outputs are deleted as soon as they are written (large; the report has
+# what the summary needs).
 # Usage: scripts/tetrahedralize_all.sh [--bin build/unfold] [--data DIR] [--out DIR]
 #                                      [--jobs J] [--match SUBSTRING] [-- extra tetrahedralize options]
 set -euo pipefail
