@@ -29,7 +29,7 @@ for i in "${!formats[@]}"; do
   bin=$out/fuzz_$f
   if [ ! -x "$bin" ] || [ -n "$(find src/unfold/io src/unfold/common fuzz -newer "$bin" -name '*.[ch]pp' | head -1)" ]; then
     clang++ -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
-      -DUNFOLD_FUZZ_FORMAT="$i" -Isrc -I/usr/include/eigen3 fuzz/fuzz_readers.cpp src/unfold/io/*.cpp \
+      -DUNFOLD_FUZZ_FORMAT="$i" -Isrc -I/usr/include/eigen3 fuzz/fuzz_readers.cpp src/unfold/io/*.cpp src/unfold/common/coordinate_range.cpp \
       -lfmt -lz -llzma -lgmp -lmpfr -o "$bin"
   fi
   mkdir -p "$out/corpus_$f"
