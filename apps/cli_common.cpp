@@ -37,10 +37,28 @@ const char* line_start() {
 }
 }  // namespace
 
+std::string one_line(const std::string& message) {
+  std::string out;
+  out.reserve(message.size());
+  for (const char c : message) {
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '\n') out += "\\n";
+    else if (c == '\r') out += "\\r";
+    else if ((u < 0x20 && c != '\t') || u == 0x7f) out += fmt::format("\\x{:02x}", u);
+    else out += c;
+  }
+  return out;
+}
+
+void print_error(const std::string& message) {
+  end_progress();
+  std::fprintf(stderr, "unfold: error: %s\n", one_line(message).c_str());
+}
+
 void warn(const std::string& message) {
   if (global_options().quiet) return;
   end_progress();  // a message glued onto a progress line was hard to read
-  std::fprintf(stderr, "%sunfold: warning: %s\n", line_start(), message.c_str());
+  std::fprintf(stderr, "%sunfold: warning: %s\n", line_start(), one_line(message).c_str());
 }
 
 void info(const std::string& message) {
@@ -75,6 +93,16 @@ void check_surface_extent(const std::string& path, const Eigen::MatrixXd& V, con
 
 void check_input_surface(const std::string& path, const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, bool repair) {
   const io::SurfaceDefects d = io::check_surface(V, F);
+  // A double keeps 16 digits of a coordinate: a surface a million times its size away from the
+  // origin keeps 10 at its own scale, and its tets' volumes fewer still (at 1e15 the solve moved
+  // no vertex and reported convergence).
+  if (d.bbox_diagonal > 0 && V.allFinite()) {
+    const double offset = V.cwiseAbs().maxCoeff();
+    if (offset > 1e6 * d.bbox_diagonal)
+      warn(fmt::format("{}: the surface lies {:.2g} times its size away from the origin, so its coordinates keep "
+                       "about {:.0f} digits at its own scale: translate it near the origin for exact results",
+                       path, offset / d.bbox_diagonal, std::max(0.0, 16.0 - std::log10(offset / d.bbox_diagonal))));
+  }
   if (d.clean()) return;
   if (d.faces > 0 && !extent_is_supported(d.bbox_diagonal))  // no repair changes a size
     throw Error(path, unsupported_extent_message(d.bbox_diagonal));
@@ -147,6 +175,14 @@ CLI::Validator zero_or_at_least(double lo) {
 CLI::Validator within(double lo, double hi) {
   const std::string range = fmt::format("in [{}, {}]", lo, hi);
   return number_check([lo, hi](double v) { return v >= lo && v <= hi; }, range, range);
+}
+
+void add_max_tet_volume_option(CLI::App& cmd, double& max_volume_fraction) {
+  cmd.add_option("--max-tet-volume", max_volume_fraction,
+                 "largest tet volume as a fraction of the enclosed volume (0 = no limit; at least 1e-6, about a "
+                 "million tets)")
+      ->capture_default_str()
+      ->check(zero_or_at_least(1e-6));
 }
 
 CLI::Validator count_within(long long lo, long long hi) {

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <nlohmann/json.hpp>
 #include <memory>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,9 @@ constexpr int kExitSomeShapesFailed = 3;
 /// converging (a warning says why; the report says "converged": false), so the pose is its last
 /// iterate, not a canonical pose. Scripts that want such poses anyway accept 4.
 constexpr int kExitNotConverged = 4;
+/// The error text of a failed allocation (std::bad_alloc), which says what the user can change.
+inline constexpr const char* kOutOfMemory =
+    "out of memory (the input or the options ask for more than this machine has)";
 
 struct GlobalOptions {
   bool quiet = false;
@@ -37,6 +41,10 @@ bool show_progress();
 
 /// "warning: ..." on stderr unless -q.
 void warn(const std::string& message);
+/// The message with control characters escaped (a file name holding a line break stays on one line).
+std::string one_line(const std::string& message);
+/// "unfold: error: MESSAGE" on stderr, as one line (one_line), after ending a progress line.
+void print_error(const std::string& message);
 /// Informational line on stderr with -v.
 void info(const std::string& message);
 
@@ -95,6 +103,9 @@ CLI::Validator positive();
 CLI::Validator within(double lo, double hi);
 /// 0 (off) or a value >= lo, e.g. a vertex count to simplify to.
 CLI::Validator zero_or_at_least(double lo);
+/// --max-tet-volume F (a fraction of the enclosed volume, 0 = no limit), of `pose` and
+/// `tetrahedralize`: at least 1e-6, as TetGen then makes up to about a million tets.
+void add_max_tet_volume_option(CLI::App& cmd, double& max_volume_fraction);
 CLI::Validator count_within(long long lo, long long hi);
 
 /// --repair (sets repair_topology, see check_input_surface) and --no-repair (tet.repair = false:
@@ -119,6 +130,8 @@ decltype(auto) with_file_context(const std::string& path, F&& f) {
     return f();
   } catch (const Error& e) {
     throw Error(path, e.what());
+  } catch (const std::bad_alloc&) {
+    throw Error(path, kOutOfMemory);
   }
 }
 

@@ -44,8 +44,8 @@ void add_index_settings_options(CLI::App& cmd, IndexSettings& s) {
                  "a canonical form adds)")
       ->capture_default_str()
       ->check(CLI::IsMember({"unfold", "cmds", "lsmds", "lmds", "input"}));
-  cmd.add_option("--samples", s.pose.mds_samples, "MDS methods: points embedded by MDS (default 1000; lmds 100)")
-      ->check(count_within(4, 100000));
+  cmd.add_option("--samples", s.pose.mds_samples, "MDS methods: points embedded by MDS (default 1000; lmds 100; at most 10000)")
+      ->check(count_within(4, 10000));
   cmd.add_option("--simplify", s.simplify_vertices,
                  "simplify inputs with more vertices to about this many before posing (0 = full resolution)")
       ->capture_default_str()

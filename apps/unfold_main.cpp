@@ -35,6 +35,10 @@ int main(int argc, char** argv) {
   add_benchmark_command(app);
   add_list_command(app);
   add_export_command(app);
+  // The global options work before or after the command; a command's --help lists only its own.
+  for (CLI::App* command : app.get_subcommands({}))
+    command->footer("Global options (before or after the command): -q/--quiet, -v/--verbose, --threads N; "
+                    "`unfold --help` lists the commands.");
   // An empty option value (`--report ""` from an unset shell variable) is an error: for an
   // optional output it read as "not given", and the report was silently not written.
   for (CLI::App* command : app.get_subcommands({}))
@@ -55,7 +59,7 @@ int main(int argc, char** argv) {
     try {
       app.get_subcommand(word);
     } catch (const CLI::OptionNotFound&) {
-      std::fprintf(stderr, "unfold: error: unknown command '%s' (`unfold --help` lists the commands)\n", word.c_str());
+      print_error("unknown command '" + word + "' (`unfold --help` lists the commands)");
       return 2;
     }
     command_index = i;
@@ -84,21 +88,22 @@ int main(int argc, char** argv) {
   } catch (const CLI::RuntimeError& e) {  // a command's own exit code, its messages already printed
     return e.get_exit_code();
   } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "unfold: error: %s\n", e.what());
+    print_error(e.what());
     return 2;
   } catch (const unfold::Error& e) {
-    unfold::cli::end_progress();
-    std::fprintf(stderr, "unfold: error: %s\n", e.what());
+    print_error(e.what());
+    return 1;
+  } catch (const std::bad_alloc&) {  // where no file context named it (with_file_context)
+    print_error(kOutOfMemory);
     return 1;
   } catch (const std::exception& e) {
-    unfold::cli::end_progress();
-    std::fprintf(stderr, "unfold: error: internal: %s\n", e.what());
+    print_error(std::string("internal: ") + e.what());
     return 1;
   }
   try {
     flush_standard_output();
   } catch (const unfold::Error& e) {
-    std::fprintf(stderr, "unfold: error: %s\n", e.what());
+    print_error(e.what());
     return 1;
   }
   return 0;

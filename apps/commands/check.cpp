@@ -78,7 +78,7 @@ void add_check_command(CLI::App& app) {
         ++bad;
         j["clean"] = false;
         j["error"] = e.what();
-        if (!args->json) std::fprintf(stderr, "unfold: error: %s\n", e.what());
+        if (!args->json) print_error(e.what());
       }
       all.push_back(j);
     }

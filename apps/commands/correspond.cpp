@@ -78,11 +78,12 @@ Eigen::VectorXi read_ground_truth(const std::string& spec, Eigen::Index source_v
     // Quoted as the mesh readers do: control bytes replaced, long lines cut.
     if (used != s.size())
       throw Error(spec, fmt::format("line {}: expected one vertex index, found {}", line, io::detail::quote(s)));
+    // The count first: an extra line is the file's defect, whatever index it holds.
+    if (count == source_vertices)
+      throw Error(spec, fmt::format("line {}: more entries than the {} source vertices", line, source_vertices));
     if (v < -1 || v >= target_vertices)
       throw Error(spec, fmt::format("line {}: vertex index {} out of range (target has {} vertices; -1 = unknown)",
                                     line, v, target_vertices));
-    if (count == source_vertices)
-      throw Error(spec, fmt::format("line {}: more entries than the {} source vertices", line, source_vertices));
     gt[count++] = static_cast<int>(v);
   }
   if (count != source_vertices)
@@ -126,7 +127,7 @@ void add_correspond_command(CLI::App& app) {
   cmd->add_flag("--normalize-scale", args->align.pca.normalize_scale,
                 "scale A so that its RMS radius equals B's before aligning");
   cmd->add_option("--hypothesis-iterations", args->align.hypothesis_icp_iterations,
-                  "ICP steps refining each of the 24 PCA hypotheses")
+                  "ICP steps refining each PCA hypothesis (24 rotations; 48 with --allow-reflections)")
       ->capture_default_str()
       ->check(non_negative());
   cmd->add_option("--hypothesis-points", args->align.hypothesis_sample_points,
@@ -139,10 +140,11 @@ void add_correspond_command(CLI::App& app) {
   cmd->add_option("--tolerance", args->align.icp.relative_tolerance, "ICP stops at this relative change of the mean distance")
       ->capture_default_str()
       ->check(positive());
-  cmd->add_option("--max-sources", args->distortion.max_sources,
-                  "vertices of A evaluated for D (evenly strided subset; 0 = all)")
-      ->capture_default_str()
-      ->check(non_negative());
+  auto* max_sources = cmd->add_option("--max-sources", args->distortion.max_sources,
+                                      "with --ground-truth: vertices of A evaluated for D (evenly strided subset; 0 = all)")
+                          ->capture_default_str()
+                          ->check(non_negative());
+  max_sources->needs(cmd->get_option("--ground-truth"));
   cmd->callback([args] {
     const auto start = std::chrono::steady_clock::now();
     const auto limit = apply_thread_limit();

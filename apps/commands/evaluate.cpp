@@ -61,10 +61,11 @@ void add_evaluate_command(CLI::App& app) {
       ->required();
   cmd->add_option("canonical", args->canonical, "its canonical pose: same vertices in the same order")->required();
   cmd->add_option("--samples", args->samples,
-                  "farthest-point samples of the original for Eq. 8 (all vertices if the surface has fewer)")
+                  "farthest-point samples of the original for Eq. 8 (all vertices if the surface has fewer; at most "
+                  "10000: Eq. 8 compares two k x k distance matrices, 1.6 GB at 10000)")
       ->capture_default_str()
       // 2 samples give one distance per surface, which Eq. 8's normalization makes 1 on both: A = 0 always.
-      ->check(count_within(3, 1000000));
+      ->check(count_within(3, 10000));
   cmd->add_option("--report", args->report, "write the results as a JSON report");
   cmd->add_flag("--json", args->json, "print the JSON report on stdout instead of the table");
   cmd->callback([args] {
@@ -162,9 +163,15 @@ void add_evaluate_command(CLI::App& app) {
                     {"stretch_heat", seconds_heat},
                     {"geodesic_error", seconds_A},
                     {"total", seconds_since(start)}};
-    if (!args->report.empty()) write_json(args->report, j);
+    // Standard output first, flushed: when it cannot be written, the command fails before the
+    // report exists (a report beside a failed run would look like a finished one).
+    auto write_report = [&] {
+      flush_standard_output();
+      if (!args->report.empty()) write_json(args->report, j);
+    };
     if (args->json) {
       std::fputs((json_text(j, 2) + "\n").c_str(), stdout);
+      write_report();
       return;
     }
     auto size = [](const metrics::Extent& e) {
@@ -180,6 +187,7 @@ void add_evaluate_command(CLI::App& app) {
     out += fmt::format("{:<26}{}\n", "extent original", size(x0));
     out += fmt::format("{:<26}{}\n", "extent canonical", size(x1));
     std::fputs(out.c_str(), stdout);
+    write_report();
     info(fmt::format("edge graph {:.2f} s, heat diameters {:.2f} s, Eq. 8 {:.2f} s, total {:.2f} s", seconds_edge,
                      seconds_heat, seconds_A, seconds_since(start)));
   });

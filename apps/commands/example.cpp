@@ -40,19 +40,22 @@ void add_example_command(CLI::App& app) {
   cmd->callback([cmd, args, pose_options] {
     // Every option is checked before a previous run's outputs are replaced or removed.
     check_pose_settings(*cmd, args->settings);
+    if (args->shape.pose_seed == 0 && cmd->count("--bend") > 0)
+      throw CLI::ValidationError("--bend", "bends a posed shape's joints, and --pose 0 keeps the limbs straight");
     if (args->generate_only)
       for (const CLI::Option* option : pose_options)
         if (option->count() > 0)
           throw CLI::ValidationError(option->get_name(), "is an unfolding option, and --generate-only does not unfold");
     const auto start = std::chrono::steady_clock::now();
     const auto limit = apply_thread_limit();
-    Eigen::MatrixXd V;
-    Eigen::MatrixXi F;
-    example::articulated_shape(args->shape, V, F);
+    // The outputs are checked before the shape is built (seconds at --vertices 200000).
     const std::filesystem::path dir(args->out_dir);
     io::create_output_folder(dir);
     for (const char* file : {"input.off", "canonical.off", "before_after.png", "report.json"})
       io::check_output_path(dir / file);
+    Eigen::MatrixXd V;
+    Eigen::MatrixXi F;
+    example::articulated_shape(args->shape, V, F);
     io::write_surface(dir / "input.off", V, F);
     // A previous run's outputs describe another input: they go now, so that a run that fails or
     // stops after this point (or --generate-only) never leaves them beside the new input.

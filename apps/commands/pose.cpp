@@ -88,9 +88,10 @@ void add_pose_options(CLI::App& cmd, PoseSettings& s) {
                  "the paper's energy; newton solver only)")
       ->capture_default_str()
       ->check(non_negative());
-  cmd.add_option("--regions", o.region.regions, "number of soft regions of --region-charge")
+  // At most 1000: each region is a dense row over the vertices and 4 Woodbury columns per step.
+  cmd.add_option("--regions", o.region.regions, "number of soft regions of --region-charge (at most 1000)")
       ->capture_default_str()
-      ->check(positive());
+      ->check(count_within(1, 1000));
   cmd.add_option("--region-width", o.region.width,
                  "width of each soft region, as a fraction of the largest distance along tet edges")
       ->capture_default_str()
@@ -136,16 +137,13 @@ void add_pose_options(CLI::App& cmd, PoseSettings& s) {
   cmd.add_option("--quality", o.tet.quality, "TetGen radius-edge bound for the tet mesh (0 = none, the paper's tet counts; alpha stretches alike at any resolution only with a bound; at least 1: below that TetGen never finishes)")
       ->capture_default_str()
       ->check(zero_or_at_least(1.0));
-  cmd.add_option("--max-tet-volume", o.tet.max_volume_fraction,
-                 "largest tet volume as a fraction of the enclosed volume (0 = no limit)")
-      ->capture_default_str()
-      ->check(non_negative());
+  add_max_tet_volume_option(cmd, o.tet.max_volume_fraction);
   add_repair_flags(cmd, s.repair_topology, o.tet);
   cmd.add_option("--virtual-edges", s.virtual_edges,
                  "topological noise: join this many random vertex pairs by virtual edges (springs for unfold, "
-                 "geodesic shortcuts for MDS), as in the paper's robustness experiment")
+                 "geodesic shortcuts for MDS), as in the paper's robustness experiment (at most 100000)")
       ->capture_default_str()
-      ->check(non_negative());
+      ->check(count_within(0, 100000));
   cmd.add_option("--noise-seed", s.noise_seed, "seed of the virtual edges' vertex pairs")
       ->capture_default_str()
       ->check(non_negative());  // CLI11 reads -1 into the unsigned seed as 2^64 - 1
@@ -334,24 +332,23 @@ void add_pose_command(CLI::App& app) {
       ->check(CLI::IsMember({"unfold", "cmds", "lsmds", "lmds"}));
   cmd->add_option("--samples", args->settings.mds_samples,
                   "MDS methods: farthest-point samples embedded by MDS, the other vertices interpolated "
-                  "(default 1000; lmds: 100 landmarks)")
-      ->check(count_within(4, 100000));
+                  "(default 1000; lmds: 100 landmarks; at most 10000: MDS keeps k x k distances, 800 MB at 10000)")
+      ->check(count_within(4, 10000));
   add_pose_options(*cmd, args->settings);
   cmd->callback([cmd, args] {
     check_pose_settings(*cmd, args->settings);
     const auto start = std::chrono::steady_clock::now();
     const auto limit = apply_thread_limit();
-    // Fail on a bad output name before spending minutes on the solve.
+    // The command line first (exit 2), then a bad output name before minutes of solving, then
+    // the input; warnings only once all of that holds.
+    if (!args->tets_out.empty() && args->settings.method != "unfold")
+      throw CLI::ValidationError("--tets-out", "needs --method unfold (MDS uses no tets)");
     check_surface_output(args->output);
-    warn_if_vertex_order_is_lost(args->output);
-    if (!args->tets_out.empty()) {
-      if (args->settings.method != "unfold")
-        throw CLI::ValidationError("--tets-out", "needs --method unfold (MDS uses no tets)");
-      check_volume_output(args->tets_out);
-    }
+    if (!args->tets_out.empty()) check_volume_output(args->tets_out);
     check_output(args->report);
     check_distinct_outputs({args->output, args->tets_out, args->report}, {args->input});
     const io::SurfaceMesh mesh = io::read_surface(args->input);
+    warn_if_vertex_order_is_lost(args->output);
     PoseOutput pose = compute_pose(args->input, mesh, args->settings);
     // All outputs in one step: a report that cannot be written leaves no new pose beside an old
     // report, and the other way round.

@@ -4,6 +4,7 @@
 #include <chrono>
 
 #include "cli_common.hpp"
+#include "unfold/common/json_text.hpp"
 #include "unfold/io/mesh_io.hpp"
 #include "unfold/tet/boundary_faces.hpp"
 #include "unfold/tet/tetrahedralize.hpp"
@@ -25,10 +26,7 @@ void add_tetrahedralize_command(CLI::App& app) {
                   "radius-edge quality bound (0 = none; at least 1: below that TetGen never finishes)")
       ->capture_default_str()
       ->check(zero_or_at_least(1.0));
-  cmd->add_option("--max-tet-volume", args->options.max_volume_fraction,
-                  "largest tet volume as a fraction of the enclosed volume (0 = no limit)")
-      ->capture_default_str()
-      ->check(non_negative());
+  add_max_tet_volume_option(*cmd, args->options.max_volume_fraction);
   add_repair_flags(*cmd, args->repair_topology, args->options);
   cmd->callback([args] {
     const auto start = std::chrono::steady_clock::now();
@@ -46,7 +44,10 @@ void add_tetrahedralize_command(CLI::App& app) {
     // its boundary, else (a repair closed holes or dropped faces, the winding-number path kept
     // another volume) the boundary itself.
     const Eigen::MatrixXi boundary = tet::boundary_faces(r.T);
-    io::write_tet_mesh(args->output, {r.V, r.T, tet::same_oriented_triangles(boundary, mesh.F) ? mesh.F : boundary});
+    // The tet mesh and the report in one all-or-nothing write: a report that cannot be written
+    // leaves no tet mesh behind (nor a .node without its .ele).
+    auto files = io::tet_mesh_files(args->output,
+                                    {r.V, r.T, tet::same_oriented_triangles(boundary, mesh.F) ? mesh.F : boundary});
     warn_if_repair_moved_vertices(args->input, r.repaired_vertices, r.max_repair_displacement, r.bbox_diagonal);
     const double largest_fraction = largest_tet_volume_fraction(r.V, r.T);
     warn_if_tet_volume_bound_unmet(args->input, args->options.max_volume_fraction, largest_fraction);
@@ -67,8 +68,9 @@ void add_tetrahedralize_command(CLI::App& app) {
                      {"max_repair_displacement", r.max_repair_displacement}};
       j["seconds"] = {{"tetrahedralize", seconds_tet}, {"total", total}};
       j["peak_rss_mb"] = peak_rss_mb();
-      write_json(args->report, j);
+      files.emplace_back(args->report, json_text(j, 2) + "\n");
     }
+    io::write_files_atomic(files);
   });
 }
 

@@ -565,7 +565,7 @@ TEST_F(BadInputs, BadOptionValuesAndCommands) {
   expect_usage_error("export b0.obj --db " + out + " -o " + (dir_ / "x.off").string() + " --format ply",
                      "--format: applies to --out-dir only; with -o the extension of the file name is the format");
   expect_usage_error("evaluate " + good + " " + good + " --samples 2",
-                     "--samples: must be an integer in [3, 1000000], got 2");
+                     "--samples: must be an integer in [3, 10000], got 2");
   expect_usage_error("-q tetrahedralise " + good, "unknown command 'tetrahedralise' (`unfold --help` lists the commands)");
 }
 
@@ -854,4 +854,111 @@ TEST_F(BadInputs, ExampleTakesVirtualEdges) {
   EXPECT_EQ(report.at("virtual_edges").at("count").get<int>(), 30);
   EXPECT_EQ(report.at("virtual_edges").at("seed").get<int>(), 3);
   EXPECT_NE(unfold::io::read_surface(a / "canonical.off").V, unfold::io::read_surface(b / "canonical.off").V);
+}
+
+// Found by session 35's CLI audit, each reproduced before the fix.
+TEST_F(BadInputs, TetrahedralizeAndEvaluateWriteNothingWhenAnOutputFails) {
+  if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full on this machine";
+  const std::string good = off("good.off", 4, 4, kTetrahedron, kTetrahedronFaces);
+  int status = 0;
+  // The tet mesh and its report are one write: the .mesh (or .node and .ele) was left behind.
+  for (const char* name : {"t.mesh", "t.node"}) {
+    const std::string err = run("tetrahedralize " + good + " -o " + (dir_ / name).string() + " --report /dev/full", status);
+    EXPECT_EQ(status, 1) << err;
+    EXPECT_EQ(err, "unfold: error: /dev/full: cannot write file (no space left on device)\n");
+    EXPECT_FALSE(fs::exists(dir_ / name)) << name;
+    EXPECT_FALSE(fs::exists(dir_ / "t.ele"));
+  }
+  // evaluate's report comes after its data on stdout: a failed stdout leaves no report.
+  const std::string err = run("evaluate " + good + " " + good + " --report " + (dir_ / "r.json").string() + " > /dev/full", status);
+  EXPECT_EQ(status, 1) << err;
+  EXPECT_EQ(err.rfind("unfold: error: standard output: cannot write", 0), 0u) << err;
+  EXPECT_FALSE(fs::exists(dir_ / "r.json"));
+}
+
+TEST_F(BadInputs, UsageErrorsComeFirstAndIgnoredOptionsAreRefused) {
+  const std::string good = off("good.off", 4, 4, kTetrahedron, kTetrahedronFaces);
+  const std::string out = (dir_ / "o.off").string();
+  // --tets-out with an MDS method is a usage error even when the output name is bad too (exit 1).
+  expect_usage_error_without("pose " + good + " -o " + (dir_ / "o.xyz").string() + " --method cmds --tets-out " +
+                                 (dir_ / "t.mesh").string(),
+                             "--tets-out: needs --method unfold (MDS uses no tets)", dir_ / "t.mesh");
+  // A missing input gives its one error line, without the STL warning before it.
+  int status = 0;
+  const std::string missing = (dir_ / "missing.off").string();
+  const std::string err = run("pose " + missing + " -o " + (dir_ / "o.stl").string(), status);
+  EXPECT_EQ(status, 1);
+  EXPECT_EQ(err.rfind("unfold: error: " + missing + ": ", 0), 0u) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  // Options that the run would ignore.
+  expect_usage_error_without("correspond " + good + " " + good + " -o " + (dir_ / "m.map").string() + " --max-sources 5",
+                             "--max-sources requires --ground-truth", dir_ / "m.map");
+  expect_usage_error_without("example -o " + (dir_ / "ex").string() + " --generate-only --pose 0 --bend 0.5",
+                             "--bend: bends a posed shape's joints, and --pose 0 keeps the limbs straight",
+                             dir_ / "ex" / "input.off");
+  // Sizes whose cost grows without bound.
+  expect_usage_error_without("pose " + good + " -o " + out + " --method cmds --samples 10001",
+                             "--samples: must be an integer in [4, 10000], got 10001", out);
+  expect_usage_error_without("evaluate " + good + " " + good + " --samples 10001",
+                             "--samples: must be an integer in [3, 10000], got 10001", out);
+  expect_usage_error_without("tetrahedralize " + good + " -o " + (dir_ / "t.mesh").string() + " --max-tet-volume 1e-7",
+                             "--max-tet-volume: must be 0 or >= 1e-06, got 1e-7", dir_ / "t.mesh");
+  expect_usage_error_without("pose " + good + " -o " + out + " --region-charge 1 --regions 1001",
+                             "--regions: must be an integer in [1, 1000], got 1001", out);
+  expect_usage_error_without("pose " + good + " -o " + out + " --virtual-edges 100001",
+                             "--virtual-edges: must be an integer in [0, 100000], got 100001", out);
+  // Every command's help names the global options, which work after the command too.
+  const std::string help = unfold::testing::run_command(std::string(UNFOLD_CLI_PATH) + " pose --help", status);
+  EXPECT_EQ(status, 0);
+  EXPECT_NE(help.find("Global options (before or after the command): -q/--quiet, -v/--verbose, --threads N"),
+            std::string::npos);
+}
+
+TEST_F(BadInputs, ErrorsSayWhatIsWrongOnOneLine) {
+  int status = 0;
+  // A file name with a line break stays on one line.
+  const std::string odd = (dir_ / "two\nlines.off").string();
+  std::string err = run("check '" + odd + "'", status);
+  EXPECT_EQ(status, 1);
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  EXPECT_NE(err.find("two\\nlines.off"), std::string::npos) << err;
+  // A device never ends: refused at once (reading /dev/zero grew memory until bad_alloc).
+  if (fs::exists("/dev/zero")) {
+    const std::string zero = write("placeholder", "");
+    fs::remove(zero);
+    fs::create_symlink("/dev/zero", dir_ / "zero.off");
+    err = run("check " + (dir_ / "zero.off").string(), status);
+    EXPECT_EQ(status, 1);
+    EXPECT_EQ(err, "unfold: error: " + (dir_ / "zero.off").string() + ": cannot read a device file (not a mesh file)\n");
+  }
+  // Every vertex at one point: no scale fixes that.
+  const std::string point = off("point.off", 4, 4, "1 1 1\n1 1 1\n1 1 1\n1 1 1\n", kTetrahedronFaces);
+  expect_rejected("pose", point, "every vertex is at the same point (the bounding-box diagonal is 0): there is no surface",
+                  "o.off");
+  // An extra ground-truth line is named as one (it was blamed on its index being out of range).
+  const std::string good = off("good.off", 4, 4, kTetrahedron, kTetrahedronFaces);
+  const std::string gt = write("gt.txt", "0\n1\n2\n3\n4\n");
+  err = run("correspond " + good + " " + good + " -o " + (dir_ / "m.map").string() + " --ground-truth " + gt, status);
+  EXPECT_EQ(status, 1);
+  EXPECT_EQ(err, "unfold: error: " + gt + ": line 5: more entries than the 4 source vertices\n");
+  // A region width below the edges names the width (it was "region 0 collapsed to a point").
+  err = run("pose " + good + " -o " + (dir_ / "o.off").string() + " --region-charge 1 --region-width 1e-30", status);
+  EXPECT_EQ(status, 1);
+  EXPECT_NE(err.find("region width 1e-30 (--region-width) is narrower than the tet mesh's edges"), std::string::npos)
+      << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+}
+
+TEST_F(BadInputs, RepairClosesATetWithAFaceMissingAndFarSurfacesWarn) {
+  // Three of a tet's four faces: --repair closes the hole (it was "need at least 4 triangles").
+  const std::string open = off("open.off", 4, 3, kTetrahedron, "3 0 2 1\n3 0 1 3\n3 0 3 2\n");
+  int status = 0;
+  std::string err = run("tetrahedralize --repair " + open + " -o " + (dir_ / "t.mesh").string(), status);
+  EXPECT_EQ(status, 0) << err;
+  EXPECT_TRUE(fs::exists(dir_ / "t.mesh"));
+  // A surface far from the origin relative to its size says its coordinates lost digits.
+  const std::string far = off("far.off", 4, 4, "1e9 0 0\n1000000001 0 0\n1e9 1 0\n1e9 0 1\n", kTetrahedronFaces);
+  err = run("tetrahedralize " + far + " -o " + (dir_ / "f.mesh").string(), status);
+  EXPECT_EQ(status, 0) << err;
+  EXPECT_NE(err.find(far + ": the surface lies 5.8e+08 times its size away from the origin"), std::string::npos) << err;
 }

@@ -18,6 +18,8 @@ double finite_bounding_box_diagonal(const Eigen::MatrixXd& V) {
 }
 
 std::string unsupported_extent_message(double diagonal) {
+  // No scale brings a point back to a surface.
+  if (diagonal == 0) return "every vertex is at the same point (the bounding-box diagonal is 0): there is no surface";
   return fmt::format(
       "the bounding-box diagonal is {:.3g}, outside the supported {:g} to {:g} (volumes would leave the range of "
       "doubles): rescale the surface",

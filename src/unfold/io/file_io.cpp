@@ -36,6 +36,10 @@ std::string read_raw(const fs::path& path) {
   const std::string name = path.string();
   std::error_code ec;
   if (fs::is_directory(path, ec)) throw Error(name, "cannot open file (it is a directory)");
+  // A device never ends (/dev/zero, /dev/urandom) or is a terminal: no mesh comes from one.
+  // Pipes and FIFOs (process substitution) are read as files are.
+  if (fs::is_character_file(path, ec) || fs::is_block_file(path, ec))
+    throw Error(name, "cannot read a device file (not a mesh file)");
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) throw Error(name, "cannot open file (" + lower_first(errno_text(errno)) + ")");
   std::string data;

@@ -631,7 +631,9 @@ std::string try_delaunay_winding(const Problem& pb, const Eigen::MatrixXd& W, co
 // Returns the bounding-box diagonal it measured (stably: a tiny box must not read as 0).
 double check_input(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const TetrahedralizeOptions& options) {
   if (V.cols() != 3 || V.rows() < 4) throw Error("tetrahedralize: need at least 4 vertices with 3 coordinates");
-  if (F.cols() != 3 || F.rows() < 4) throw Error("tetrahedralize: need at least 4 triangles");
+  // Fewer than 4 triangles can be an open surface the repair closes (a tet with a face missing);
+  // what no repair can mend, fewer than 4 corners, is refused below.
+  if (F.cols() != 3 || F.rows() < 1) throw Error("tetrahedralize: need at least one triangle");
   if (!V.allFinite()) throw Error("tetrahedralize: vertex coordinates are not finite");
   const double diagonal = (V.colwise().maxCoeff() - V.colwise().minCoeff()).stableNorm();
   if (!extent_is_supported(diagonal))
