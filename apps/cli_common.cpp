@@ -136,7 +136,8 @@ void add_repair_flags(CLI::App& cmd, bool& repair_topology, tet::TetrahedralizeO
                               "repair open, non-manifold, multi-component or degenerate input (close holes, drop "
                               "degenerate and duplicate faces, unfold every component) instead of failing");
   cmd.add_flag("--no-repair", [&tet](std::int64_t) { tet.repair = false; },
-               "fail on self-intersecting input instead of moving the few folded vertices apart")
+               "fail on self-intersecting or open input instead of repairing it in the tetrahedralization (moving "
+               "the few folded vertices apart, closing holes)")
       ->excludes(repair);
 }
 

@@ -54,8 +54,8 @@ void add_index_settings_options(CLI::App& cmd, IndexSettings& s) {
   // A database holds every shape it is given, so indexing always repairs (repair_topology above);
   // the flag stays accepted (the same pose options as `unfold pose`) but its help says so.
   cmd.get_option("--repair")->description(
-      "always on for index: open, non-manifold, multi-component or degenerate inputs are repaired (holes "
-      "closed, degenerate and duplicate faces dropped, every component unfolded), with a warning");
+      "always on for index (unless --no-repair): open, non-manifold, multi-component or degenerate inputs are "
+      "repaired (holes closed, degenerate and duplicate faces dropped, every component unfolded), with a warning");
 }
 
 nlohmann::json index_settings_json(const IndexSettings& s) {

@@ -50,7 +50,7 @@ int main(int argc, char** argv) {
   std::string models;
   int samples = 1000;
   app.add_option("--models", models, "COLUMN<TAB>ORIGINAL<TAB>CANONICAL per line")->required();
-  app.add_option("--samples", samples, "farthest-point samples of A (Eq. 8)")->check(CLI::Range(4, 100000));
+  app.add_option("--samples", samples, "farthest-point samples of A (Eq. 8; at most 10000, as unfold evaluate)")->check(CLI::Range(4, 10000));
   CLI11_PARSE(app, argc, argv);
   try {
     std::ifstream in(models);

@@ -62,7 +62,7 @@ void add_evaluate_command(CLI::App& app) {
   cmd->add_option("canonical", args->canonical, "its canonical pose: same vertices in the same order")->required();
   cmd->add_option("--samples", args->samples,
                   "farthest-point samples of the original for Eq. 8 (all vertices if the surface has fewer; at most "
-                  "10000: Eq. 8 compares two k x k distance matrices, 1.6 GB at 10000)")
+                  "10000: Eq. 8 compares k x k distance matrices, about 4 GB at 10000)")
       ->capture_default_str()
       // 2 samples give one distance per surface, which Eq. 8's normalization makes 1 on both: A = 0 always.
       ->check(count_within(3, 10000));

@@ -7,6 +7,7 @@
 #include "cli_common.hpp"
 #include "pose_settings.hpp"
 #include "unfold/common/error.hpp"
+#include "unfold/common/json_text.hpp"
 #include "unfold/example/articulated_shape.hpp"
 #include "unfold/io/mesh_io.hpp"
 #include "unfold/render/render.hpp"
@@ -68,11 +69,13 @@ void add_example_command(CLI::App& app) {
     // The same path as `unfold pose` (surface check, virtual edges, report).
     const std::string input = (dir / "input.off").string();
     PoseOutput pose = compute_pose(input, io::SurfaceMesh{V, F}, args->settings);
-    io::write_surface(dir / "canonical.off", pose.V, F);
-    render::write_before_after_png((dir / "before_after.png").string(), V, pose.V, F);
+    // The pose, its picture and its report in one all-or-nothing write.
+    auto files = io::surface_files(dir / "canonical.off", pose.V, F);
+    files.emplace_back(dir / "before_after.png", render::encode_png(render::render_before_after(V, pose.V, F)));
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     pose.report["seconds"]["total"] = total;
-    write_json((dir / "report.json").string(), pose.report);
+    files.emplace_back(dir / "report.json", json_text(pose.report, 2) + "\n");
+    io::write_files_atomic(files);
     // The result line is data (stdout), which -q does not silence.
     std::printf("%s: %lld vertices, %lld tets, %s in %d iterations, stretch %.1f %%, max volume error %.1e, %.1f s\n",
                 (dir / "canonical.off").c_str(), static_cast<long long>(V.rows()), static_cast<long long>(pose.T.rows()),

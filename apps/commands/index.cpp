@@ -517,9 +517,9 @@ void add_index_command(CLI::App& app) {
     auto stop_if_asked = [&] {
       if (g_stop_signal == 0) return;
       const int signal = g_stop_signal;
-      end_progress();
-      std::fprintf(stderr, "unfold: error: %s: stopped by SIG%s after %d of %zu shapes (each one indexed is committed; "
-                   "the same command finishes the rest)\n", args->db.c_str(), sigabbrev_np(signal), done, todo.size());
+      print_error(fmt::format("{}: stopped by SIG{} after {} of {} shapes (each one indexed is committed; the same "
+                              "command finishes the rest)",
+                              args->db, sigabbrev_np(signal), done, todo.size()));
       throw CLI::RuntimeError(128 + signal);  // the workers are stopped by stop_workers on the way out
     };
     {
@@ -587,18 +587,16 @@ void add_index_command(CLI::App& app) {
                    done - failed, not_converged.size(), refreshed, failures.size(), skipped, db.size(),
                    args->db.c_str(), seconds_since(start));
     if (!failures.empty()) {
-      end_progress();
-      std::fprintf(stderr, "unfold: error: %s: %zu of %zu shapes failed (stored with their errors; --retry-failed "
-                   "tries them again)\n", args->db.c_str(), failures.size(), todo.size() + refresh.size());
+      print_error(fmt::format("{}: {} of {} shapes failed (stored with their errors; --retry-failed tries them again)",
+                              args->db, failures.size(), todo.size() + refresh.size()));
       throw CLI::RuntimeError(kExitSomeShapesFailed);
     }
     // Inputs an earlier run stored as failed are not indexed either: the exit code says so, so a
     // re-run in a script does not report the database complete.
     if (!stored_failed.empty()) {
-      end_progress();
-      std::fprintf(stderr, "unfold: error: %s: %zu of the inputs are stored as failed by an earlier run (%s; "
-                   "--retry-failed tries them again)\n", args->db.c_str(), stored_failed.size(),
-                   first_of(stored_failed).c_str());
+      print_error(fmt::format("{}: {} of the inputs are stored as failed by an earlier run ({}; --retry-failed tries "
+                              "them again)",
+                              args->db, stored_failed.size(), first_of(stored_failed)));
       throw CLI::RuntimeError(kExitSomeShapesFailed);
     }
   });

@@ -332,7 +332,8 @@ void add_pose_command(CLI::App& app) {
       ->check(CLI::IsMember({"unfold", "cmds", "lsmds", "lmds"}));
   cmd->add_option("--samples", args->settings.mds_samples,
                   "MDS methods: farthest-point samples embedded by MDS, the other vertices interpolated "
-                  "(default 1000; lmds: 100 landmarks; at most 10000: MDS keeps k x k distances, 800 MB at 10000)")
+                  "(default 1000; lmds: 100 landmarks; at most 10000: MDS keeps k x n distances, 4 GB at 10000 on "
+                  "50,000 vertices)")
       ->check(count_within(4, 10000));
   add_pose_options(*cmd, args->settings);
   cmd->callback([cmd, args] {

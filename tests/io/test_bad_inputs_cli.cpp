@@ -929,7 +929,7 @@ TEST_F(BadInputs, ErrorsSayWhatIsWrongOnOneLine) {
     fs::create_symlink("/dev/zero", dir_ / "zero.off");
     err = run("check " + (dir_ / "zero.off").string(), status);
     EXPECT_EQ(status, 1);
-    EXPECT_EQ(err, "unfold: error: " + (dir_ / "zero.off").string() + ": cannot read a device file (not a mesh file)\n");
+    EXPECT_EQ(err, "unfold: error: " + (dir_ / "zero.off").string() + ": cannot read a device file (it never ends or is a terminal)\n");
   }
   // Every vertex at one point: no scale fixes that.
   const std::string point = off("point.off", 4, 4, "1 1 1\n1 1 1\n1 1 1\n1 1 1\n", kTetrahedronFaces);
@@ -944,9 +944,13 @@ TEST_F(BadInputs, ErrorsSayWhatIsWrongOnOneLine) {
   // A region width below the edges names the width (it was "region 0 collapsed to a point").
   err = run("pose " + good + " -o " + (dir_ / "o.off").string() + " --region-charge 1 --region-width 1e-30", status);
   EXPECT_EQ(status, 1);
-  EXPECT_NE(err.find("region width 1e-30 (--region-width) is narrower than the tet mesh's edges"), std::string::npos)
+  EXPECT_NE(err.find("region 0 holds only its centre: the region width 1e-30 (--region-width) is too small"),
+            std::string::npos)
       << err;
   EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  // The default width still works on the smallest mesh.
+  err = run("pose " + good + " -o " + (dir_ / "o.off").string() + " --region-charge 1", status);
+  EXPECT_EQ(status, 0) << err;
 }
 
 TEST_F(BadInputs, RepairClosesATetWithAFaceMissingAndFarSurfacesWarn) {
@@ -956,6 +960,15 @@ TEST_F(BadInputs, RepairClosesATetWithAFaceMissingAndFarSurfacesWarn) {
   std::string err = run("tetrahedralize --repair " + open + " -o " + (dir_ / "t.mesh").string(), status);
   EXPECT_EQ(status, 0) << err;
   EXPECT_TRUE(fs::exists(dir_ / "t.mesh"));
+  // One triangle and faces the repair drops (a repeated corner, no area) cannot enclose a volume:
+  // refused before TetGen (which aborted on the flat remainder, two lines on stderr).
+  for (const std::string& faces : {std::string("3 0 2 1\n3 3 3 0\n"), std::string("3 0 2 1\n3 0 3 3\n3 1 1 2\n")}) {
+    const std::string bad = off("degenerate.off", 4, static_cast<int>(std::count(faces.begin(), faces.end(), '\n')),
+                                kTetrahedron, faces);
+    expect_rejected("tetrahedralize -q --repair", bad, "1 of the ");
+  }
+  const std::string collinear = off("collinear.off", 5, 2, "0 0 0\n1 0 0\n0 1 0\n0 0 1\n0 0 2\n", "3 0 2 1\n3 0 3 4\n");
+  expect_rejected("tetrahedralize -q --repair", collinear, "1 of the 2 triangles have three distinct corners and an area");
   // A surface far from the origin relative to its size says its coordinates lost digits.
   const std::string far = off("far.off", 4, 4, "1e9 0 0\n1000000001 0 0\n1e9 1 0\n1e9 0 1\n", kTetrahedronFaces);
   err = run("tetrahedralize " + far + " -o " + (dir_ / "f.mesh").string(), status);

@@ -55,15 +55,15 @@ RegionCharge::RegionCharge(const Eigen::VectorXd& x_rest, const Eigen::MatrixXi&
       a_(k, i) = std::isfinite(d) ? mass[i] * std::exp(-0.5 * d * d / (sigma * sigma)) : 0.0;
     }
   A_ = a_.rowwise().sum();
-  // A width below the spacing of the vertices leaves a region its centre alone (the others'
-  // weights underflow), and its moment is 0 at every pose: say so here, naming the width.
+  // A width far below the spacing of the vertices leaves a region its centre alone (the others'
+  // weights vanish against it in double precision), and its moment is 0 at every pose: say so
+  // here, naming the width. Two vertices of weight above 1e-12 of the peak keep it positive.
   for (int k = 0; k < K; ++k) {
     const double peak = a_.row(k).maxCoeff();
-    const Eigen::Index members = (a_.row(k).array() > 1e-6 * peak).count();
-    if (members < 4)
-      throw Error(context, fmt::format("region width {:g} (--region-width) is narrower than the tet mesh's edges: "
-                                       "region {} holds {} vertices (at least 4 are needed)",
-                                       options.width, k, members));
+    if ((a_.row(k).array() > 1e-12 * peak).count() < 2)
+      throw Error(context, fmt::format("region {} holds only its centre: the region width {:g} (--region-width) is "
+                                       "too small for the spacing of this tet mesh's vertices",
+                                       k, options.width));
   }
 }
 

@@ -39,7 +39,7 @@ std::string read_raw(const fs::path& path) {
   // A device never ends (/dev/zero, /dev/urandom) or is a terminal: no mesh comes from one.
   // Pipes and FIFOs (process substitution) are read as files are.
   if (fs::is_character_file(path, ec) || fs::is_block_file(path, ec))
-    throw Error(name, "cannot read a device file (not a mesh file)");
+    throw Error(name, "cannot read a device file (it never ends or is a terminal)");
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) throw Error(name, "cannot open file (" + lower_first(errno_text(errno)) + ")");
   std::string data;

@@ -38,7 +38,9 @@ std::string SurfaceDefects::describe() const {
     if (count > 0) parts.push_back(fmt::format("{} {}", count, what));
   };
   if (faces == 0) parts.push_back("no faces");
-  if (faces > 0 && !extent_is_supported(bbox_diagonal))
+  if (faces > 0 && bbox_diagonal == 0)
+    parts.push_back("every vertex at the same point (bounding-box diagonal 0)");
+  else if (faces > 0 && !extent_is_supported(bbox_diagonal))
     parts.push_back(fmt::format("bounding-box diagonal {:.3g}, outside the supported {:g} to {:g}", bbox_diagonal,
                                 kMinSupportedExtent, kMaxSupportedExtent));
   add(non_finite_vertices, "vertices with non-finite coordinates");

@@ -1,6 +1,7 @@
 #include "unfold/tet/tetrahedralize.hpp"
 
 #include <Eigen/Geometry>
+#include <fmt/format.h>
 #include <Eigen/SVD>
 #include <algorithm>
 #include <array>
@@ -631,9 +632,10 @@ std::string try_delaunay_winding(const Problem& pb, const Eigen::MatrixXd& W, co
 // Returns the bounding-box diagonal it measured (stably: a tiny box must not read as 0).
 double check_input(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const TetrahedralizeOptions& options) {
   if (V.cols() != 3 || V.rows() < 4) throw Error("tetrahedralize: need at least 4 vertices with 3 coordinates");
-  // Fewer than 4 triangles can be an open surface the repair closes (a tet with a face missing);
-  // what no repair can mend, fewer than 4 corners, is refused below.
-  if (F.cols() != 3 || F.rows() < 1) throw Error("tetrahedralize: need at least one triangle");
+  // Three triangles can be an open surface the repair closes (a tet with a face missing); the
+  // count of proper triangles (three distinct corners, non-zero area) is checked below, as the
+  // repair drops the others.
+  if (F.cols() != 3 || F.rows() < 1) throw Error("tetrahedralize: need at least 3 triangles");
   if (!V.allFinite()) throw Error("tetrahedralize: vertex coordinates are not finite");
   const double diagonal = (V.colwise().maxCoeff() - V.colwise().minCoeff()).stableNorm();
   if (!extent_is_supported(diagonal))
@@ -645,7 +647,24 @@ double check_input(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Tet
     throw Error("tetrahedralize: a quality bound must be 0 (none) or at least 1 (TetGen does not finish below that)");
   // Vertices in one plane (or on one line) enclose nothing, and TetGen aborts on them (an
   // assertion in its predicates, or a segmentation fault) instead of failing.
-  std::vector<char> used = used_vertices(static_cast<int>(V.rows()), F);
+  // Only proper triangles count: the repair drops faces that repeat a corner or have no area, and
+  // one triangle plus such faces reached TetGen, which aborted on the flat remainder.
+  Eigen::MatrixXi proper(F.rows(), 3);
+  Eigen::Index proper_count = 0;
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const int a = F(f, 0), b = F(f, 1), c = F(f, 2);
+    if (a == b || b == c || a == c) continue;
+    const Eigen::Vector3d ab = (V.row(b) - V.row(a)).transpose(), ac = (V.row(c) - V.row(a)).transpose();
+    const Eigen::Vector3d n = ab.cross(ac);
+    if (!(n.norm() > 1e-14 * diagonal * diagonal)) continue;
+    proper.row(proper_count++) = F.row(f);
+  }
+  if (proper_count < 3)
+    throw Error(fmt::format("tetrahedralize: {} of the {} triangles have three distinct corners and an area: "
+                            "at least 3 are needed to enclose a volume",
+                            proper_count, F.rows()));
+  proper.conservativeResize(proper_count, 3);
+  std::vector<char> used = used_vertices(static_cast<int>(V.rows()), proper);
   // Fewer than 4 distinct corners cannot span a volume (and would leave the SVD fewer than 3 values).
   if (std::count(used.begin(), used.end(), 1) < 4)
     throw Error("tetrahedralize: the faces use fewer than 4 vertices: they enclose no volume");
