@@ -22,7 +22,8 @@ inline bool extent_is_supported(double diagonal) {
 double finite_bounding_box_diagonal(const Eigen::MatrixXd& V);
 
 /// The error text for an unsupported diagonal: "the bounding-box diagonal is D, outside the
-/// supported ... : rescale the surface".
+/// supported ... : rescale the surface", or for 0 (one point, which no scale mends) "every
+/// vertex is at the same point ...".
 std::string unsupported_extent_message(double diagonal);
 
 }  // namespace unfold

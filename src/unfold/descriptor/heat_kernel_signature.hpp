@@ -31,7 +31,7 @@ Eigen::MatrixXd heat_kernel_signature(const LaplacianEigenbasis& basis, const Ei
 
 /// A vocabulary (words x d) of descriptors (rows of d columns) pooled over shapes: k-means centres
 /// of max(words, min(all rows, max_training)) rows drawn uniformly by a generator seeded with seed
-/// (so at least `words` rows, whatever max_training; max_training <= 0 means `words`). Throws
+/// (so at least `words` rows, whatever max_training; max_training 0 means `words`). Throws
 /// unfold::Error when there are fewer rows than words or the column counts differ.
 Eigen::MatrixXd train_feature_vocabulary(const std::vector<const Eigen::MatrixXd*>& descriptors, int words,
                                          std::uint64_t seed = 1, int max_training = 100000);

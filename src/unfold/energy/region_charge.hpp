@@ -33,8 +33,10 @@ class RegionCharge {
  public:
   RegionCharge() = default;
   /// x_rest: 3n normalized rest dofs (x[3i + c]); edges: e x 2 vertex pairs (the tet-mesh edges)
-  /// with rest lengths `lengths` (e); mass: n positive vertex weights. Throws unfold::Error for
-  /// bad options (regions < 1, weight < 0, width <= 0) or sizes.
+  /// with rest lengths `lengths` (e); mass: n positive vertex weights. At most n regions (more
+  /// are capped to n: regions() says how many). Throws unfold::Error for bad options (regions < 1,
+  /// weight < 0, width <= 0), sizes, a mesh without extent, or a width so small that a region
+  /// holds only its centre; energy() and its derivatives throw if a region collapses to a point.
   RegionCharge(const Eigen::VectorXd& x_rest, const Eigen::MatrixXi& edges, const Eigen::VectorXd& lengths,
                const Eigen::VectorXd& mass, const RegionChargeOptions& options);
 

@@ -15,7 +15,8 @@ struct ArticulatedShapeOptions {
   /// Pose: 0 = limbs straight; other values give reproducible bent poses (joint angles drawn
   /// from this seed). Same resolution -> same vertex order in every pose.
   std::uint32_t pose_seed = 1;
-  /// Amount of bending, 0..1 (1 = joints bent up to about 90 degrees). For one seed the joint
+  /// Amount of bending, 0..1 (1 = joints bent up to about 90 degrees; a negative value counts as
+  /// 0, one above 1 bends further). For one seed the joint
   /// angles scale linearly with bend; a seed's pose is redrawn unless its skeleton keeps a
   /// clearance between limbs and body at bend 0.25, 0.5, 0.75 and 1.
   double bend = 0.7;

@@ -26,9 +26,11 @@ struct TetMesh {
 
 /// Reads a surface mesh: OFF (COFF/NOFF, comments, polygons), OBJ (v/vt/vn, negative indices,
 /// polygons), PLY (ASCII, binary little/big endian), STL (ASCII, binary; duplicate vertices merged).
-/// Polygons are triangulated inside themselves: a convex one by the fan from its first corner
-/// (from another corner when that would give a zero-area triangle), a concave one by a constrained
-/// Delaunay triangulation in its plane (io/polygon_triangulation.cpp). A trailing .gz or .xz is decompressed transparently.
+/// Polygons are triangulated inside themselves (io/polygon_triangulation.cpp): a convex one by the
+/// fan from its first corner (from another corner when that would give a zero-area triangle), a
+/// quad with one reflex corner by the fan from that corner, any other concave one (or a convex one
+/// whose every corner has a flat neighbour) by a constrained Delaunay triangulation in its plane,
+/// and by the file's own fan when that triangulation fails. A trailing .gz or .xz is decompressed transparently.
 /// Throws unfold::Error("PATH: what is wrong") on any malformed input.
 /// (STL: exactly equal coordinates become one vertex, numbered in first-seen order; every other
 /// format keeps the file's vertices, unreferenced ones included, in file order.)
@@ -99,8 +101,9 @@ void check_distinct_outputs(const std::vector<std::filesystem::path>& outputs,
 /// the way or the folder cannot be created.
 void create_output_folder(const std::filesystem::path& dir);
 
-/// Throws Error(dir, ...) unless create_output_folder(dir) would succeed and each of `files`
-/// could then be written in it (check_output_path on each when dir exists). Creates nothing: a
+/// Throws Error(dir, ...) unless create_output_folder(dir) would succeed, and Error(dir / file,
+/// ...) unless each of `files` could then be written in it (check_output_path on each when dir
+/// exists). Creates nothing: a
 /// command checks its output folder with this before long work and creates it after.
 void check_output_folder(const std::filesystem::path& dir, const std::vector<std::string>& files);
 

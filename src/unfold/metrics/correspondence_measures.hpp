@@ -40,14 +40,14 @@ struct Distortion {
 /// - map, ground_truth: n-vectors of target vertex indices per source vertex (0-based);
 ///   ground_truth[i] < 0 marks "unknown" and excludes vertex i.
 /// - Normalization: the maximum geodesic distance on the target is 1. Unless options.diameter is
-///   given, it is estimated by farthest-point sweeps with the callback, starting from the first
-///   evaluated ground-truth vertex (each sweep jumps to the farthest finite vertex), and raised to
+///   given, it is estimated by farthest-point sweeps with the callback, starting from the lowest
+///   ground-truth vertex among the evaluated sources (each sweep jumps to the farthest finite vertex), and raised to
 ///   the largest finite distance met in the evaluation queries, so every term is <= 1. Infinite
 ///   distances (map and ground truth in different components) count as 1.
 /// - Cost: one callback call per distinct ground-truth target among the evaluated sources (sources
 ///   are grouped by it) plus at most max(2, diameter_sweeps) calls; hence at most max_sources + max(2, sweeps).
-/// Throws unfold::Error on size mismatches, out-of-range indices or a callback result of the
-/// wrong size.
+/// Throws unfold::Error on size mismatches, out-of-range indices or a callback result too short
+/// for an index it is read at.
 Distortion ground_truth_distortion(const Eigen::VectorXi& map, const Eigen::VectorXi& ground_truth,
                                    const SourceDistances& target_distances, const DistortionOptions& options = {});
 

@@ -20,8 +20,9 @@ namespace unfold::metrics {
 /// at most max(2, sweeps) heat solves per surface from the lowest vertex of the largest component).
 double stretch_percent_heat(const Eigen::MatrixXd& V_original, const Eigen::MatrixXd& V_canonical,
                             const Eigen::MatrixXi& F, int sweeps = 4);
-/// The same with the original's heat solver already built (its V, F are the original's; the
-/// canonical pose V_canonical, n x 3, gets its own solver on heat_original's faces F).
+/// The same with the original's heat solver already built on the original's V and F; the
+/// canonical pose V_canonical (n x 3) gets its own solver on F, which must be the faces that
+/// solver was built on (nothing checks that).
 double stretch_percent_heat(const geodesic::HeatGeodesics& heat_original, const Eigen::MatrixXd& V_canonical,
                             const Eigen::MatrixXi& F, int sweeps = 4);
 

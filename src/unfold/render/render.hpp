@@ -96,7 +96,7 @@ Image render_meshes(const std::vector<std::pair<Eigen::MatrixXd, Eigen::MatrixXi
 /// One mesh (V n x 3, F m x 3) filling the picture.
 Image render_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const RenderOptions& options = {});
 
-/// The image as PNG bytes (8-bit RGB, no interlacing).
+/// The image as PNG bytes (8-bit RGB, no interlacing). Throws unfold::Error for an empty image.
 std::string encode_png(const Image& image);
 
 /// Writes the image as PNG, atomically (encoded in memory, then io::write_file_atomic).

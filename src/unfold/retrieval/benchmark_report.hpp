@@ -35,7 +35,7 @@ void check_benchmark_report(const std::filesystem::path& out_dir, const std::vec
 /// backslash in a name or label written as \t, \n, \r, \\), ranks.tsv (the same escapes),
 /// precision_recall.csv (recall,precision,queries), precision_recall.png (one curve named
 /// curve_name) and metrics.json = {"NN", "FT", "ST", "E", "DCG" (percent), "models", "queries"}
-/// plus the entries of `extra`. Throws unfold::Error as evaluate_retrieval, and Error(out_dir,
+/// plus the entries of `extra` (which replace standard keys of the same name). Throws unfold::Error as evaluate_retrieval, and Error(out_dir,
 /// "nothing to measure: ...") when no shape is a query (no class of options.min_class_size
 /// labelled shapes).
 BenchmarkReport benchmark_report(const std::filesystem::path& out_dir, const Eigen::MatrixXf& D,

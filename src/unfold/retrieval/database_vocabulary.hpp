@@ -27,10 +27,10 @@ struct VocabularyUpdate {
 inline constexpr const char* kVocabularyMetaKey = "cmbof_vocabulary";          ///< to_bytes(VisualVocabulary)
 inline constexpr const char* kVocabularyTrainingMetaKey = "cmbof_vocabulary_training";  ///< what it was trained on
 
-/// Makes the stored vocabulary match the database: when the successfully indexed shapes (names
-/// and content hashes) or the options differ from those recorded with the stored vocabulary, trains
-/// a new one on all their features and recomputes every shape's histograms; otherwise computes
-/// only the histograms that are missing. Histograms are written in one transaction, the
+/// Makes the stored vocabulary match the database: when there is none, or the successfully
+/// indexed shapes that have features (names, content hashes and settings) or the options differ
+/// from those recorded with the stored vocabulary, trains a new one on all their features and
+/// recomputes every shape's histograms; otherwise computes only the histograms that are missing. Histograms are written in one transaction, the
 /// vocabulary and its record with them, so an interrupted update leaves the old state. Throws
 /// unfold::Error(db path, ...) when no shape has features or there are fewer descriptors than words.
 VocabularyUpdate update_vocabulary(ShapeDatabase& db, const VocabularyOptions& options = {});

@@ -14,8 +14,9 @@ namespace unfold::retrieval {
 using ShapeLabels = std::map<std::string, std::string>;
 
 /// Reads PATH (.cla: PSB format "PSB 1", "numClasses numModels", then per class "name parent count"
-/// and count model ids; anything else: TSV). Throws unfold::Error(path, "line N: ...") on a
-/// malformed line, a model listed twice with different classes, or counts that do not add up.
+/// and count model ids; anything else: TSV). Throws unfold::Error(path, ...): "line N: ..." on a
+/// malformed TSV line, and errors naming the class or the header on a malformed .cla file, a
+/// model listed twice with different classes, or counts that do not add up.
 ShapeLabels read_shape_labels(const std::filesystem::path& path);
 
 /// Adds the labels read from `path` to `labels` (several --labels files): throws

@@ -30,9 +30,10 @@ struct CanonicalPoseOptions {
   std::string solver = "newton";
   tet::TetrahedralizeOptions tet{.quality = kDefaultPoseTetQuality};
   SolveOptions solve;
-  /// Pose guide (Newton only, energy/pose_guide.hpp): first solve with the surface pulled toward
-  /// its landmark MDS canonical form (pose-invariant) with this strength, then the paper's
-  /// problem from there. 0 = off: the solve starts from the input pose.
+  /// Pose guide (Newton only, energy/pose_guide.hpp): first at most 40 iterations with the surface
+  /// pulled toward its landmark MDS canonical form (100 landmarks; pose-invariant) with this
+  /// strength, then the paper's problem from there (the guided stage is a start, so it usually
+  /// stops unconverged: GuideStage::converged). 0 = off: the solve starts from the input pose.
   double guide = 0.0;
   /// Keep the guide in the final solve instead of releasing it after the guided stage: the
   /// canonical pose then minimizes Eq. 4 plus the guide (not the paper's energy), so the limb

@@ -7,8 +7,8 @@
 namespace unfold::solve {
 
 /// Minimizes Eq. 4 subject to Eq. 5, Eq. 6 and a fixed centroid, from the rest state.
-/// Variables: the 3n vertex coordinates, and with the log charge (ChargeForm::log, the default)
-/// one more, t = |x|^2 / n at index 3n (the log's argument as a variable keeps the Hessian sparse).
+/// Variables: the 3n vertex coordinates, and with the log charge (ChargeForm::log, the default
+/// of CanonicalPoseOptions; UnfoldingProblem's own default is linear) one more, t = |x|^2 / n at index 3n (the log's argument as a variable keeps the Hessian sparse).
 /// Constraints, in order: 3 centroid rows (sum x_i / n = 0), n one-ring rows (ring_i / l_i = 1),
 /// k tet rows (vol_t / vol0_t >= eps / vol0_t), and with the log charge the row t - |x|^2 / n = 0. Ignores SolveOptions::initial_dofs and
 /// initial_barrier (Newton only). Throws unfold::Error for a problem with an active region charge

@@ -22,9 +22,12 @@ class SymmetricIndefiniteSolver {
 
   /// Numeric factorization of the values (one per pattern entry, in pattern order). False if the
   /// matrix is numerically singular; the factor is then unusable until the next successful call.
+  /// Throws unfold::Error on a MUMPS failure (out of memory among them) or when its working space
+  /// cannot be grown enough.
   bool factorize(const std::vector<double>& values);
   /// Fill-reducing ordering the analysis used: "QAMD" or "METIS", whichever predicts fewer flops
-  /// (read back from MUMPS, which falls back silently when an ordering is not built in).
+  /// (read back from MUMPS, which falls back silently when an ordering is not built in, so also
+  /// "AMD", "AMF", "SCOTCH", "PORD", "METIS (MUMPS')" or "unknown (N)").
   std::string ordering() const;
   /// One line on the analysis: the ordering kept and both candidates' predicted flops.
   const std::string& analysis() const;

@@ -33,11 +33,12 @@ struct TetrahedralizeResult {
   int repaired_vertices = 0;
   /// Diagonal of the input's bounding box (file units), to read max_repair_displacement.
   double bbox_diagonal = 0.0;
-  /// Intersecting face pairs and degenerate (zero-area) faces found in the input surface.
+  /// Intersecting face pairs and degenerate (zero-area) faces found in the input surface
+  /// (tetrahedralize only: tetrahedralize_by_winding_number does not look for them, 0 there).
   int intersecting_pairs = 0;
   int degenerate_faces = 0;
-  /// Surface edits that add or drop faces but move no vertex: faces added to close holes
-  /// (no new vertices), faces dropped (repeated vertex index, duplicated faces).
+  /// Surface edits that add or drop faces but move no vertex: holes closed (filled_holes) with
+  /// added_faces faces (no new vertices), faces dropped (repeated vertex index, duplicated faces).
   int filled_holes = 0;
   int added_faces = 0;
   int removed_faces = 0;
@@ -54,7 +55,8 @@ struct TetrahedralizeResult {
   /// Flat tets (volume below 1e-12 of the longest edge cubed) that TetGen returned and that were
   /// dropped: they hold no volume. Their faces then show in the boundary of T.
   int dropped_flat_tets = 0;
-  /// True when the boundary triangles of T are exactly the input faces (as vertex sets).
+  /// True when the boundary triangles of T are exactly the input faces as repaired (duplicates
+  /// and faces repeating a vertex dropped, holes filled), as vertex sets.
   bool boundary_matches_input = false;
   /// One line per attempted path, e.g. "tetgen: failed (intersecting facets)".
   std::vector<std::string> attempts;
