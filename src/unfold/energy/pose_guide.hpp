@@ -13,6 +13,8 @@
 
 namespace unfold::energy {
 
+/// A pull of some vertices toward target positions up to a rigid motion (the guided start of
+/// CanonicalPoseOptions::guide), added to Eq. 4 with its derivatives.
 class PoseGuide {
  public:
   PoseGuide() = default;  ///< inactive
@@ -21,7 +23,7 @@ class PoseGuide {
   /// unfold::Error otherwise.
   PoseGuide(int n, const std::vector<int>& vertices, const Eigen::MatrixXd& targets, double strength);
 
-  bool active() const { return strength_ > 0; }
+  bool active() const { return strength_ > 0; }  ///< adds to the energy
   /// E_g at the dofs x (3n, vertex-major); 0 when inactive.
   double energy(const Eigen::VectorXd& x) const;
   /// Adds scale * grad E_g into g (3n).

@@ -23,15 +23,18 @@
 
 namespace unfold::energy {
 
+/// The region charge's regions and weight (solve options; 0 weight = the paper's energy).
 struct RegionChargeOptions {
   int regions = 16;     ///< K, the number of soft regions
   double weight = 0.0;  ///< beta; 0 = off (the paper's Eq. 4 alone)
   double width = 0.15;  ///< sigma as a fraction of the largest centre distance
 };
 
+/// Eq. 4's log charge repeated inside K soft regions of the rest shape (Gaussian weights of the
+/// tet-edge distance to K farthest-point centres), so small parts unfold as the whole does.
 class RegionCharge {
  public:
-  RegionCharge() = default;
+  RegionCharge() = default;  ///< inactive
   /// x_rest: 3n normalized rest dofs (x[3i + c]); edges: e x 2 vertex pairs (the tet-mesh edges)
   /// with rest lengths `lengths` (e); mass: n positive vertex weights. At most n regions (more
   /// are capped to n: regions() says how many). Throws unfold::Error for bad options (regions < 1,
@@ -40,8 +43,8 @@ class RegionCharge {
   RegionCharge(const Eigen::VectorXd& x_rest, const Eigen::MatrixXi& edges, const Eigen::VectorXd& lengths,
                const Eigen::VectorXd& mass, const RegionChargeOptions& options);
 
-  bool active() const { return weight_ > 0 && a_.rows() > 0; }
-  int regions() const { return static_cast<int>(a_.rows()); }
+  bool active() const { return weight_ > 0 && a_.rows() > 0; }  ///< adds to the energy
+  int regions() const { return static_cast<int>(a_.rows()); }  ///< K, at most the vertex count
   /// K x n region weights a_ki.
   const Eigen::MatrixXd& weights() const { return a_; }
   /// Farthest-point centre vertex of each region.

@@ -63,10 +63,14 @@ struct ChargeDerivatives {
 /// The paper's default edge-spring weight (Sec. 4.2.2).
 inline constexpr double kDefaultAlpha = 5000.0;
 
+/// The unfolding problem of Sec. 3 on one tet mesh: Eq. 4's energy (charge plus alpha-weighted
+/// edge springs) with its derivatives, Eq. 5's one-ring volumes and Eq. 6's bounds, in normalized
+/// dofs; what both solvers minimize.
 class UnfoldingProblem {
  public:
   /// V_rest: n x 3 rest positions (file units), T: k x 4 positively oriented tets using every
-  /// vertex. Throws unfold::Error for inverted/degenerate tets or vertices in no tet.
+  /// vertex; alpha: the edge springs' weight of Eq. 4 (dimensionless, the paper's 5000 by
+  /// default); charge: Eq. 4's charge term or its log form. Throws unfold::Error for inverted/degenerate tets or vertices in no tet.
   /// virtual_edges (m x 2 vertex pairs, optional): topological noise as in the paper's Sec. 4.3,
   /// extra springs between vertices no tet joins, appended to edges() after the tet edges, rest
   /// length = their rest distance, weight = that of a mean tet edge (edge volume V / e) at that
@@ -79,19 +83,20 @@ class UnfoldingProblem {
   /// Adds the region charge (region_charge.hpp) to Eq. 4; weight 0 removes it. Only the Newton
   /// solver takes it (its Hessian is dense low-rank). Throws unfold::Error for bad options.
   void set_region_charge(const RegionChargeOptions& options);
-  const RegionCharge& region_charge() const { return region_; }
+  const RegionCharge& region_charge() const { return region_; }  ///< inactive unless set
   /// Adds a pose guide (pose_guide.hpp) to the energy; a default PoseGuide removes it. Newton
   /// solver only.
   void set_pose_guide(PoseGuide guide) { guide_ = std::move(guide); }
-  const PoseGuide& pose_guide() const { return guide_; }
+  const PoseGuide& pose_guide() const { return guide_; }  ///< inactive unless set
 
-  int num_vertices() const { return n_; }
-  int num_tets() const { return static_cast<int>(T_.rows()); }
+  int num_vertices() const { return n_; }  ///< n
+  int num_tets() const { return static_cast<int>(T_.rows()); }  ///< k
+  /// Springs: the tet-mesh edges plus the virtual edges (num_virtual_edges() of them).
   int num_edges() const { return static_cast<int>(edges_.rows()); }
-  int num_virtual_edges() const { return virtual_edges_; }
-  int num_dofs() const { return 3 * n_; }
-  double alpha() const { return alpha_; }
-  ChargeForm charge_form() const { return charge_; }
+  int num_virtual_edges() const { return virtual_edges_; }  ///< virtual edges kept (after skipping)
+  int num_dofs() const { return 3 * n_; }  ///< 3n
+  double alpha() const { return alpha_; }  ///< the edge springs' weight, as given
+  ChargeForm charge_form() const { return charge_; }  ///< the charge term, as given
   /// k x 4 tets, as given to the constructor.
   const Eigen::MatrixXi& tets() const { return T_; }
   /// e x 2 unique tet-mesh edges (i < j), then the virtual edges (num_virtual_edges() of them).

@@ -29,6 +29,7 @@
 
 namespace unfold::geodesic {
 
+/// The heat method's time step and boundary treatment.
 struct HeatGeodesicsOptions {
   double t_factor = 1.0;  ///< heat time t = t_factor * (mean edge length)^2 (Crane et al.: 1)
   /// Surfaces with boundary: true = the heat step is the mean of its Neumann and Dirichlet (u = 0
@@ -39,6 +40,9 @@ struct HeatGeodesicsOptions {
   bool average_boundary_conditions = false;
 };
 
+/// Heat-method geodesic distances [Crane et al. 2013] on one triangle mesh: the two sparse
+/// systems are factorized once (CHOLMOD), then each source costs two solves. Distances are in V's
+/// units.
 class HeatGeodesics {
  public:
   /// Assembles and factorizes both systems for the surface V (n x 3), F (m x 3, 0-based): the

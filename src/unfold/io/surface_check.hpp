@@ -7,8 +7,9 @@
 
 namespace unfold::io {
 
+/// Counts of every defect check_surface() looks for in a triangle surface (0 = none).
 struct SurfaceDefects {
-  int vertices = 0, faces = 0;
+  int vertices = 0, faces = 0;  ///< the surface's sizes, n and m
   int non_finite_vertices = 0;     ///< vertices with a NaN or infinite coordinate
   int out_of_range_faces = 0;      ///< faces with an index outside 0..vertices-1
   int unreferenced_vertices = 0;   ///< vertices no face uses

@@ -16,6 +16,7 @@ namespace unfold::solve {
 /// 3.0K and 9.9 % at 31K (README, "Resolution independence of alpha").
 inline constexpr double kDefaultPoseTetQuality = 2.0;
 
+/// Everything canonical_pose() needs besides the surface: the energy, the solver and its start.
 struct CanonicalPoseOptions {
   double alpha = 5000.0;  ///< edge-spring weight of Eq. 4 (the paper's default)
   /// Form of the charge term. Default log: its stretch depends far less on how thin a shape is,
@@ -28,8 +29,8 @@ struct CanonicalPoseOptions {
   /// behind on some SCAPE poses and it did not finish mesh007 or mesh009 in 30-50 CPU minutes,
   /// where Newton converged in 98-263 s to the same energies (README, "Default solver since session 13").
   std::string solver = "newton";
-  tet::TetrahedralizeOptions tet{.quality = kDefaultPoseTetQuality};
-  SolveOptions solve;
+  tet::TetrahedralizeOptions tet{.quality = kDefaultPoseTetQuality};  ///< the tet mesh's quality and repair
+  SolveOptions solve;  ///< stopping rule and solver switches
   /// Pose guide (Newton only, energy/pose_guide.hpp): first at most 40 iterations with the surface
   /// pulled toward its landmark MDS canonical form (100 landmarks; pose-invariant) with this
   /// strength, then the paper's problem from there (the guided stage is a start, so it usually
@@ -52,15 +53,15 @@ struct CanonicalPoseOptions {
   /// starts from the input pose (CoarseStage says which).
   /// 0 = off: start from the input pose.
   int coarse_start = 0;
-  double coarse_start_barrier = 1e-4;
+  double coarse_start_barrier = 1e-4;  ///< barrier parameter the fine solve starts with after coarse_start
 };
 
 /// The coarse level of CanonicalPoseOptions::coarse_start.
 struct CoarseStage {
-  bool used = false;
+  bool used = false;  ///< coarse_start was set and the surface had more vertices than it
   int vertices = 0, tets = 0;  ///< of the coarse tet mesh
-  int iterations = 0, factorizations = 0;
-  bool converged = false;
+  int iterations = 0, factorizations = 0;  ///< of the coarse solve
+  bool converged = false;  ///< the coarse solve converged
   int outside = 0;         ///< fine tet-mesh vertices outside the coarse tets (extrapolated)
   int thin_tets = 0;       ///< fine tets the carried pose leaves at or below eps
   int thin_tets_left = 0;  ///< of those, still thin after local affine smoothing
@@ -72,20 +73,21 @@ struct CoarseStage {
 /// stage: used is true, iterations, factorizations and seconds_solve stay 0.
 struct GuideStage {
   bool used = false;  ///< a guide was set
-  int iterations = 0, factorizations = 0;
-  bool converged = false;
+  int iterations = 0, factorizations = 0;  ///< of the guided stage
+  bool converged = false;  ///< the guided stage converged (usually not: it is cut at 40 iterations)
   double seconds_mds = 0, seconds_solve = 0;  ///< both in CanonicalPoseResult::seconds_solve
 };
 
+/// The canonical pose and how it was reached.
 struct CanonicalPoseResult {
   Eigen::MatrixXd V;       ///< n x 3 canonical pose of the input surface vertices, same order
-  Eigen::MatrixXd V_tets;  ///< canonical pose of the whole tet mesh (surface vertices first)
-  Eigen::MatrixXd V_tets_rest;  ///< the tet mesh's vertices before unfolding (same rows as V_tets)
-  Eigen::MatrixXi T;       ///< the tet mesh used
+  Eigen::MatrixXd V_tets;  ///< p x 3 canonical pose of the whole tet mesh (surface vertices first)
+  Eigen::MatrixXd V_tets_rest;  ///< p x 3, the tet mesh's vertices before unfolding (same rows as V_tets)
+  Eigen::MatrixXi T;       ///< k x 4 tets of the tet mesh used (rows of V_tets)
   std::string tet_path;    ///< which tetrahedralization path was taken
-  double max_repair_displacement = 0;
+  double max_repair_displacement = 0;  ///< largest move of the self-intersection repair (input units)
   double bbox_diagonal = 0;  ///< of the input surface (its units), to read max_repair_displacement
-  int repaired_vertices = 0;
+  int repaired_vertices = 0;  ///< input vertices the repair moved
   int dropped_flat_tets = 0;  ///< zero-volume tets the tetrahedralizer returned (tet::TetrahedralizeResult)
   /// Surface vertices in no tet and at no solved vertex's input position: left where they were.
   int vertices_outside_tets = 0;
@@ -98,10 +100,11 @@ struct CanonicalPoseResult {
   SolveResult solve;
   GuideStage guide;
   CoarseStage coarse;
+  /// Eq. 5's largest |ring_i / l_i - 1| and Eq. 6's smallest vol_t / eps at the final state.
   double max_relative_volume_error = 0, min_tet_volume_over_eps = 0;
-  int inverted_tets = 0;
+  int inverted_tets = 0;  ///< tets of negative volume at the final state (0 for a valid pose)
   double stretch_percent = 0;  ///< Eq. 7 with edge-graph geodesics
-  double seconds_tetrahedralize = 0, seconds_solve = 0;
+  double seconds_tetrahedralize = 0, seconds_solve = 0;  ///< wall time of the two stages
 };
 
 /// Canonical pose of the surface (V: n x 3, F: m x 3; any length unit, and the result's V and

@@ -6,16 +6,18 @@
 
 namespace unfold::solve {
 
+/// What a solver reports after each iteration (SolveOptions::on_iteration).
 struct IterationInfo {
-  int iteration = 0;
+  int iteration = 0;               ///< 0 = the start
   double energy = 0;               ///< normalized Eq. 4
   double constraint_violation = 0; ///< max relative constraint violation
   double optimality = 0;           ///< dual infeasibility (solver's measure)
   double seconds = 0;              ///< since the solve started
 };
 
+/// Stopping rule and switches of a solve; both solvers read the same fields, so results compare.
 struct SolveOptions {
-  int max_iterations = 1000;
+  int max_iterations = 1000;  ///< iteration limit; reaching it is reported as not converged
   /// First-order optimality tolerance (the interior-point method's scaled NLP error).
   double optimality_tolerance = 1e-6;
   /// Largest allowed relative constraint violation (|ring_i / l_i - 1|, tets below eps).
@@ -53,14 +55,15 @@ struct SolveOptions {
   std::function<bool(const IterationInfo&)> on_iteration;
 };
 
+/// The outcome of a solve: its last iterate whether or not it converged.
 struct SolveResult {
-  Eigen::VectorXd x;  ///< normalized dofs of the final state
-  bool converged = false;
+  Eigen::VectorXd x;  ///< normalized dofs of the final state, 3n (x[3i + c]), centroid at 0
+  bool converged = false;  ///< both tolerances met (else x is the last iterate)
   std::string status;  ///< solver's termination message
-  int iterations = 0;
+  int iterations = 0;  ///< iterations taken
   int factorizations = 0;  ///< numeric factorizations of the Newton matrix (0 if the solver does not say)
-  double energy_initial = 0, energy_final = 0;
-  double seconds = 0;
+  double energy_initial = 0, energy_final = 0;  ///< normalized Eq. 4 at the rest state and at x (dimensionless)
+  double seconds = 0;  ///< wall time of the solve
 };
 
 }  // namespace unfold::solve

@@ -7,6 +7,7 @@
 
 namespace unfold::tet {
 
+/// How tetrahedralize() builds the tet mesh: TetGen's bounds and whether the input may be repaired.
 struct TetrahedralizeOptions {
   /// TetGen radius-edge quality bound (-q); 0 = no quality refinement (the paper's tet counts).
   /// Otherwise at least 1: TetGen's refinement does not terminate below that (0.9 ran for minutes
@@ -17,9 +18,10 @@ struct TetrahedralizeOptions {
   /// Allow repairs of the input (open or non-manifold surfaces, self-intersections) that
   /// move vertices slightly; without it such input is an error.
   bool repair = true;
-  bool verbose = false;
+  bool verbose = false;  ///< TetGen's own log and the stage's steps on stderr
 };
 
+/// The tet mesh and what it took to build it.
 struct TetrahedralizeResult {
   /// n_out x 3, first n rows are the input surface vertices (possibly moved by a repair).
   Eigen::MatrixXd V;
