@@ -10,6 +10,7 @@
 
 namespace unfold::align {
 
+/// How align_rigidly() searches: PCA hypotheses, their short ICP refinement, the final ICP.
 struct RigidAlignmentOptions {
   PcaOptions pca;                      ///< reflections / scale normalization (both off by default)
   int hypothesis_icp_iterations = 5;   ///< ICP steps refining every PCA hypothesis before ranking
@@ -19,6 +20,7 @@ struct RigidAlignmentOptions {
   IcpOptions icp;                      ///< the final ICP from the best refined hypothesis
 };
 
+/// The best rigid alignment found and how every hypothesis scored.
 struct RigidAlignmentResult {
   RigidTransform transform;              ///< source -> target: V_aligned = transform.apply(V_source)
   double mean_distance = 0.0;            ///< mean source -> target closest-point distance after ICP (units)

@@ -7,11 +7,13 @@
 
 namespace unfold::align {
 
+/// When ICP stops.
 struct IcpOptions {
   int max_iterations = 100;           ///< transform updates at most
   double relative_tolerance = 1e-6;   ///< stop when |d_prev - d| <= tol * d_prev (d = mean distance)
 };
 
+/// The transform ICP ends with and its fit.
 struct IcpResult {
   RigidTransform transform;     ///< source -> target; best transform seen (lowest mean distance)
   double mean_distance = 0.0;   ///< mean closest-point distance of the moved source to the target (units)

@@ -25,6 +25,7 @@ PrincipalFrame principal_frame(const Eigen::MatrixXd& V);
 /// Falls back to the vertex-weighted frame when the total area is zero.
 PrincipalFrame principal_frame(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F);
 
+/// Which PCA hypotheses to generate.
 struct PcaOptions {
   /// Also return the 24 mirror-image hypotheses (R with det -1). Off: only proper rotations.
   bool allow_reflections = false;

@@ -15,6 +15,7 @@ namespace unfold::align {
 /// counted once per plane, front and back faces alike).
 double projected_area_l1(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::Matrix3d& R);
 
+/// The search for the rectilinear frame (starts and evaluations).
 struct RectilinearityOptions {
   /// Local searches (Nelder-Mead over a rotation vector) from this many seeded random rotations,
   /// plus one from the identity; the least projected area wins. The objective is piecewise smooth
@@ -24,6 +25,7 @@ struct RectilinearityOptions {
   int max_evaluations_per_start = 400;
 };
 
+/// The rotation of least projected area and what it achieves.
 struct RectilinearFrame {
   /// Proper rotation (det +1) to apply to the centred points, p' = rotation p, that minimizes
   /// projected_area_l1 among the rotations the search visited.

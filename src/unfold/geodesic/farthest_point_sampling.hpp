@@ -11,6 +11,7 @@ namespace unfold::geodesic {
 
 class HeatGeodesics;
 
+/// The samples, their pairwise distances (the callback's units) and the covering radius.
 struct FarthestPointSampling {
   std::vector<int> samples;  ///< distinct vertices, in selection order, samples[0] = first
   /// k x k symmetric, zero diagonal: distance between samples i and j, taken from the solve of the
@@ -43,6 +44,7 @@ std::vector<int> farthest_point_samples(const Eigen::MatrixXd& V, const Eigen::M
 /// Index of the largest finite entry of d (lowest index on ties); -1 when no entry is finite.
 int farthest_finite(const Eigen::VectorXd& d);
 
+/// A geodesic diameter estimate (the callback's units) and where it was found.
 struct DiameterEstimate {
   double length = 0.0;  ///< largest distance found (a lower bound of the geodesic diameter)
   int a = -1, b = -1;   ///< its end vertices

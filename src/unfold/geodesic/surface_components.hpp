@@ -14,13 +14,14 @@
 
 namespace unfold::geodesic {
 
+/// The connected components of a triangle surface (vertices joined by faces).
 struct SurfaceComponents {
   std::vector<int> label;            ///< per vertex: its component, 0 .. count-1
   std::vector<int> vertex_count;     ///< per component: number of vertices
   std::vector<int> first_vertex;     ///< per component: its lowest vertex index
   std::vector<char> referenced;      ///< per vertex: lies on a usable face
   std::vector<char> usable_face;     ///< per face: non-degenerate (see above)
-  int count = 0;
+  int count = 0;                     ///< number of components
   int largest = -1;                  ///< most vertices among components with faces (lowest label on ties); -1 if none
 
   /// Lowest vertex index of the largest component, -1 when the surface has no usable face.

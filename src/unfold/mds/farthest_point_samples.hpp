@@ -8,6 +8,7 @@
 
 namespace unfold::mds {
 
+/// The chosen samples and their landmark-to-candidate distance rows (what landmark MDS needs next).
 struct FarthestPointSamples {
   std::vector<int> ids;             ///< chosen vertices, in the order chosen
   std::vector<int> candidates;      ///< the candidate vertices, sorted ascending (the columns below)

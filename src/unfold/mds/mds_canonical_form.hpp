@@ -9,8 +9,10 @@
 
 namespace unfold::mds {
 
+/// The MDS baseline: classical (Torgerson), least-squares (SMACOF) or landmark MDS.
 enum class MdsMethod { Classical, LeastSquares, Landmark };
 
+/// Sample count and SMACOF stopping rule of mds_canonical_form().
 struct MdsOptions {
   /// Size of the MDS point set. A component with at most this many vertices uses all of them
   /// (dense distances); a larger one uses this many farthest-point samples. At least 4.

@@ -6,6 +6,7 @@
 
 namespace unfold::mds {
 
+/// SMACOF's stopping rule and optional weights.
 struct SmacofOptions {
   int max_iterations = 300;  ///< Guttman transforms at most
   /// Stop when (stress_prev - stress) <= tolerance * stress_prev (relative stress change), or when
@@ -17,6 +18,7 @@ struct SmacofOptions {
   Eigen::MatrixXd weights;
 };
 
+/// The embedding SMACOF ends with and its stress history.
 struct SmacofResult {
   Eigen::MatrixXd X;            ///< k x dims embedding, same units as D, centred at the origin
   std::vector<double> stress;   ///< stress of X0 (after centering), then after every transform

@@ -9,9 +9,10 @@ namespace unfold::mesh {
 /// The fewest vertices a simplification can target: a tetrahedron's.
 constexpr int kMinSimplifiedVertices = 4;
 
+/// What simplify_surface() did: sizes before and after, edges collapsed.
 struct SimplifyStatistics {
-  int input_vertices = 0, output_vertices = 0;
-  int collapsed_edges = 0;
+  int input_vertices = 0, output_vertices = 0;  ///< vertex counts before and after
+  int collapsed_edges = 0;                      ///< edge collapses made
 };
 
 /// Simplifies the triangle surface (V n x 3, F m x 3) to about `target_vertices` vertices (the
