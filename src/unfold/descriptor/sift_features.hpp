@@ -27,9 +27,10 @@ struct ViewFeatures {
   /// by quarter turns. Empty when unknown, like octave.
   std::vector<std::uint8_t> radius;
 
-  int rows() const { return static_cast<int>(view.size()); }
+  int rows() const { return static_cast<int>(view.size()); }  ///< features in all views
 };
 
+/// OpenCV SIFT's detector settings for the depth images.
 struct SiftOptions {
   /// Keep at most this many features per view (the strongest by contrast response);
   /// 0 = all that OpenCV finds.

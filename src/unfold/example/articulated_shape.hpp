@@ -7,6 +7,7 @@
 
 namespace unfold::example {
 
+/// Resolution, pose and surface detail of the built-in example shape.
 struct ArticulatedShapeOptions {
   /// Approximate number of surface vertices (the generator picks the nearest resolution it has:
   /// 8 levels per doubling, clamped to 250..250000; the result is within about 10% of the target).

@@ -5,6 +5,7 @@
 
 namespace unfold::metrics {
 
+/// Samples and alignment of aligned_surface_distance().
 struct AlignedSurfaceDistanceOptions {
   int samples = 5000;              ///< area samples per surface (surface_sampling)
   bool allow_reflections = false;  ///< MDS forms are defined up to a reflection: allow it for them

@@ -14,6 +14,7 @@ namespace unfold::metrics {
 // [&g](int s) { return g.distances(s); }. It may call it concurrently from several threads
 // (options.parallel).
 
+/// How many sources Eq. 9 averages and how the diameter is found.
 struct DistortionOptions {
   /// Evaluate at most this many source vertices (0 = all). When more have a ground truth, a
   /// deterministic evenly strided subset of them is used: the k-th of the K known ones for
@@ -27,6 +28,7 @@ struct DistortionOptions {
   bool parallel = true;
 };
 
+/// Eq. 9's D and what it was measured on.
 struct Distortion {
   double value = 0.0;          ///< D of Eq. 9, in [0, 1]
   double diameter = 0.0;       ///< the normalizing geodesic diameter of the target (units)

@@ -34,17 +34,20 @@ double normalized_matrix_difference(const Eigen::MatrixXd& E, const Eigen::Matri
 /// Pairwise Euclidean distances (k x k, V's units) between the k rows `vertices` of V (n x 3).
 Eigen::MatrixXd euclidean_distance_matrix(const Eigen::MatrixXd& V, const std::vector<int>& vertices);
 
+/// Which geodesics Eq. 8 measures with.
 enum class GeodesicMethod {
   heat,   ///< heat method (default; one solver, one solve per sample)
   exact,  ///< CGAL exact polyhedral geodesics (one exact solve per sample: small meshes only)
 };
 
+/// Samples, first sample and geodesics of geodesic_error().
 struct GeodesicErrorOptions {
   int samples = 1000;    ///< farthest-point samples of the original surface
   int first = -1;        ///< first sample; -1 = lowest vertex of the largest component
-  GeodesicMethod method = GeodesicMethod::heat;
+  GeodesicMethod method = GeodesicMethod::heat;  ///< heat (fast) or exact (checks)
 };
 
+/// Eq. 8's A and the samples it was measured on (distances in the original's units).
 struct GeodesicErrorResult {
   double value = 0.0;        ///< A of Eq. 8
   std::vector<int> samples;  ///< the sample vertices (fewer than asked when the component is smaller)

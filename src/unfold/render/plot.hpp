@@ -19,6 +19,7 @@ struct PrCurve {
   std::vector<double> recall, precision;
 };
 
+/// Size and labels of a precision-recall plot.
 struct PlotOptions {
   int width = 640, height = 480;  ///< pixels, each at least 120
   /// Colour of curve i is colors[i % size] (RGB 0..1); empty = the built-in palette of 10 distinct

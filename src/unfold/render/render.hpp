@@ -32,6 +32,7 @@ struct Image {
   }
 };
 
+/// Picture size, camera, scale and style of render_mesh() and render_before_after().
 struct RenderOptions {
   int width = 800, height = 600;  ///< of the whole picture (all panels), pixels
   /// Direction the camera looks along (from the camera towards the mesh), any length. Zero =

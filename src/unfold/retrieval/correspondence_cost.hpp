@@ -19,6 +19,7 @@
 
 namespace unfold::retrieval {
 
+/// Samples (at least 4) and alignment of the correspondence cost.
 struct CorrespondenceCostOptions {
   int samples = 500;       ///< surface points per shape
   std::uint64_t seed = 1;  ///< of the area sampling (fixed: the same shape always gives the same points)

@@ -26,6 +26,7 @@ inline constexpr const char* kDistanceMatrixMetaKey = "cmbof_distance_matrix";
 /// Databases of more shapes store the lists only (the matrix would take 4 N^2 bytes: 16 MB here).
 inline constexpr int kMaxStoredMatrixShapes = 2048;
 
+/// What update_neighbour_lists() did.
 struct NeighbourListsUpdate {
   bool computed = false;  ///< false: the stored lists were still those of these histograms
   int shapes = 0;

@@ -10,12 +10,14 @@
 
 namespace unfold::retrieval {
 
+/// Size and training of the database's visual vocabulary.
 struct VocabularyOptions {
   int words = 1500;                         ///< k of k-means (Lian et al. 2010; the public re-implementation)
   std::uint64_t seed = 1;                   ///< of the training subsample and the k-means seeding
   int max_training_descriptors = 200000;   ///< k-means runs on at most this many descriptors
 };
 
+/// What update_vocabulary() did.
 struct VocabularyUpdate {
   bool trained = false;       ///< a new vocabulary was trained (false: the stored one was still valid)
   int shapes = 0;             ///< shapes it was trained on (ok shapes with features)

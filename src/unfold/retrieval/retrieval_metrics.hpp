@@ -36,11 +36,13 @@ struct QueryScores {
   double nn = 0, first_tier = 0, second_tier = 0, e_measure = 0, dcg = 0;
 };
 
+/// Which models are queries.
 struct RetrievalOptions {
   int min_class_size = 2;  ///< smallest class (query included) whose models are queries, >= 2
   int e_measure_cutoff = 32;  ///< K of the E-measure, >= 1
 };
 
+/// The benchmark's scores: averaged, per query and the precision-recall curve.
 struct RetrievalEvaluation {
   RetrievalScores average;                   ///< percent; all 0 when there is no query
   std::vector<QueryScores> queries;          ///< the evaluated queries, in row order

@@ -105,6 +105,7 @@ struct MergeSummary {
   std::vector<std::string> meta_conflicts; ///< meta keys present in both with different values (ours kept)
 };
 
+/// One open shape database file (the format above): shapes, metadata and their transactions.
 class ShapeDatabase {
  public:
   enum class Mode { read_only, read_write_create };

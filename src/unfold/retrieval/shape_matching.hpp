@@ -12,18 +12,19 @@
 
 namespace unfold::retrieval {
 
+/// The two matchers of Sec. 4.2.3: CM-BOF histograms or the correspondence cost (Eq. 10).
 enum class Matcher { cmbof, correspondence };
 
 /// "cmbof" or "corr"; throws unfold::Error otherwise.
 Matcher matcher_from_string(const std::string& name);
-std::string to_string(Matcher matcher);
+std::string to_string(Matcher matcher);  ///< "cmbof" or "corr", as matcher_from_string reads
 
 /// How CM-BOF weighs the words of its view distance: idf = the database's inverse view
 /// frequencies (descriptor::inverse_view_frequency), none = every word 1, as Lian et al.
 enum class WordWeighting { idf, none };
 /// "idf" or "none"; throws unfold::Error otherwise.
 WordWeighting word_weighting_from_string(const std::string& name);
-std::string to_string(WordWeighting weighting);
+std::string to_string(WordWeighting weighting);  ///< "idf" or "none", as word_weighting_from_string reads
 
 /// What a matcher needs of one shape: its CM-BOF histograms or its correspondence samples.
 struct MatchingDescriptor {

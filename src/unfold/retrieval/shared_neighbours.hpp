@@ -15,6 +15,7 @@
 
 namespace unfold::retrieval {
 
+/// The shared-nearest-neighbour re-ranking: how many neighbours vote and how much.
 struct SharedNeighbourOptions {
   int neighbours = 10;  ///< k (at most N - 2 are used in a benchmark of N shapes, N - 1 for an outside query)
   double weight = 0.5;  ///< w in [0, 1): how far a full vote can shrink a distance
