@@ -64,7 +64,7 @@ void warn(const std::string& message) {
 void info(const std::string& message) {
   if (global_options().verbose == 0 || global_options().quiet) return;
   end_progress();
-  std::fprintf(stderr, "%s%s\n", line_start(), message.c_str());
+  std::fprintf(stderr, "%s%s\n", line_start(), one_line(message).c_str());
 }
 
 double peak_rss_mb() {
