@@ -25,7 +25,8 @@ constexpr int kExitSomeShapesFailed = 3;
 /// converging (a warning says why; the report says "converged": false), so the pose is its last
 /// iterate, not a canonical pose. Scripts that want such poses anyway accept 4.
 constexpr int kExitNotConverged = 4;
-/// The error text of a failed allocation (std::bad_alloc), which says what the user can change.
+/// The error text of a failed allocation (std::bad_alloc): one line instead of "internal:
+/// std::bad_alloc".
 inline constexpr const char* kOutOfMemory =
     "out of memory (the input or the options ask for more than this machine has)";
 

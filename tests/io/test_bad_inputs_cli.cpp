@@ -962,13 +962,17 @@ TEST_F(BadInputs, RepairClosesATetWithAFaceMissingAndFarSurfacesWarn) {
   EXPECT_TRUE(fs::exists(dir_ / "t.mesh"));
   // One triangle and faces the repair drops (a repeated corner, no area) cannot enclose a volume:
   // refused before TetGen (which aborted on the flat remainder, two lines on stderr).
-  for (const std::string& faces : {std::string("3 0 2 1\n3 3 3 0\n"), std::string("3 0 2 1\n3 0 3 3\n3 1 1 2\n")}) {
+  const std::pair<std::string, std::string> cases[] = {
+      {"3 0 2 1\n3 3 3 0\n", "need at least 3 triangles"},
+      {"3 0 2 1\n3 0 3 3\n3 1 1 2\n", "1 of the 3 triangles have three distinct corners and an area"}};
+  for (const auto& [faces, what] : cases) {
     const std::string bad = off("degenerate.off", 4, static_cast<int>(std::count(faces.begin(), faces.end(), '\n')),
                                 kTetrahedron, faces);
-    expect_rejected("tetrahedralize -q --repair", bad, "1 of the ");
+    expect_rejected("tetrahedralize -q --repair", bad, what);
   }
-  const std::string collinear = off("collinear.off", 5, 2, "0 0 0\n1 0 0\n0 1 0\n0 0 1\n0 0 2\n", "3 0 2 1\n3 0 3 4\n");
-  expect_rejected("tetrahedralize -q --repair", collinear, "1 of the 2 triangles have three distinct corners and an area");
+  const std::string collinear =
+      off("collinear.off", 5, 3, "0 0 0\n1 0 0\n0 1 0\n0 0 1\n0 0 2\n", "3 0 2 1\n3 0 3 4\n3 3 4 0\n");
+  expect_rejected("tetrahedralize -q --repair", collinear, "1 of the 3 triangles have three distinct corners and an area");
   // A surface far from the origin relative to its size says its coordinates lost digits.
   const std::string far = off("far.off", 4, 4, "1e9 0 0\n1000000001 0 0\n1e9 1 0\n1e9 0 1\n", kTetrahedronFaces);
   err = run("tetrahedralize " + far + " -o " + (dir_ / "f.mesh").string(), status);

@@ -635,7 +635,7 @@ double check_input(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Tet
   // Three triangles can be an open surface the repair closes (a tet with a face missing); the
   // count of proper triangles (three distinct corners, non-zero area) is checked below, as the
   // repair drops the others.
-  if (F.cols() != 3 || F.rows() < 1) throw Error("tetrahedralize: need at least 3 triangles");
+  if (F.cols() != 3 || F.rows() < 3) throw Error("tetrahedralize: need at least 3 triangles");
   if (!V.allFinite()) throw Error("tetrahedralize: vertex coordinates are not finite");
   const double diagonal = (V.colwise().maxCoeff() - V.colwise().minCoeff()).stableNorm();
   if (!extent_is_supported(diagonal))
