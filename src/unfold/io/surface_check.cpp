@@ -62,6 +62,15 @@ std::string SurfaceDefects::describe() const {
   return out;
 }
 
+bool is_zero_area_triangle(const Eigen::Vector3d& pa, const Eigen::Vector3d& pb, const Eigen::Vector3d& pc,
+                           double diagonal) {
+  // Areas relative to the squared diagonal, computed on scaled edges: the products of a tiny
+  // shape's edges underflow (a 1e-100 shape's areas would all read as 0). A diagonal of 0 (one
+  // point) makes every triangle zero-area.
+  const double inverse_diagonal = diagonal > 0 ? 1.0 / diagonal : 0.0;
+  return 0.5 * ((pb - pa) * inverse_diagonal).cross((pc - pa) * inverse_diagonal).norm() <= 1e-12;
+}
+
 SurfaceDefects check_surface(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
   // The shapes are the caller's contract (the readers always give n x 3 and m x 3); bad content
   // is counted below, a wrong shape would read outside the matrices.
@@ -78,9 +87,6 @@ SurfaceDefects check_surface(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F)
   std::vector<char> usable(m, 0);
   std::vector<char> referenced(n, 0);
   d.bbox_diagonal = finite_bounding_box_diagonal(V);
-  // Areas relative to the squared diagonal, computed on scaled edges: the products of a tiny
-  // shape's edges underflow (a 1e-100 shape's areas would all read as 0).
-  const double inverse_diagonal = d.bbox_diagonal > 0 ? 1.0 / d.bbox_diagonal : 0.0;
   for (int f = 0; f < m; ++f) {
     const int a = F(f, 0), b = F(f, 1), c = F(f, 2);
     if (a < 0 || b < 0 || c < 0 || a >= n || b >= n || c >= n) {
@@ -94,8 +100,7 @@ SurfaceDefects check_surface(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F)
     }
     usable[f] = 1;
     const Eigen::Vector3d pa = V.row(a).transpose(), pb = V.row(b).transpose(), pc = V.row(c).transpose();
-    if (pa.allFinite() && pb.allFinite() && pc.allFinite() &&
-        0.5 * ((pb - pa) * inverse_diagonal).cross((pc - pa) * inverse_diagonal).norm() <= 1e-12)
+    if (pa.allFinite() && pb.allFinite() && pc.allFinite() && is_zero_area_triangle(pa, pb, pc, d.bbox_diagonal))
       ++d.zero_area_faces;
   }
   for (int i = 0; i < n; ++i) d.unreferenced_vertices += !referenced[i];

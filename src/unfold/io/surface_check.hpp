@@ -33,6 +33,12 @@ struct SurfaceDefects {
   std::string describe() const;
 };
 
+/// True when the triangle (pa, pb, pc) has an area of at most 1e-12 times diagonal^2 (the
+/// surface's bounding-box diagonal, > 0; same units as the points): check_surface's zero-area
+/// faces. Scaled before the cross product, so it holds at any supported extent.
+bool is_zero_area_triangle(const Eigen::Vector3d& pa, const Eigen::Vector3d& pb, const Eigen::Vector3d& pc,
+                           double diagonal);
+
 /// Checks V (n x 3) and F (m x 3, 0-based). Never throws on bad content: every problem is counted
 /// (it throws unfold::Error only for matrices of other shapes).
 /// Time O(n log n + m log m), memory O(n + m).

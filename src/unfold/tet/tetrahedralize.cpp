@@ -17,6 +17,7 @@
 #include "unfold/common/error.hpp"
 #include "unfold/common/timing.hpp"
 #include "unfold/common/incidence.hpp"
+#include "unfold/io/surface_check.hpp"
 #include "unfold/tet/self_intersections.hpp"
 #include "unfold/tet/tetgen_process.hpp"
 #include "unfold/tet/winding_number.hpp"
@@ -647,16 +648,16 @@ double check_input(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Tet
     throw Error("tetrahedralize: a quality bound must be 0 (none) or at least 1 (TetGen does not finish below that)");
   // Vertices in one plane (or on one line) enclose nothing, and TetGen aborts on them (an
   // assertion in its predicates, or a segmentation fault) instead of failing.
-  // Only proper triangles count: the repair drops faces that repeat a corner or have no area, and
+  // Only proper triangles count (no repeated corner, not zero-area as `unfold check` counts them):
+  // the repair drops faces that repeat a corner or have no area, and
   // one triangle plus such faces reached TetGen, which aborted on the flat remainder.
   Eigen::MatrixXi proper(F.rows(), 3);
   Eigen::Index proper_count = 0;
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
     const int a = F(f, 0), b = F(f, 1), c = F(f, 2);
     if (a == b || b == c || a == c) continue;
-    const Eigen::Vector3d ab = (V.row(b) - V.row(a)).transpose(), ac = (V.row(c) - V.row(a)).transpose();
-    const Eigen::Vector3d n = ab.cross(ac);
-    if (!(n.norm() > 1e-14 * diagonal * diagonal)) continue;
+    if (io::is_zero_area_triangle(V.row(a).transpose(), V.row(b).transpose(), V.row(c).transpose(), diagonal))
+      continue;
     proper.row(proper_count++) = F.row(f);
   }
   if (proper_count < 3)
